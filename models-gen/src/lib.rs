@@ -1,0 +1,4 @@
+//! # gmlmpc-models-gen
+//!
+//! The offline side of gmL-MPC: loading robots at run time, verifying dynamics against reference
+//! fixtures, and training mixtures.

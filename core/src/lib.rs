@@ -10,3 +10,4 @@
 #![forbid(unsafe_code)]
 
 pub mod multibody;
+pub mod robots;

@@ -2,3 +2,7 @@
 //!
 //! The offline side of gmL-MPC: loading robots at run time, verifying dynamics against reference
 //! fixtures, and training mixtures.
+
+mod load;
+
+pub use load::{LoadError, load_urdf, load_urdf_with_frames, model_from_robot};

@@ -9,4 +9,6 @@
 #![no_std]
 #![forbid(unsafe_code)]
 
+pub mod algorithms;
 pub mod multibody;
+pub mod spatial;

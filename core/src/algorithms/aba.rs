@@ -1,0 +1,102 @@
+//! Articulated-body algorithm (Featherstone 2008, §7.3) in the world frame.
+
+use nalgebra::SVector;
+
+use crate::multibody::{Data, Model};
+use crate::spatial::{Force, Motion};
+
+use super::kinematics::{kinematic_step, world_inertia};
+use super::rnea::minus_gravity;
+
+/// The shared pass of [`aba`] and [`aba_fext`].
+///
+/// World-frame ABA: with `S_i` the world motion subspaces, `v_i = v_λ + S_i q̇_i`,
+/// `c_i = v_λ × S_i q̇_i`; backward `U = IA S`, `D = Sᵀ U`, `u = τ − Sᵀ pA`,
+/// `IA_λ += IA − U Uᵀ / D`, `pA_λ += pA + (IA − U Uᵀ/D) c + U u / D`; forward
+/// `a = a_λ + c`, `q̈ = (u − Uᵀ a) / D`, `a += S q̈`, with `a_root = −g`.
+#[inline(always)]
+pub(crate) fn aba_impl<const NV: usize>(
+    model: &Model<NV>,
+    data: &mut Data<NV>,
+    q: &SVector<f64, NV>,
+    v: &SVector<f64, NV>,
+    tau: &SVector<f64, NV>,
+    fext: Option<&[Force; NV]>,
+) {
+    for i in 0..NV {
+        let parent = kinematic_step(model, data, i, q[i]);
+        let vp = match parent {
+            Some(p) => data.ov[p],
+            None => Motion::ZERO,
+        };
+        let s = data.os[i];
+        let ov = vp + s * v[i];
+        let y = world_inertia(&model.joints[i], &data.omi[i]);
+        let mut pa = ov.cross_force(&y.apply(&ov));
+        if let Some(fext) = fext {
+            pa -= data.omi[i].act_force(&fext[i]);
+        }
+        data.ov[i] = ov;
+        data.c[i] = vp.cross(&s) * v[i];
+        data.oinertia[i] = y;
+        data.ia[i] = y.to_matrix();
+        data.pa[i] = pa.to_vector();
+    }
+    for i in (0..NV).rev() {
+        let s = data.os[i].to_vector();
+        let u = data.ia[i] * s;
+        let d = s.dot(&u);
+        let ub = tau[i] - s.dot(&data.pa[i]);
+        data.u[i] = u;
+        data.d[i] = d;
+        data.tau_bias[i] = ub;
+        if let Some(p) = model.joints[i].parent {
+            let dinv = 1.0 / d;
+            let ia = data.ia[i] - u * (u.transpose() * dinv);
+            let pa = data.pa[i] + ia * data.c[i].to_vector() + u * (ub * dinv);
+            data.ia[p] += ia;
+            data.pa[p] += pa;
+        }
+    }
+    let a_root = minus_gravity(model);
+    for i in 0..NV {
+        let ap = match model.joints[i].parent {
+            Some(p) => data.oa_gf[p],
+            None => a_root,
+        };
+        let a = ap + data.c[i];
+        let qdd = (data.tau_bias[i] - data.u[i].dot(&a.to_vector())) / data.d[i];
+        data.ddq[i] = qdd;
+        data.oa_gf[i] = a + data.os[i] * qdd;
+    }
+}
+
+/// Forward dynamics (Pinocchio `aba`): `q̈ = M(q)⁻¹ (τ − C(q, v) v − g(q))`, in O(n).
+///
+/// Fills `limi`, `omi`, `os`, `ov`, `c`, `oinertia`, `ia`, `pa`, `u`, `d`, `tau_bias`, `oa_gf`
+/// and `ddq`.
+pub fn aba<'d, const NV: usize>(
+    model: &Model<NV>,
+    data: &'d mut Data<NV>,
+    q: &SVector<f64, NV>,
+    v: &SVector<f64, NV>,
+    tau: &SVector<f64, NV>,
+) -> &'d SVector<f64, NV> {
+    aba_impl(model, data, q, v, tau, None);
+    &data.ddq
+}
+
+/// Forward dynamics with external forces: `q̈ = M⁻¹ (τ + Σ_i J_iᵀ fext_i − C v − g)`, `fext[i]`
+/// in joint `i`'s local frame (see the [module](super) documentation). Fills the fields of
+/// [`aba`].
+pub fn aba_fext<'d, const NV: usize>(
+    model: &Model<NV>,
+    data: &'d mut Data<NV>,
+    q: &SVector<f64, NV>,
+    v: &SVector<f64, NV>,
+    tau: &SVector<f64, NV>,
+    fext: &[Force; NV],
+) -> &'d SVector<f64, NV> {
+    aba_impl(model, data, q, v, tau, Some(fext));
+    &data.ddq
+}

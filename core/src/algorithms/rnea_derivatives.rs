@@ -1,0 +1,145 @@
+//! Analytical derivatives of the RNEA (Carpentier & Mansard, "Analytical derivatives of rigid
+//! body dynamics algorithms", RSS 2018), in the world frame.
+//!
+//! With world motion subspaces `S_j`, a change of `q_j` moves the subtree of `j` rigidly about
+//! `S_j` and, on top of that, changes velocities and accelerations in the subtree by
+//! `dV_j = v_λ(j) × S_j` and `dA_j = a_λ(j) × S_j + v_λ(j) × dV_j` (plus `dV_j × v_k` at body
+//! `k`), where `a` includes the gravity offset. The rigid part leaves `τ` invariant except
+//! through the subtree force, so for `i` an ancestor of (or equal to) `j`:
+//!
+//! - `∂τ_i/∂q_j = S_iᵀ (Y^c_j dA_j + B^c_j dV_j + S_j ×* F_j)`,
+//! - `∂τ_j/∂q_i = S_jᵀ (Y^c_j dA_i + B^c_j dV_i)` (`i` a strict ancestor),
+//! - `∂τ_i/∂q̇_j = S_iᵀ (2 Y^c_j dV_j + B^c_j S_j)`, `∂τ_j/∂q̇_i = S_jᵀ (2 Y^c_j dV_i + B^c_j S_i)`,
+//! - `∂τ_i/∂q̈_j = M_ij = S_iᵀ Y^c_j S_j`,
+//!
+//! with composite inertias `Y^c`, composite inertia variations `B^c`
+//! ([`InertiaVariation`]) and subtree forces `F`, all sums over the subtree.
+
+use nalgebra::{Matrix3, SVector};
+
+use crate::multibody::{Data, InertiaVariation, Model};
+use crate::spatial::{Force, Motion, skew};
+
+use super::kinematics::{kinematic_step, world_inertia};
+use super::rnea::minus_gravity;
+
+/// The inertia variation of one body with world inertia `(m, h, I_O)`, velocity `v = (v_l, ω)`
+/// and momentum `(l, n) = Y v`:
+/// `Q = [ω]× I_O − I_O [ω]× − ([v_l]× [h]× + [h]× [v_l]×) − [n]×`.
+#[inline(always)]
+fn body_variation(
+    y: &crate::spatial::InertiaAtOrigin,
+    v: &Motion,
+    momentum: &Force,
+) -> InertiaVariation {
+    let wi = skew(&v.angular) * y.rotational;
+    let h = &y.first_moment;
+    let vl = &v.linear;
+    // [a]×[b]× + [b]×[a]× = a bᵀ + b aᵀ − 2 (a·b) I
+    let sym = vl * h.transpose() + h * vl.transpose() - Matrix3::identity() * (2.0 * vl.dot(h));
+    InertiaVariation {
+        momentum: momentum.linear,
+        angular: wi + wi.transpose() - sym - skew(&momentum.angular),
+    }
+}
+
+/// The shared pass of [`rnea_derivatives`] and [`rnea_derivatives_fext`].
+pub(crate) fn rnea_derivatives_impl<const NV: usize>(
+    model: &Model<NV>,
+    data: &mut Data<NV>,
+    q: &SVector<f64, NV>,
+    v: &SVector<f64, NV>,
+    a: &SVector<f64, NV>,
+    fext: Option<&[Force; NV]>,
+) {
+    let a_root = minus_gravity(model);
+    for i in 0..NV {
+        let parent = kinematic_step(model, data, i, q[i]);
+        let s = data.os[i];
+        let (vp, ap) = match parent {
+            Some(p) => (data.ov[p], data.oa_gf[p]),
+            None => (Motion::ZERO, a_root),
+        };
+        let dvdq = vp.cross(&s);
+        let ov = vp + s * v[i];
+        let oa = ap + s * a[i] + dvdq * v[i];
+        let y = world_inertia(&model.joints[i], &data.omi[i]);
+        let h = y.apply(&ov);
+        let mut f = y.apply(&oa) + ov.cross_force(&h);
+        if let Some(fext) = fext {
+            f -= data.omi[i].act_force(&fext[i]);
+        }
+        data.ov[i] = ov;
+        data.oa_gf[i] = oa;
+        data.oinertia[i] = y;
+        data.oycrb[i] = y;
+        data.of[i] = f;
+        data.dvdq[i] = dvdq;
+        data.dadq[i] = ap.cross(&s) + vp.cross(&dvdq);
+        data.obcrb[i] = body_variation(&y, &ov, &h);
+    }
+    data.dtau_dq.fill(0.0);
+    data.dtau_dv.fill(0.0);
+    data.m.fill(0.0);
+    for j in (0..NV).rev() {
+        let sj = data.os[j];
+        let yc = data.oycrb[j];
+        let bc = data.obcrb[j];
+        let fj = data.of[j];
+        data.tau[j] = sj.dot(&fj);
+        // Column j, rows i ⪯ j.
+        let phi = yc.apply(&sj);
+        let ydv = yc.apply(&data.dvdq[j]);
+        let dfdq = yc.apply(&data.dadq[j]) + bc.apply(&data.dvdq[j]) + sj.cross_force(&fj);
+        let dfdv = ydv * 2.0 + bc.apply(&sj);
+        // Row j, columns i ≺ j: S_jᵀ Y^c_j = φᵀ, S_jᵀ B^c_j = (0, ψ).
+        let psi = bc.transpose_apply_angular(&sj);
+        let mut next = Some(j);
+        while let Some(i) = next {
+            let si = &data.os[i];
+            data.dtau_dq[(i, j)] = si.dot(&dfdq);
+            data.dtau_dv[(i, j)] = si.dot(&dfdv);
+            let mij = si.dot(&phi);
+            data.m[(i, j)] = mij;
+            data.m[(j, i)] = mij;
+            if i != j {
+                let dvi = &data.dvdq[i];
+                data.dtau_dq[(j, i)] = data.dadq[i].dot(&phi) + psi.dot(&dvi.angular);
+                data.dtau_dv[(j, i)] = dvi.dot(&phi) * 2.0 + psi.dot(&si.angular);
+            }
+            next = model.joints[i].parent;
+        }
+        if let Some(p) = model.joints[j].parent {
+            data.oycrb[p] += yc;
+            data.obcrb[p] += bc;
+            data.of[p] += fj;
+        }
+    }
+}
+
+/// Analytical partial derivatives of inverse dynamics (Pinocchio `computeRNEADerivatives`):
+/// `∂τ/∂q` into `dtau_dq`, `∂τ/∂v` into `dtau_dv`, `∂τ/∂a = M(q)` into `m` (both triangles),
+/// and `τ` itself into `tau`. Also fills `limi`, `omi`, `os`, `ov`, `oa_gf`, `oinertia`,
+/// `oycrb`, `obcrb`, `of`, `dvdq`, `dadq`.
+pub fn rnea_derivatives<const NV: usize>(
+    model: &Model<NV>,
+    data: &mut Data<NV>,
+    q: &SVector<f64, NV>,
+    v: &SVector<f64, NV>,
+    a: &SVector<f64, NV>,
+) {
+    rnea_derivatives_impl(model, data, q, v, a, None);
+}
+
+/// [`rnea_derivatives`] with external forces `fext[i]` in the joints' local frames, held
+/// fixed in those frames (they turn with the bodies as `q` changes).
+pub fn rnea_derivatives_fext<const NV: usize>(
+    model: &Model<NV>,
+    data: &mut Data<NV>,
+    q: &SVector<f64, NV>,
+    v: &SVector<f64, NV>,
+    a: &SVector<f64, NV>,
+    fext: &[Force; NV],
+) {
+    rnea_derivatives_impl(model, data, q, v, a, Some(fext));
+}

@@ -11,4 +11,5 @@
 
 pub mod algorithms;
 pub mod multibody;
+pub mod robots;
 pub mod spatial;

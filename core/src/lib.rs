@@ -9,5 +9,7 @@
 #![no_std]
 #![forbid(unsafe_code)]
 
+pub mod algorithms;
 pub mod multibody;
 pub mod robots;
+pub mod spatial;

@@ -10,7 +10,9 @@ use std::fmt;
 use std::path::Path;
 
 use gmlmpc_codegen::{JointType, Robot, UrdfError, geometry::Pose};
-use gmlmpc_core::multibody::{BodyInertia, Frame, Joint, JointKind, JointLimits, Model, Placement};
+use gmlmpc_core::multibody::{
+    BodyInertia, Frame, Joint, JointKind, JointLimits, Model, ModelError, Placement,
+};
 
 /// Why a robot could not be loaded.
 #[derive(Clone, Debug, PartialEq)]
@@ -26,6 +28,14 @@ pub enum LoadError {
         /// Revolute and prismatic joints in the file.
         found: usize,
     },
+    /// The model fails `Model::validate` (cannot happen for a model the reader accepted, but
+    /// the algorithms rely on it, so every loader checks).
+    Invalid {
+        /// The URDF file.
+        file: String,
+        /// The failed check.
+        error: ModelError,
+    },
 }
 
 impl fmt::Display for LoadError {
@@ -40,6 +50,7 @@ impl fmt::Display for LoadError {
                 f,
                 "{file}: the robot has {found} moving joints, but a model with {expected} was asked for"
             ),
+            LoadError::Invalid { file, error } => write!(f, "{file}: invalid model: {error}"),
         }
     }
 }
@@ -52,7 +63,8 @@ impl From<UrdfError> for LoadError {
     }
 }
 
-/// Loads the robot of a URDF file as a `Model<NV>` (see the module doc: names and frames leak).
+/// Loads the robot of a URDF file as a `Model<NV>` that passes `Model::validate` (see the
+/// module doc: names and frames leak).
 ///
 /// ```
 /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../models/robots/mobile_panda.urdf");
@@ -72,11 +84,17 @@ pub fn load_urdf_with_frames<const NV: usize>(
     required_frames: &[&str],
 ) -> Result<Model<NV>, LoadError> {
     let robot = Robot::from_urdf_file(path, required_frames)?;
-    model_from_robot(&robot).ok_or_else(|| LoadError::JointCount {
-        file: path.display().to_string(),
+    let file = || path.display().to_string();
+    let model = model_from_robot(&robot).ok_or_else(|| LoadError::JointCount {
+        file: file(),
         expected: NV,
         found: robot.joints.len(),
-    })
+    })?;
+    model.validate().map_err(|error| LoadError::Invalid {
+        file: file(),
+        error,
+    })?;
+    Ok(model)
 }
 
 /// The `Model<NV>` of a robot description, `None` if it does not have exactly `NV` joints.

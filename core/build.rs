@@ -16,6 +16,8 @@ fn main() {
         None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../models"),
     };
     let robots = models.join("robots");
+    // `core/../models` reads better in messages as `models`.
+    let robots = robots.canonicalize().unwrap_or(robots);
     println!("cargo::rerun-if-changed={}", robots.display());
     let frames = std::env::var("GMLMPC_REQUIRED_FRAMES").unwrap_or_else(|_| "ee".to_string());
     let frames: Vec<&str> = frames

@@ -100,3 +100,31 @@ pub fn aba_fext<'d, const NV: usize>(
     aba_impl(model, data, q, v, tau, Some(fext));
     &data.ddq
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::algorithms::test_model::{N, TREE, forces, rel_err, state};
+    use crate::algorithms::{crba, nonlinear_effects, rnea, rnea_fext};
+    use proptest::prelude::*;
+    use std::boxed::Box;
+
+    proptest! {
+        #[test]
+        fn aba_inverts_rnea(q in state(2.0), v in state(2.0), tau in state(20.0)) {
+            let mut data = Box::new(Data::<N>::new());
+            let ddq = *aba(&TREE, &mut data, &q, &v, &tau);
+            let m = *crba(&TREE, &mut data, &q);
+            let nle = *nonlinear_effects(&TREE, &mut data, &q, &v);
+            prop_assert!(rel_err(&(m * ddq), &(tau - nle)) < 1e-11);
+            prop_assert!(rel_err(rnea(&TREE, &mut data, &q, &v, &ddq), &tau) < 1e-11);
+        }
+
+        #[test]
+        fn aba_fext_inverts_rnea_fext(q in state(2.0), v in state(2.0), tau in state(20.0), f in forces(5.0)) {
+            let mut data = Box::new(Data::<N>::new());
+            let ddq = *aba_fext(&TREE, &mut data, &q, &v, &tau, &f);
+            prop_assert!(rel_err(rnea_fext(&TREE, &mut data, &q, &v, &ddq, &f), &tau) < 1e-11);
+        }
+    }
+}

@@ -39,3 +39,23 @@ pub fn crba<'d, const NV: usize>(
     }
     &data.m
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::algorithms::test_model::{N, TREE, state};
+    use proptest::prelude::*;
+    use std::boxed::Box;
+
+    proptest! {
+        #[test]
+        fn mass_matrix_is_symmetric_positive_definite(q in state(2.0)) {
+            let mut data = Box::new(Data::<N>::new());
+            let m = *crba(&TREE, &mut data, &q);
+            prop_assert!((m - m.transpose()).amax() == 0.0);
+            prop_assert!(m.cholesky().is_some());
+            // Joints 2 and 3 are on different branches, as are 2 and 4.
+            prop_assert!(m[(2, 3)] == 0.0 && m[(2, 4)] == 0.0);
+        }
+    }
+}

@@ -74,3 +74,58 @@ pub fn frame_classical_acceleration<const NV: usize>(
     a.linear += v.angular.cross(&v.linear);
     Ok(a)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::algorithms::test_model::{N, TIP, TREE, state};
+    use crate::algorithms::{forward_kinematics_acc, frame_jacobian};
+    use nalgebra::SVector;
+    use proptest::prelude::*;
+    use std::boxed::Box;
+
+    fn velocity(data: &mut Data<N>, q: &SVector<f64, N>, v: &SVector<f64, N>) -> Motion {
+        let z = SVector::zeros();
+        forward_kinematics_acc(&TREE, data, q, v, &z);
+        frame_velocity(&TREE, data, TIP, ReferenceFrame::LocalWorldAligned).unwrap()
+    }
+
+    proptest! {
+        #[test]
+        fn velocity_is_jacobian_times_v(q in state(2.0), v in state(2.0), a in state(3.0)) {
+            let mut data = Box::new(Data::<N>::new());
+            for rf in [ReferenceFrame::World, ReferenceFrame::Local, ReferenceFrame::LocalWorldAligned] {
+                let jv = frame_jacobian(&TREE, &mut data, &q, TIP, rf).unwrap() * v;
+                forward_kinematics_acc(&TREE, &mut data, &q, &v, &a);
+                let m = frame_velocity(&TREE, &data, TIP, rf).unwrap();
+                prop_assert!((m.to_vector() - jv).amax() < 1e-12);
+            }
+        }
+
+        /// The classical acceleration is the time derivative of the LWA velocity along
+        /// `q(t) = q + v t + a t²/2`.
+        #[test]
+        fn classical_acceleration_differentiates_velocity(q in state(2.0), v in state(2.0), a in state(3.0)) {
+            let mut data = Box::new(Data::<N>::new());
+            forward_kinematics_acc(&TREE, &mut data, &q, &v, &a);
+            let acc = frame_classical_acceleration(&TREE, &data, TIP, ReferenceFrame::LocalWorldAligned).unwrap();
+            let local = frame_classical_acceleration(&TREE, &data, TIP, ReferenceFrame::Local).unwrap();
+            let world = frame_classical_acceleration(&TREE, &data, TIP, ReferenceFrame::World).unwrap();
+            let omf = frame_placement(&TREE, &data, TIP).unwrap();
+            let ov = data.ov[TREE.frames[TIP].joint];
+            let h = 1e-5;
+            let at = |t: f64, data: &mut Data<N>| velocity(data, &(q + v * t + a * (t * t / 2.0)), &(v + a * t));
+            let plus = at(h, &mut data);
+            let minus = at(-h, &mut data);
+            let fd = (plus - minus) * (0.5 / h);
+            prop_assert!((acc.to_vector() - fd.to_vector()).amax() < 1e-6);
+            let rt = omf.rotation.transpose();
+            prop_assert!((local.linear - rt * acc.linear).amax() < 1e-10);
+            prop_assert!((local.angular - rt * acc.angular).amax() < 1e-10);
+            // WORLD: the body point at the world origin.
+            let spatial = acc.linear - ov.angular.cross(&(ov.linear + ov.angular.cross(&omf.translation)));
+            let expected = spatial - acc.angular.cross(&omf.translation) + ov.angular.cross(&ov.linear);
+            prop_assert!((world.linear - expected).amax() < 1e-10);
+        }
+    }
+}

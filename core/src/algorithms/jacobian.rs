@@ -48,3 +48,64 @@ pub fn frame_jacobian<'d, const NV: usize>(
     }
     Ok(&data.jacobian)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::algorithms::test_model::{N, TIP, TREE, state};
+    use crate::algorithms::{forward_kinematics, frame_placement};
+    use crate::spatial::log3;
+    use nalgebra::SMatrix;
+    use proptest::prelude::*;
+    use std::boxed::Box;
+
+    fn placement_at(data: &mut Data<N>, q: &SVector<f64, N>) -> Se3 {
+        forward_kinematics(&TREE, data, q);
+        frame_placement(&TREE, data, TIP).unwrap()
+    }
+
+    proptest! {
+        /// LWA columns are the derivatives of the frame origin and the world rotation vector.
+        #[test]
+        fn jacobians_match_finite_differences(q in state(2.0)) {
+            let mut data = Box::new(Data::<N>::new());
+            let lwa = *frame_jacobian(&TREE, &mut data, &q, TIP, ReferenceFrame::LocalWorldAligned).unwrap();
+            let local = *frame_jacobian(&TREE, &mut data, &q, TIP, ReferenceFrame::Local).unwrap();
+            let world = *frame_jacobian(&TREE, &mut data, &q, TIP, ReferenceFrame::World).unwrap();
+            let omf = placement_at(&mut data, &q);
+            let h = 1e-6;
+            let mut fd = SMatrix::<f64, 6, N>::zeros();
+            for k in 0..N {
+                let mut e = SVector::<f64, N>::zeros();
+                e[k] = h;
+                let plus = placement_at(&mut data, &(q + e));
+                let minus = placement_at(&mut data, &(q - e));
+                let dp = (plus.translation - minus.translation) / (2.0 * h);
+                let dw = log3(&(plus.rotation * minus.rotation.transpose())) / (2.0 * h);
+                fd.fixed_view_mut::<3, 1>(0, k).copy_from(&dp);
+                fd.fixed_view_mut::<3, 1>(3, k).copy_from(&dw);
+            }
+            prop_assert!((lwa - fd).amax() < 1e-7);
+            let rt = omf.rotation.transpose();
+            for k in 0..N {
+                let lin = lwa.fixed_view::<3, 1>(0, k).into_owned();
+                let ang = lwa.fixed_view::<3, 1>(3, k).into_owned();
+                prop_assert!((local.fixed_view::<3, 1>(0, k) - rt * lin).amax() < 1e-12);
+                prop_assert!((local.fixed_view::<3, 1>(3, k) - rt * ang).amax() < 1e-12);
+                let v_origin = lin + omf.translation.cross(&ang);
+                prop_assert!((world.fixed_view::<3, 1>(0, k) - v_origin).amax() < 1e-12);
+                prop_assert!((world.fixed_view::<3, 1>(3, k) - ang).amax() < 1e-12);
+            }
+            // Joint 2 is on another branch than the tip.
+            prop_assert!(lwa.column(2).amax() == 0.0);
+        }
+    }
+
+    #[test]
+    fn unknown_frame_is_an_error() {
+        let mut data = Data::<N>::new();
+        let q = SVector::zeros();
+        let r = frame_jacobian(&TREE, &mut data, &q, 99, ReferenceFrame::Local);
+        assert_eq!(r.err(), Some(Error::UnknownFrame));
+    }
+}

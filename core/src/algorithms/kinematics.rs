@@ -148,3 +148,53 @@ pub fn forward_kinematics_acc<const NV: usize>(
         data.oa[i] = ap + s * a[i] + vp.cross(&s) * v[i];
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::algorithms::test_model::TREE;
+    use crate::spatial::exp3;
+
+    #[test]
+    fn joint_placement_is_placement_times_joint_motion() {
+        let z_joints = [
+            JointKind::Revolute {
+                axis: [0.0, 0.0, 1.0],
+            },
+            JointKind::Revolute {
+                axis: [0.0, 0.0, -1.0],
+            },
+        ];
+        for (n, joint) in TREE.joints.iter().enumerate() {
+            for kind in [joint.kind, z_joints[0], z_joints[1]] {
+                let j = Joint { kind, ..*joint };
+                for q in [-2.5, -0.3, 0.0, 0.7, 3.0] {
+                    let p = Se3::from_placement(&j.placement);
+                    let expected = match kind {
+                        JointKind::Revolute { axis } => {
+                            p * Se3::new(exp3(&(Vector3::from(axis) * q)), Vector3::zeros())
+                        }
+                        JointKind::Prismatic { axis } => {
+                            p * Se3::new(Matrix3::identity(), Vector3::from(axis) * q)
+                        }
+                    };
+                    let got = joint_placement(&j, q);
+                    assert!((got.rotation - expected.rotation).amax() < 1e-14, "joint {n}");
+                    assert!((got.translation - expected.translation).amax() < 1e-14);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn world_placements_compose_along_the_tree() {
+        let mut data = Data::new();
+        let q = SVector::from([0.3, -1.1, 0.8, 0.25, 1.7]);
+        forward_kinematics(&TREE, &mut data, &q);
+        // Joint 4's chain is 0 → 1 → 3 → 4.
+        let chain = [0, 1, 3, 4].map(|i| joint_placement(&TREE.joints[i], q[i]));
+        let expected = chain[0] * chain[1] * chain[2] * chain[3];
+        assert!((data.omi[4].rotation - expected.rotation).amax() < 1e-14);
+        assert!((data.omi[4].translation - expected.translation).amax() < 1e-14);
+    }
+}

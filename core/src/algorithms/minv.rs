@@ -71,3 +71,30 @@ pub fn compute_minverse<'d, const NV: usize>(
     invert_mass_matrix(data)?;
     Ok(&data.minv)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::algorithms::test_model::{N, TREE, state};
+    use proptest::prelude::*;
+    use std::boxed::Box;
+
+    proptest! {
+        #[test]
+        fn minv_times_m_is_identity(q in state(2.0)) {
+            let mut data = Box::new(Data::<N>::new());
+            let minv = *compute_minverse(&TREE, &mut data, &q).unwrap();
+            prop_assert!((minv - minv.transpose()).amax() == 0.0);
+            prop_assert!((minv * data.m - SMatrix::<f64, N, N>::identity()).amax() < 1e-11);
+        }
+    }
+
+    #[test]
+    fn non_finite_configuration_is_an_error() {
+        let mut data = Box::new(Data::<N>::new());
+        let mut q = SVector::<f64, N>::zeros();
+        q[1] = f64::NAN;
+        let r = compute_minverse(&TREE, &mut data, &q);
+        assert_eq!(r.err(), Some(Error::NotPositiveDefinite));
+    }
+}

@@ -18,7 +18,7 @@ mod rnea;
 mod rnea_derivatives;
 
 #[cfg(test)]
-mod test_model;
+pub(crate) mod test_model;
 
 pub use aba::{aba, aba_fext};
 pub use aba_derivatives::{aba_derivatives, aba_derivatives_fext};

@@ -148,3 +148,43 @@ pub fn generalized_gravity<'d, const NV: usize>(
     }
     &data.g
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::algorithms::test_model::{N, TREE, forces, rel_err, state};
+    use crate::algorithms::{ReferenceFrame, crba, frame_jacobian};
+    use proptest::prelude::*;
+    use std::boxed::Box;
+
+    proptest! {
+        #[test]
+        fn rnea_is_mass_matrix_times_a_plus_nle(q in state(2.0), v in state(2.0), a in state(3.0)) {
+            let mut data = Box::new(Data::<N>::new());
+            let tau = *rnea(&TREE, &mut data, &q, &v, &a);
+            let m = *crba(&TREE, &mut data, &q);
+            let nle = *nonlinear_effects(&TREE, &mut data, &q, &v);
+            let g = *generalized_gravity(&TREE, &mut data, &q);
+            prop_assert!(rel_err(&(m * a + nle), &tau) < 1e-12);
+            let z = SVector::zeros();
+            prop_assert!(rel_err(&g, rnea(&TREE, &mut data, &q, &z, &z)) < 1e-12);
+            prop_assert!(rel_err(&nle, rnea(&TREE, &mut data, &q, &v, &z)) < 1e-12);
+        }
+
+        /// `fext[i]` in joint i's frame maps to torques through the LOCAL Jacobian of a frame
+        /// at joint i's origin.
+        #[test]
+        fn external_forces_enter_through_local_jacobians(
+            q in state(2.0), v in state(2.0), a in state(3.0), f in forces(5.0)
+        ) {
+            let mut data = Box::new(Data::<N>::new());
+            let mut expected = *rnea(&TREE, &mut data, &q, &v, &a);
+            for (i, fi) in f.iter().enumerate() {
+                let j = frame_jacobian(&TREE, &mut data, &q, i, ReferenceFrame::Local).unwrap();
+                expected -= j.transpose() * fi.to_vector();
+            }
+            let tau = rnea_fext(&TREE, &mut data, &q, &v, &a, &f);
+            prop_assert!(rel_err(tau, &expected) < 1e-12);
+        }
+    }
+}

@@ -143,3 +143,60 @@ pub fn rnea_derivatives_fext<const NV: usize>(
 ) {
     rnea_derivatives_impl(model, data, q, v, a, Some(fext));
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::algorithms::test_model::{N, TREE, forces, rel_err, state};
+    use crate::algorithms::{crba, rnea_fext};
+    use nalgebra::SMatrix;
+    use proptest::prelude::*;
+    use std::boxed::Box;
+
+    /// Central differences of `rnea_fext` in q (`wrt_q`) or v.
+    fn finite_difference(
+        q: &SVector<f64, N>,
+        v: &SVector<f64, N>,
+        a: &SVector<f64, N>,
+        f: &[Force; N],
+        wrt_q: bool,
+    ) -> SMatrix<f64, N, N> {
+        let mut data = Box::new(Data::<N>::new());
+        let h = 1e-6;
+        let mut d = SMatrix::<f64, N, N>::zeros();
+        for k in 0..N {
+            let mut e = SVector::<f64, N>::zeros();
+            e[k] = h;
+            let (qp, qm, vp, vm) = if wrt_q {
+                (q + e, q - e, *v, *v)
+            } else {
+                (*q, *q, v + e, v - e)
+            };
+            let plus = *rnea_fext(&TREE, &mut data, &qp, &vp, a, f);
+            let minus = *rnea_fext(&TREE, &mut data, &qm, &vm, a, f);
+            d.set_column(k, &((plus - minus) / (2.0 * h)));
+        }
+        d
+    }
+
+    proptest! {
+        #[test]
+        fn rnea_derivatives_match_finite_differences(
+            q in state(2.0), v in state(2.0), a in state(3.0), f in forces(5.0)
+        ) {
+            let mut data = Box::new(Data::<N>::new());
+            for fext in [[Force::ZERO; N], f] {
+                rnea_derivatives_fext(&TREE, &mut data, &q, &v, &a, &fext);
+                let (dq, dv, m, tau) = (data.dtau_dq, data.dtau_dv, data.m, data.tau);
+                prop_assert!(rel_err(&dq, &finite_difference(&q, &v, &a, &fext, true)) < 1e-7);
+                prop_assert!(rel_err(&dv, &finite_difference(&q, &v, &a, &fext, false)) < 1e-7);
+                prop_assert!(rel_err(&tau, rnea_fext(&TREE, &mut data, &q, &v, &a, &fext)) < 1e-12);
+                prop_assert!(rel_err(&m, crba(&TREE, &mut data, &q)) < 1e-12);
+            }
+            rnea_derivatives(&TREE, &mut data, &q, &v, &a);
+            let dq = data.dtau_dq;
+            rnea_derivatives_fext(&TREE, &mut data, &q, &v, &a, &[Force::ZERO; N]);
+            prop_assert!(dq == data.dtau_dq);
+        }
+    }
+}

@@ -262,11 +262,10 @@ fn relative_error(ours: &Rows, reference: &Rows) -> f64 {
 
 fn parse_fixture(json: &Value) -> Result<Fixture, String> {
     let model = field(json, "model", "")?;
-    let joint_names = field(model, "joint_names", "model")?
+    let joint_names: Vec<String> = field(model, "joint_names", "model")?
         .as_array()
         .and_then(|a| a.iter().map(|n| n.as_str().map(str::to_string)).collect())
         .ok_or("model.joint_names: expected a list of strings")?;
-    let joint_names: Vec<String> = joint_names;
     let nv = joint_names.len();
     let ee_frame = field(field(model, "ee_frame", "model")?, "name", "model.ee_frame")?
         .as_str()

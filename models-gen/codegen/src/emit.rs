@@ -40,7 +40,7 @@ pub fn emit_model(robot: &Robot, static_name: &str, source: &str) -> String {
         "/// Number of joints of [`{static_name}`] (`nq = nv = {nv}`).\n\
          pub const {static_name}_NV: usize = {nv};\n\n\
          /// Robot `{}` generated from `{source}`: {nv} joints ({}), {} frames, total mass {:?} kg.\n\
-         #[allow(clippy::approx_constant, clippy::excessive_precision)]\n\
+         #[allow(clippy::approx_constant)]\n\
          pub static {static_name}: Model<{nv}> = Model {{\n    name: {:?},\n    joints: [",
         robot.name,
         names.join(", "),
@@ -165,4 +165,67 @@ pub fn robot_tables(dir: &Path, required_frames: &[&str]) -> Result<RobotTables,
         names.push(name);
     }
     Ok(RobotTables { source, files })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tables_of_the_project_robots() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/robots");
+        let tables = robot_tables(&dir, &["ee"]).unwrap();
+        let names: Vec<_> = tables
+            .files
+            .iter()
+            .map(|f| f.file_name().unwrap())
+            .collect();
+        assert_eq!(names, ["mobile_iiwa14.urdf", "mobile_panda.urdf"]);
+        for line in [
+            "pub const MOBILE_IIWA14_NV: usize = 10;",
+            "pub static MOBILE_IIWA14: Model<10> = Model {",
+            "pub static MOBILE_PANDA: Model<10> = Model {",
+            // 60 kg base box and the 0.629769 kg arm link 0 folded into one body.
+            "            inertia: BodyInertia { mass: 60.629769,",
+            "        Frame { name: \"ee\", joint: 9, placement: Placement { rotation: \
+             [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], translation: [0.0, 0.0, 0.107] } },",
+        ] {
+            assert!(tables.source.contains(line), "missing {line:?}");
+        }
+    }
+
+    #[test]
+    fn floats_round_trip() {
+        let robot = Robot::from_urdf_file(
+            &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/robots/mobile_iiwa14.urdf"),
+            &[],
+        )
+        .unwrap();
+        let source = emit_model(&robot, "IIWA", "mobile_iiwa14.urdf");
+        let com = robot.joints[2].inertia.com;
+        assert!(source.contains(&format!("com: [{:?}, {:?}, {:?}]", com[0], com[1], com[2])));
+        for x in com {
+            assert_eq!(format!("{x:?}").parse::<f64>().unwrap(), x);
+        }
+    }
+
+    #[test]
+    fn static_names() {
+        assert_eq!(
+            static_name(Path::new("models/mobile-iiwa14.urdf")).unwrap(),
+            "MOBILE_IIWA14"
+        );
+        assert_eq!(
+            static_name(Path::new("/m/2arm.urdf"))
+                .unwrap_err()
+                .to_string(),
+            "/m/2arm.urdf: file name: must start with a letter, to name a Rust static"
+        );
+        assert!(
+            robot_tables(Path::new("/nonexistent/robots"), &[])
+                .unwrap_err()
+                .to_string()
+                .starts_with("/nonexistent/robots: robots folder: cannot read: ")
+        );
+    }
 }

@@ -133,20 +133,23 @@ struct Fixture {
 
 /// Loads the robot of `urdf` and checks it against every sample of the fixture file `fixtures`.
 pub fn verify_dynamics(urdf: &Path, fixtures: &Path) -> Result<Report, VerifyError> {
-    let file = fixtures.display().to_string();
+    let (file, fixture) = read_fixture(fixtures)?;
+    let nv = fixture.joint_names.len();
     let fail = |problem: String| VerifyError::Fixture {
         file: file.clone(),
         problem,
     };
-    let text = std::fs::read_to_string(fixtures).map_err(|e| fail(format!("cannot read: {e}")))?;
-    let json: Value =
-        serde_json::from_str(&text).map_err(|e| fail(format!("not valid JSON: {e}")))?;
-    let fixture = parse_fixture(&json).map_err(fail)?;
-    let nv = fixture.joint_names.len();
+    let load_error = |e: LoadError| match e {
+        LoadError::JointCount { found, .. } => fail(format!(
+            "the fixture has {nv} joints (model.joint_names), but {} has {found}",
+            urdf.display()
+        )),
+        e => VerifyError::Load(e),
+    };
     macro_rules! dispatch {
         ($($n:literal)*) => {
             match nv {
-                $($n => check::<$n>(urdf, &file, &fixture),)*
+                $($n => check(&load_urdf::<$n>(urdf).map_err(load_error)?, &file, &fixture),)*
                 _ => Err(fail(format!(
                     "model.nv = {nv} is not supported: the checker is built for {} to {} joints",
                     SUPPORTED_NV.start(),
@@ -158,12 +161,44 @@ pub fn verify_dynamics(urdf: &Path, fixtures: &Path) -> Result<Report, VerifyErr
     dispatch!(1 2 3 4 5 6 7 8 9 10 11 12)
 }
 
+/// Checks a model already in hand (e.g. a baked `gmlmpc_core::robots` table) against every
+/// sample of the fixture file `fixtures`.
+pub fn verify_model<const NV: usize>(
+    model: &Model<NV>,
+    fixtures: &Path,
+) -> Result<Report, VerifyError> {
+    let (file, fixture) = read_fixture(fixtures)?;
+    if fixture.joint_names.len() != NV {
+        return Err(VerifyError::Fixture {
+            problem: format!(
+                "the fixture has {} joints (model.joint_names), but {} has {NV}",
+                fixture.joint_names.len(),
+                model.name
+            ),
+            file,
+        });
+    }
+    check(model, &file, &fixture)
+}
+
+fn read_fixture(fixtures: &Path) -> Result<(String, Fixture), VerifyError> {
+    let file = fixtures.display().to_string();
+    let fail = |problem: String| VerifyError::Fixture {
+        file: file.clone(),
+        problem,
+    };
+    let text = std::fs::read_to_string(fixtures).map_err(|e| fail(format!("cannot read: {e}")))?;
+    let json: Value =
+        serde_json::from_str(&text).map_err(|e| fail(format!("not valid JSON: {e}")))?;
+    let fixture = parse_fixture(&json).map_err(fail)?;
+    Ok((file, fixture))
+}
+
 fn check<const NV: usize>(
-    urdf: &Path,
+    model: &Model<NV>,
     file: &str,
     fixture: &Fixture,
 ) -> Result<Report, VerifyError> {
-    let model: Model<NV> = load_urdf(urdf).map_err(VerifyError::Load)?;
     let fail = |problem: String| VerifyError::Fixture {
         file: file.to_string(),
         problem,
@@ -172,23 +207,21 @@ fn check<const NV: usize>(
         if theirs != ours.name {
             return Err(fail(format!(
                 "model.joint_names[{i}] is `{theirs}`, but joint {i} of {} is `{}`",
-                urdf.display(),
-                ours.name
+                model.name, ours.name
             )));
         }
     }
     let ee = model.frame_index(&fixture.ee_frame).ok_or_else(|| {
         fail(format!(
             "model.ee_frame `{}` is not a frame of {}",
-            fixture.ee_frame,
-            urdf.display()
+            fixture.ee_frame, model.name
         ))
     })?;
     let mut data = Box::new(Data::<NV>::new());
     let mut errors: Vec<(&'static str, f64)> = QUANTITIES.iter().map(|&q| (q, 0.0)).collect();
     for (i, sample) in fixture.samples.iter().enumerate() {
         let ours =
-            evaluate(&model, &mut data, ee, sample).map_err(|error| VerifyError::Algorithm {
+            evaluate(model, &mut data, ee, sample).map_err(|error| VerifyError::Algorithm {
                 file: file.to_string(),
                 sample: i,
                 error,

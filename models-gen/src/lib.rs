@@ -6,5 +6,5 @@
 pub mod dynamics_fixture;
 mod load;
 
-pub use dynamics_fixture::{Report, VerifyError, verify_dynamics};
+pub use dynamics_fixture::{Report, VerifyError, verify_dynamics, verify_model};
 pub use load::{LoadError, load_urdf, load_urdf_with_frames, model_from_robot};

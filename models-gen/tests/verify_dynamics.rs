@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use gmlmpc_models_gen::dynamics_fixture::{QUANTITIES, TOLERANCE};
-use gmlmpc_models_gen::verify_dynamics;
+use gmlmpc_models_gen::{verify_dynamics, verify_model};
 use serde_json::Value;
 
 fn root() -> PathBuf {
@@ -57,6 +57,22 @@ fn both_fixtures_pass_through_the_library() {
         assert_eq!(report.errors.len(), QUANTITIES.len());
         assert!(report.failures(TOLERANCE).is_empty(), "{report:?}");
     }
+}
+
+#[test]
+fn the_baked_tables_pass_too() {
+    use gmlmpc_core::robots::{MOBILE_IIWA14, MOBILE_PANDA};
+    for (model, robot) in [
+        (&MOBILE_IIWA14, "mobile_iiwa14"),
+        (&MOBILE_PANDA, "mobile_panda"),
+    ] {
+        let report = verify_model(model, &fixture(robot)).unwrap();
+        assert!(report.failures(TOLERANCE).is_empty(), "{report:?}");
+    }
+    let wrong = verify_model(&MOBILE_PANDA, &fixture("mobile_iiwa14")).unwrap_err();
+    assert!(wrong.to_string().ends_with(
+        "model.joint_names[3] is `iiwa_joint_1`, but joint 3 of mobile_panda is `panda_joint1`"
+    ));
 }
 
 #[test]

@@ -7,7 +7,7 @@ const LINK_INERTIAL: &str = r#"<inertial><origin xyz="0 0 0.1"/><mass value="2"/
       <inertia ixx="0.1" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.3"/></inertial>"#;
 
 /// A two-joint arm: world -j1 (revolute z)-> l1 -j2 (prismatic x)-> l2 -tip (fixed)-> ee.
-/// `{J1}` is the type of j1, `{L2}` the inertial of l2, `{EXTRA}` extra elements.
+/// `j1_type` is the type of j1, `l2_inertial` the `<inertial>` of l2, `extra` more elements.
 fn arm(j1_type: &str, l2_inertial: &str, extra: &str) -> String {
     format!(
         r#"<?xml version="1.0"?>

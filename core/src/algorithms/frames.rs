@@ -23,7 +23,7 @@ pub fn frame_placement<const NV: usize>(
     frame_id: usize,
 ) -> Result<Se3, Error> {
     let f = frame_of(model, frame_id)?;
-    Ok(&data.omi[f.joint] * &Se3::from_placement(&f.placement))
+    Ok(data.omi[f.joint] * Se3::from_placement(&f.placement))
 }
 
 /// Expresses a world-frame spatial motion `m` of the frame's body at the frame.
@@ -31,10 +31,9 @@ pub fn frame_placement<const NV: usize>(
 fn express(m: &Motion, omf: &Se3, rf: ReferenceFrame) -> Motion {
     match rf {
         ReferenceFrame::World => *m,
-        ReferenceFrame::LocalWorldAligned => Motion::new(
-            m.linear + m.angular.cross(&omf.translation),
-            m.angular,
-        ),
+        ReferenceFrame::LocalWorldAligned => {
+            Motion::new(m.linear + m.angular.cross(&omf.translation), m.angular)
+        }
         ReferenceFrame::Local => Motion::new(
             omf.rotation
                 .tr_mul(&(m.linear + m.angular.cross(&omf.translation))),
@@ -53,7 +52,7 @@ pub fn frame_velocity<const NV: usize>(
     rf: ReferenceFrame,
 ) -> Result<Motion, Error> {
     let f = frame_of(model, frame_id)?;
-    let omf = &data.omi[f.joint] * &Se3::from_placement(&f.placement);
+    let omf = data.omi[f.joint] * Se3::from_placement(&f.placement);
     Ok(express(&data.ov[f.joint], &omf, rf))
 }
 
@@ -68,7 +67,7 @@ pub fn frame_classical_acceleration<const NV: usize>(
     rf: ReferenceFrame,
 ) -> Result<Motion, Error> {
     let f = frame_of(model, frame_id)?;
-    let omf = &data.omi[f.joint] * &Se3::from_placement(&f.placement);
+    let omf = data.omi[f.joint] * Se3::from_placement(&f.placement);
     let v = express(&data.ov[f.joint], &omf, rf);
     let mut a = express(&data.oa[f.joint], &omf, rf);
     a.linear += v.angular.cross(&v.linear);

@@ -25,7 +25,7 @@ pub fn frame_jacobian<'d, const NV: usize>(
 ) -> Result<&'d nalgebra::SMatrix<f64, 6, NV>, Error> {
     let f = frame_of(model, frame_id)?;
     forward_kinematics(model, data, q);
-    let omf = &data.omi[f.joint] * &Se3::from_placement(&f.placement);
+    let omf = data.omi[f.joint] * Se3::from_placement(&f.placement);
     let p = omf.translation;
     data.jacobian.fill(0.0);
     let mut next = Some(f.joint);

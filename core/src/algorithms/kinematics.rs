@@ -99,7 +99,7 @@ pub(crate) fn kinematic_step<const NV: usize>(
     let joint = &model.joints[i];
     let limi = joint_placement(joint, q);
     let omi = match joint.parent {
-        Some(p) => &data.omi[p] * &limi,
+        Some(p) => data.omi[p] * limi,
         None => limi,
     };
     data.limi[i] = limi;
@@ -119,7 +119,7 @@ pub fn forward_kinematics<const NV: usize>(
         let joint = &model.joints[i];
         let limi = joint_placement(joint, q[i]);
         data.omi[i] = match joint.parent {
-            Some(p) => &data.omi[p] * &limi,
+            Some(p) => data.omi[p] * limi,
             None => limi,
         };
         data.limi[i] = limi;
@@ -179,7 +179,10 @@ mod tests {
                         }
                     };
                     let got = joint_placement(&j, q);
-                    assert!((got.rotation - expected.rotation).amax() < 1e-14, "joint {n}");
+                    assert!(
+                        (got.rotation - expected.rotation).amax() < 1e-14,
+                        "joint {n}"
+                    );
                     assert!((got.translation - expected.translation).amax() < 1e-14);
                 }
             }

@@ -16,8 +16,7 @@ pub(crate) fn invert_mass_matrix<const NV: usize>(data: &mut Data<NV>) -> Result
         for k in 0..j {
             d -= l[(j, k)] * l[(j, k)];
         }
-        // `!(d > 0)` also rejects NaN.
-        if !(d > 0.0) {
+        if d.is_nan() || d <= 0.0 {
             return Err(Error::NotPositiveDefinite);
         }
         let djj = libm::sqrt(d);

@@ -81,9 +81,10 @@ fn rnea_impl<const NV: usize>(
 /// };
 /// let mut data = Data::new();
 /// let z = SVector::<f64, 1>::zeros();
-/// // Holding the horizontal arm takes m g l = 2 · 9.81 · 0.5 (about +y).
+/// // Gravity pulls the arm (along +x) down with a moment m g l = 2 · 9.81 · 0.5 about +y;
+/// // holding it takes the opposite torque.
 /// let tau = rnea(&ARM, &mut data, &z, &z, &z);
-/// assert!((tau[0] - 9.81).abs() < 1e-12);
+/// assert!((tau[0] + 9.81).abs() < 1e-12);
 /// ```
 pub fn rnea<'d, const NV: usize>(
     model: &Model<NV>,

@@ -59,22 +59,34 @@ impl fmt::Display for ModelError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ModelError::ParentOrder { joint } => {
-                write!(f, "joint {joint}: parent index must be smaller than the joint's")
+                write!(
+                    f,
+                    "joint {joint}: parent index must be smaller than the joint's"
+                )
             }
-            ModelError::AxisNotUnit { joint } => write!(f, "joint {joint}: axis is not a unit vector"),
-            ModelError::NonPositiveMass { joint } => write!(f, "joint {joint}: body mass is not positive"),
+            ModelError::AxisNotUnit { joint } => {
+                write!(f, "joint {joint}: axis is not a unit vector")
+            }
+            ModelError::NonPositiveMass { joint } => {
+                write!(f, "joint {joint}: body mass is not positive")
+            }
             ModelError::InertiaNotPositiveDefinite { joint } => write!(
                 f,
                 "joint {joint}: rotational inertia is not symmetric positive definite"
             ),
             ModelError::RotationNotOrthonormal { joint } => {
-                write!(f, "joint {joint}: placement rotation is not a proper rotation")
+                write!(
+                    f,
+                    "joint {joint}: placement rotation is not a proper rotation"
+                )
             }
             ModelError::InvalidLimits { joint } => write!(
                 f,
                 "joint {joint}: lower limit above upper, or negative velocity/effort limit"
             ),
-            ModelError::NonFinite { joint } => write!(f, "joint {joint}: a number is NaN or infinite"),
+            ModelError::NonFinite { joint } => {
+                write!(f, "joint {joint}: a number is NaN or infinite")
+            }
             ModelError::InvalidFrame { frame } => {
                 write!(f, "frame {frame}: unknown joint or bad placement")
             }
@@ -212,5 +224,82 @@ impl<const NV: usize> Model<NV> {
             k += 1;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::algorithms::test_model::TREE;
+    use crate::multibody::Frame;
+    use std::string::ToString;
+
+    #[test]
+    fn each_defect_is_reported() {
+        let check = |edit: &dyn Fn(&mut Model<5>), expected: ModelError| {
+            let mut m = TREE;
+            edit(&mut m);
+            assert_eq!(m.validate(), Err(expected));
+            assert!(!expected.to_string().is_empty());
+        };
+        check(
+            &|m| m.joints[2].parent = Some(2),
+            ModelError::ParentOrder { joint: 2 },
+        );
+        check(
+            &|m| {
+                m.joints[1].kind = JointKind::Revolute {
+                    axis: [0.0, 0.0, 2.0],
+                }
+            },
+            ModelError::AxisNotUnit { joint: 1 },
+        );
+        check(
+            &|m| m.joints[3].inertia.mass = 0.0,
+            ModelError::NonPositiveMass { joint: 3 },
+        );
+        check(
+            &|m| m.joints[4].inertia.inertia[2][2] = -0.1,
+            ModelError::InertiaNotPositiveDefinite { joint: 4 },
+        );
+        check(
+            &|m| m.joints[4].inertia.inertia[0][1] = 0.5,
+            ModelError::InertiaNotPositiveDefinite { joint: 4 },
+        );
+        check(
+            &|m| m.joints[0].placement.rotation[0][0] = -0.6,
+            ModelError::RotationNotOrthonormal { joint: 0 },
+        );
+        check(
+            &|m| m.joints[1].limits.lower = 3.0,
+            ModelError::InvalidLimits { joint: 1 },
+        );
+        check(
+            &|m| m.joints[1].limits.effort = -1.0,
+            ModelError::InvalidLimits { joint: 1 },
+        );
+        check(
+            &|m| m.joints[2].placement.translation[1] = f64::NAN,
+            ModelError::NonFinite { joint: 2 },
+        );
+        check(
+            &|m| m.gravity[2] = f64::INFINITY,
+            ModelError::NonFiniteGravity,
+        );
+        static BAD_FRAME: [Frame; 1] = [Frame {
+            name: "nowhere",
+            joint: 5,
+            placement: Placement::IDENTITY,
+        }];
+        check(
+            &|m| m.frames = &BAD_FRAME,
+            ModelError::InvalidFrame { frame: 0 },
+        );
+    }
+
+    #[test]
+    fn validate_is_const() {
+        const RESULT: Result<(), ModelError> = TREE.validate();
+        assert_eq!(RESULT, Ok(()));
     }
 }

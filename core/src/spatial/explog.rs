@@ -19,16 +19,12 @@ fn antisymmetric_vee(r: &Matrix3<f64>) -> Vector3<f64> {
     ) * 0.5
 }
 
-/// `(sin θ / θ, (1 − cos θ) / θ², (θ − sin θ) / θ³)` for `θ² = t2`, exact near zero.
+/// `(sin θ / θ, (1 − cos θ) / θ², (θ − sin θ) / θ³)`, by series near zero.
 #[inline(always)]
 fn rodrigues_coefficients(theta: f64) -> (f64, f64, f64) {
     let t2 = theta * theta;
     if theta < SMALL_ANGLE {
-        (
-            1.0 - t2 / 6.0,
-            0.5 - t2 / 24.0,
-            1.0 / 6.0 - t2 / 120.0,
-        )
+        (1.0 - t2 / 6.0, 0.5 - t2 / 24.0, 1.0 / 6.0 - t2 / 120.0)
     } else {
         let (s, c) = libm::sincos(theta);
         (s / theta, (1.0 - c) / t2, (theta - s) / (t2 * theta))
@@ -47,8 +43,10 @@ pub fn exp3(w: &Vector3<f64>) -> Matrix3<f64> {
 /// symmetric part of `R` and its sign from the antisymmetric part.
 pub fn log3(r: &Matrix3<f64>) -> Vector3<f64> {
     let cos = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
-    let theta = libm::acos(cos);
     let sin_axis = antisymmetric_vee(r);
+    // atan2 keeps θ accurate at both ends, where acos or asin alone lose digits.
+    let sin = sin_axis.norm();
+    let theta = libm::atan2(sin, cos);
     if theta < SMALL_ANGLE {
         // θ / sin θ ≈ 1 + θ²/6
         sin_axis * (1.0 + theta * theta / 6.0)
@@ -76,7 +74,7 @@ pub fn log3(r: &Matrix3<f64>) -> Vector3<f64> {
         }
         axis * theta
     } else {
-        sin_axis * (theta / libm::sin(theta))
+        sin_axis * (theta / sin)
     }
 }
 

@@ -129,12 +129,3 @@ impl Mul for Se3 {
         )
     }
 }
-
-impl Mul for &Se3 {
-    type Output = Se3;
-    /// Composition `aMb · bMc = aMc`.
-    #[inline(always)]
-    fn mul(self, o: &Se3) -> Se3 {
-        *self * *o
-    }
-}

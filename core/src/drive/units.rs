@@ -16,7 +16,7 @@
 //! Towards the drive, values are rounded to nearest and saturated to the integer's range
 //! (commands first to the configured limits); a non-finite input is [`UnitsError::NonFinite`],
 //! never a frame with a NaN turned into 0. Towards the controller, every integer has a finite
-//! image.
+//! image: [`JointScaling::new`] refuses a scaling under which one would not.
 
 use core::fmt;
 
@@ -127,9 +127,10 @@ fn non_negative(x: f64, p: Param) -> Result<(), UnitsError> {
     check(x.is_finite() && x >= 0.0, p)
 }
 
-/// A finite, non-zero factor (products of valid parameters can still overflow or underflow).
-fn factor(x: f64, p: Param) -> Result<f64, UnitsError> {
-    check(x.is_finite() && x != 0.0 && (1.0 / x).is_finite(), p).map(|()| x)
+/// A factor `x` (integer per SI unit) under which every integer up to `max` in magnitude has a
+/// finite SI image (products of valid parameters can still overflow or underflow).
+fn factor(x: f64, max: f64, p: Param) -> Result<f64, UnitsError> {
+    check(x.is_finite() && x != 0.0 && (max / x).is_finite(), p).map(|()| x)
 }
 
 /// `x` rounded to nearest and saturated to `[lo, hi]`.
@@ -161,18 +162,31 @@ impl JointScaling {
             Axis::Prismatic => 1.0,
         };
         let g = params.gear_ratio;
-        Ok(JointScaling {
+        let (i32_max, i16_max) = (f64::from(i32::MAX) + 1.0, f64::from(i16::MAX) + 1.0);
+        let scaling = JointScaling {
             params,
-            increments_per_unit: factor(sign * params.resolution * g / turn, Param::Resolution)?,
+            increments_per_unit: factor(
+                sign * params.resolution * g / turn,
+                i32_max,
+                Param::Resolution,
+            )?,
             velocity_units_per_unit: factor(
                 sign * params.velocity_resolution * g / turn,
+                i32_max,
                 Param::VelocityResolution,
             )?,
             per_mille_per_unit: factor(
                 sign * 1.0e6 / (g * params.rated_torque),
+                i16_max,
                 Param::RatedTorque,
             )?,
-        })
+        };
+        // Positions are monotonic in the increments: the extremes bound every image.
+        check(
+            scaling.position(i32::MIN).is_finite() && scaling.position(i32::MAX).is_finite(),
+            Param::Offset,
+        )?;
+        Ok(scaling)
     }
 
     /// The parameters this scaling was built from.
@@ -370,7 +384,8 @@ mod tests {
             }),
             Some(UnitsError::InvalidScaling(Param::VelocityLimit))
         );
-        // Products that overflow are refused too.
+        // Products that overflow are refused too, and so are scalings under which some integer
+        // has an infinite image.
         assert_eq!(
             bad(ScalingParams {
                 resolution: 1e300,
@@ -378,6 +393,22 @@ mod tests {
                 ..j
             }),
             Some(UnitsError::InvalidScaling(Param::Resolution))
+        );
+        assert_eq!(
+            bad(ScalingParams {
+                resolution: 1e-300,
+                gear_ratio: 1e-10,
+                ..j
+            }),
+            Some(UnitsError::InvalidScaling(Param::Resolution))
+        );
+        assert_eq!(
+            bad(ScalingParams {
+                resolution: 1e-290,
+                offset: f64::MAX,
+                ..j
+            }),
+            Some(UnitsError::InvalidScaling(Param::Offset))
         );
     }
 }

@@ -59,10 +59,11 @@ fuzz_target!(|input: &[u8]| {
     if let Some((f, node)) = frame(input) {
         let _ = CobId::of_frame(&f);
         let _ = Nmt::decode(&f);
-        let _ = Heartbeat::decode(&f);
-        let _ = Heartbeat::decode_from(node, &f);
+        let _ = Heartbeat::decode_any(&f);
+        let _ = Heartbeat::decode(node, &f);
         let _ = Sync::decode(&f);
-        let _ = Emergency::decode(&f);
+        let _ = Emergency::decode_any(&f);
+        let _ = Emergency::decode(node, &f);
         let _ = SdoRequest::decode(node, &f);
         let _ = SdoRequest::decode_any(&f);
         let _ = SdoResponse::decode(node, &f);

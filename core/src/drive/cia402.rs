@@ -2,18 +2,27 @@
 //! state machine, from the master's side (which controlword next) and from the drive's side
 //! (which state after a controlword), so that a virtual drive and the master share one table.
 //!
-//! ```text
-//!              ┌──────────────────── Fault ◄── Fault reaction active ◄── (any state, on error)
-//!     fault    │ 15 (0x80 rising edge)
-//!     reset    ▼
-//! Not ready ─1─► Switch on disabled ─2 (0x06)─► Ready to switch on ─3 (0x07)─► Switched on
-//!                  ▲   ▲    ▲  7 (0x00/0x02)         │  ▲                 10 │   │ 4 (0x0F)
-//!                  │   │    └────────────────────────┘  └── 6 (0x06) ───────┘   ▼
-//!                  │   └── 9 (0x00) ───────────────────────────────── Operation enabled
-//!                  └── 12 (0x00) ── Quick stop active ◄──────────── 11 (0x02) ──┘  ▲
-//!                                         └────────────── 16 (0x0F) ───────────────┘
-//! ```
-//! (8: operation enabled → ready to switch on on 0x06; 5: → switched on on 0x07.)
+//! The commanded transitions (CiA 402 power state machine, numbered as there):
+//!
+//! | # | from | command (controlword) | to |
+//! |---|---|---|---|
+//! | 2 | switch on disabled | shutdown (0x06) | ready to switch on |
+//! | 3 | ready to switch on | switch on (0x07) | switched on |
+//! | 3 + 4 | ready to switch on | enable operation (0x0F) | operation enabled |
+//! | 4 | switched on | enable operation (0x0F) | operation enabled |
+//! | 5 | operation enabled | disable operation (0x07) | switched on |
+//! | 6 | switched on | shutdown (0x06) | ready to switch on |
+//! | 7 | ready to switch on | disable voltage (0x00) or quick stop (0x02) | switch on disabled |
+//! | 8 | operation enabled | shutdown (0x06) | ready to switch on |
+//! | 9 | operation enabled | disable voltage (0x00) | switch on disabled |
+//! | 10 | switched on | disable voltage (0x00) or quick stop (0x02) | switch on disabled |
+//! | 11 | operation enabled | quick stop (0x02) | quick stop active |
+//! | 12 | quick stop active | disable voltage (0x00) | switch on disabled |
+//! | 15 | fault | fault reset (rising edge of bit 7, 0x80) | switch on disabled |
+//! | 16 | quick stop active | enable operation (0x0F) | operation enabled |
+//!
+//! The drive makes the others on its own: 0–1 not ready → switch on disabled after its
+//! self-test, 13 any state → fault reaction active on an error, 14 → fault when the reaction ends.
 
 use core::fmt;
 

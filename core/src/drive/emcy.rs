@@ -8,7 +8,7 @@
 use embedded_can::Frame;
 
 use super::DecodeError;
-use super::cob_id::{Function, NodeId, node_of};
+use super::cob_id::{Function, NodeId, expect_node, node_of};
 use super::frame::{CanFrame, exact};
 
 /// The error register 0x1001, one bit per error class (bit 6 is reserved).
@@ -116,9 +116,19 @@ impl Emergency {
         )
     }
 
+    /// Decodes the emergency message of `node`, refusing other nodes' with
+    /// [`DecodeError::WrongNode`].
+    pub fn decode(node: NodeId, frame: &impl Frame) -> Result<Self, DecodeError> {
+        Self::from_payload(node, expect_node(frame, Function::Emcy, node)?)
+    }
+
     /// Decodes the emergency message of any node.
-    pub fn decode(frame: &impl Frame) -> Result<Self, DecodeError> {
+    pub fn decode_any(frame: &impl Frame) -> Result<Self, DecodeError> {
         let (node, data) = node_of(frame, Function::Emcy)?;
+        Self::from_payload(node, data)
+    }
+
+    fn from_payload(node: NodeId, data: &[u8]) -> Result<Self, DecodeError> {
         let b = exact::<8>(data)?;
         Ok(Emergency {
             node,
@@ -139,7 +149,7 @@ mod tests {
         // register 0x03 (generic + current), manufacturer bytes 1..5 →
         // 0x085 [0x10, 0x23, 0x03, 1, 2, 3, 4, 5].
         let f = CanFrame::encoded(0x085, &[0x10, 0x23, 0x03, 1, 2, 3, 4, 5]);
-        let e = Emergency::decode(&f).unwrap();
+        let e = Emergency::decode_any(&f).unwrap();
         assert_eq!(e.node.get(), 5);
         assert_eq!(e.code, 0x2310);
         assert!(
@@ -161,7 +171,7 @@ mod tests {
     fn code_zero_means_cleared() {
         // "Error reset or no error": code 0x0000, register 0.
         let f = CanFrame::encoded(0x0FF, &[0, 0, 0, 0, 0, 0, 0, 0]);
-        let e = Emergency::decode(&f).unwrap();
+        let e = Emergency::decode_any(&f).unwrap();
         assert!(e.is_cleared());
         assert_eq!(e.class(), ErrorClass::NoError);
         assert_eq!(e.node.get(), 127);
@@ -196,12 +206,24 @@ mod tests {
     fn malformed_emergencies_are_refused() {
         let f = CanFrame::encoded(0x085, &[0x10, 0x23, 0x03]);
         assert!(matches!(
-            Emergency::decode(&f),
+            Emergency::decode_any(&f),
             Err(DecodeError::Length { .. })
         ));
+        let f = CanFrame::encoded(0x086, &[0; 8]);
+        assert_eq!(
+            Emergency::decode(NodeId::new(5).unwrap(), &f),
+            Err(DecodeError::WrongNode {
+                expected: 5,
+                found: 6
+            })
+        );
+        assert_eq!(
+            Emergency::decode(NodeId::new(6).unwrap(), &f).map(|e| e.code),
+            Ok(0)
+        );
         let f = CanFrame::encoded(0x080, &[0; 8]);
         assert!(matches!(
-            Emergency::decode(&f),
+            Emergency::decode_any(&f),
             Err(DecodeError::WrongFunction { .. })
         ));
     }

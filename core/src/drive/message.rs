@@ -46,8 +46,8 @@ impl Message {
             CobId::Nmt => Message::Nmt(Nmt::decode(frame)?),
             CobId::Sync => Message::Sync(Sync::decode(frame)?),
             CobId::Node(function, node) => match function {
-                Function::Emcy => Message::Emergency(Emergency::decode(frame)?),
-                Function::Heartbeat => Message::Heartbeat(Heartbeat::decode_from(node, frame)?),
+                Function::Emcy => Message::Emergency(Emergency::decode(node, frame)?),
+                Function::Heartbeat => Message::Heartbeat(Heartbeat::decode(node, frame)?),
                 Function::SdoRx => Message::SdoRequest(node, SdoRequest::decode(node, frame)?),
                 Function::SdoTx => Message::SdoResponse(node, SdoResponse::decode(node, frame)?),
                 Function::Rpdo(PdoNum::Pdo1)

@@ -137,13 +137,13 @@ impl Heartbeat {
     }
 
     /// Decodes the heartbeat of any node.
-    pub fn decode(frame: &impl Frame) -> Result<Self, DecodeError> {
+    pub fn decode_any(frame: &impl Frame) -> Result<Self, DecodeError> {
         let (node, data) = node_of(frame, Function::Heartbeat)?;
         Self::from_payload(node, data)
     }
 
     /// Decodes the heartbeat of `node`, refusing other nodes' with [`DecodeError::WrongNode`].
-    pub fn decode_from(node: NodeId, frame: &impl Frame) -> Result<Self, DecodeError> {
+    pub fn decode(node: NodeId, frame: &impl Frame) -> Result<Self, DecodeError> {
         let data = expect_node(frame, Function::Heartbeat, node)?;
         Self::from_payload(node, data)
     }
@@ -233,17 +233,17 @@ mod tests {
                 embedded_can::Id::Standard(super::super::frame::standard_id(0x705))
             );
             assert_eq!(f.data(), &[byte]);
-            assert_eq!(Heartbeat::decode(&f), Ok(hb));
-            assert_eq!(Heartbeat::decode_from(node(5), &f), Ok(hb));
+            assert_eq!(Heartbeat::decode_any(&f), Ok(hb));
+            assert_eq!(Heartbeat::decode(node(5), &f), Ok(hb));
         }
         let f = CanFrame::encoded(0x705, &[0x85]);
         assert_eq!(
-            Heartbeat::decode(&f),
+            Heartbeat::decode_any(&f),
             Err(DecodeError::UnknownNmtState(0x85))
         );
         let f = CanFrame::encoded(0x706, &[0x05]);
         assert_eq!(
-            Heartbeat::decode_from(node(5), &f),
+            Heartbeat::decode(node(5), &f),
             Err(DecodeError::WrongNode {
                 expected: 5,
                 found: 6

@@ -1,6 +1,8 @@
 //! Object-dictionary addresses (index, sub-index) the master reads and writes: the CiA 402 drive
 //! objects of the profile subset and the CiA 301 communication objects it configures.
 
+use super::cob_id::NodeId;
+
 /// An entry of a device's object dictionary.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Object {
@@ -62,8 +64,8 @@ pub const fn consumer_heartbeat_time(n: u8) -> Object {
 }
 
 /// The value of a 0x1016 entry: watch `node`'s heartbeat with timeout `time_ms`.
-pub const fn consumer_heartbeat_value(node: u8, time_ms: u16) -> u32 {
-    ((node as u32) << 16) | time_ms as u32
+pub const fn consumer_heartbeat_value(node: NodeId, time_ms: u16) -> u32 {
+    ((node.get() as u32) << 16) | time_ms as u32
 }
 
 #[cfg(test)]
@@ -73,7 +75,10 @@ mod tests {
     #[test]
     fn consumer_heartbeat_entry_packs_node_and_time() {
         // CiA 301 0x1016: bits 16–23 node id, bits 0–15 heartbeat time in ms.
-        assert_eq!(consumer_heartbeat_value(5, 100), 0x0005_0064);
+        assert_eq!(
+            consumer_heartbeat_value(NodeId::new(5).unwrap(), 100),
+            0x0005_0064
+        );
         assert_eq!(consumer_heartbeat_time(1), Object::new(0x1016, 1));
     }
 }

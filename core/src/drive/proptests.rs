@@ -97,15 +97,16 @@ fn any_frame() -> impl Strategy<Value = CanFrame> {
 }
 
 /// Runs every decoder of the module on `frame`, for `node`; returns how many accepted it.
-pub(crate) fn decode_all(frame: &CanFrame, node: NodeId) -> usize {
+fn decode_all(frame: &CanFrame, node: NodeId) -> usize {
     let oks = [
         CobId::of_frame(frame).is_ok(),
         Message::decode(frame).is_ok(),
         Nmt::decode(frame).is_ok(),
-        Heartbeat::decode(frame).is_ok(),
-        Heartbeat::decode_from(node, frame).is_ok(),
+        Heartbeat::decode_any(frame).is_ok(),
+        Heartbeat::decode(node, frame).is_ok(),
         Sync::decode(frame).is_ok(),
-        Emergency::decode(frame).is_ok(),
+        Emergency::decode_any(frame).is_ok(),
+        Emergency::decode(node, frame).is_ok(),
         SdoRequest::decode(node, frame).is_ok(),
         SdoRequest::decode_any(frame).is_ok(),
         SdoResponse::decode(node, frame).is_ok(),
@@ -129,8 +130,8 @@ proptest! {
     #[test]
     fn heartbeat_round_trips(node in node(), state in nmt_state()) {
         let m = Heartbeat { node, state };
-        prop_assert_eq!(Heartbeat::decode(&m.encode()), Ok(m));
-        prop_assert_eq!(Heartbeat::decode_from(node, &m.encode()), Ok(m));
+        prop_assert_eq!(Heartbeat::decode_any(&m.encode()), Ok(m));
+        prop_assert_eq!(Heartbeat::decode(node, &m.encode()), Ok(m));
         prop_assert_eq!(Message::decode(&m.encode()), Ok(Message::Heartbeat(m)));
     }
 
@@ -144,7 +145,8 @@ proptest! {
     #[test]
     fn emergency_round_trips(node in node(), code: u16, register: u8, manufacturer: [u8; 5]) {
         let m = Emergency { node, code, register: ErrorRegister(register), manufacturer };
-        prop_assert_eq!(Emergency::decode(&m.encode()), Ok(m));
+        prop_assert_eq!(Emergency::decode_any(&m.encode()), Ok(m));
+        prop_assert_eq!(Emergency::decode(node, &m.encode()), Ok(m));
         prop_assert_eq!(Message::decode(&m.encode()), Ok(Message::Emergency(m)));
     }
 
@@ -201,12 +203,13 @@ proptest! {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(20_000))]
 
-    /// No decoder panics on any frame; frames that `Message::decode` accepts re-encode to
-    /// themselves (the decoders accept nothing they cannot write back).
+    /// No decoder panics on any frame; none accepts a frame outside the pre-defined connection
+    /// set; frames that `Message::decode` accepts re-encode to themselves (the decoders accept
+    /// nothing they cannot write back).
     #[test]
     fn no_decoder_panics(frame in any_frame(), node in node()) {
         let accepted = decode_all(&frame, node);
-        prop_assert!(accepted <= 15);
+        prop_assert!(CobId::of_frame(&frame).is_ok() || accepted == 0);
         if let Ok(m) = Message::decode(&frame) {
             let again = match m {
                 Message::Nmt(x) => Some(x.encode()),

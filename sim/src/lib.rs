@@ -1,1 +1,8 @@
-//! Plant simulator, tasks and experiments of gmL-MPC (issues 5 and 6): not built yet; this crate only reserves its place in the workspace.
+//! # gmlmpc-sim
+//!
+//! The simulated world of gmL-MPC: [`plant`], the mobile manipulator integrated at 1 kHz or
+//! faster with the true environment behind its end effector (payload, cube on a frictional
+//! floor, door on a hinge), which the controller does not know. The tasks and the paper's
+//! experiments build on it (issues 5 and 6).
+
+pub mod plant;

@@ -1,0 +1,477 @@
+//! The plant: the mobile manipulator and the true environment behind its end effector, which
+//! the controller does not know (DESIGN.md, "The plant"; the paper's section III).
+//!
+//! # Integration
+//!
+//! Semi-implicit (symplectic) Euler at a fixed substep `h ≤ dt` (1 ms by default):
+//! `v ← v + h q̈(q, v, τ, f_ext)`, `q ← q + h v`, with `q̈` from the articulated-body algorithm
+//! ([`aba_fext`]), and the same scheme for the cube and the door. Chosen over RK4 because
+//! (i) the friction of the cube and the door is the set-valued Coulomb law, integrated
+//! implicitly inside the step (exact stiction with no regularising velocity); a non-smooth
+//! right-hand side takes RK4's order away, and a stiff regularisation would need a far
+//! smaller step; (ii) for the conservative parts its energy error stays bounded and first
+//! order in `h` instead of growing, checked by the energy tests; (iii) one ABA per substep
+//! instead of four. The stiff coupling spring is inside its stability region at 1 kHz (see
+//! [`Coupling`]).
+//!
+//! # Zero-order hold
+//!
+//! [`Plant::step`] holds one torque command for a duration, split into equal substeps no
+//! longer than [`PlantConfig::dt`]; [`Plant::hold`] does so for one control period
+//! (1/150 s by default). The command is clamped to each joint's effort limit first (a limit
+//! ≤ 0 in the model means none).
+//!
+//! # Coupling to the environment
+//!
+//! The environment acts on the robot through a force `f` (world axes) at the origin of the
+//! `ee` frame — the payload instead enters the plant-side model as extra inertia of the
+//! end-effector body (exact; see [`Environment::Payload`]). The algorithms take external
+//! forces per joint in the joint's LOCAL frame, so with `oMj` the world placement of the
+//! joint `j` carrying `ee` and `p` the `ee` origin in the world, the plant passes
+//! `fext[j] = oMj⁻¹ · (f, p × f)`: the world-origin spatial force `(f, p × f)` moved into the
+//! joint frame (`Se3::act_inv_force`), every other `fext` zero. The equal and opposite force
+//! `−f` acts on the cube's grasp point or the door's handle.
+//!
+//! # Example
+//!
+//! ```
+//! use gmlmpc_core::robots::MOBILE_IIWA14;
+//! use gmlmpc_sim::plant::{Environment, Plant, RobotState};
+//! use nalgebra::SVector;
+//!
+//! let x0 = RobotState { q: SVector::from([0.0, 0.0, 0.0, 0.0, 0.5, 0.0, -1.2, 0.0, 0.8, 0.0]),
+//!                       v: SVector::zeros() };
+//! let env = Environment::Door { mass: 5.0, damping: 2.5, stiffness: 12.0, mu: 0.0 };
+//! let mut plant = Plant::new(&MOBILE_IIWA14, env, &x0)?;
+//! let tau = plant.gravity_torque()?; // hold the arm against gravity
+//! for _ in 0..15 {
+//!     plant.hold(&tau)?;             // one 150 Hz control period at 1 kHz
+//! }
+//! let y = plant.measure();           // what the controller sees
+//! assert!((plant.time() - 0.1).abs() < 1e-12 && y.q.iter().all(|x| x.is_finite()));
+//! assert!(plant.door_angle().unwrap().abs() < 0.01);
+//! # Ok::<(), gmlmpc_sim::plant::PlantError>(())
+//! ```
+
+mod config;
+mod cube;
+mod door;
+mod error;
+mod payload;
+mod sensor;
+#[cfg(test)]
+mod tests;
+
+pub use config::{Coupling, DoorGeometry, Environment, PlantConfig, SensorNoise};
+pub use cube::CUBE_EDGE;
+pub use door::{DOOR_HEIGHT, DOOR_THICKNESS, DOOR_WIDTH};
+pub use error::PlantError;
+pub use payload::PAYLOAD_EDGE;
+
+use gmlmpc_core::algorithms::{
+    ReferenceFrame, aba_fext, crba, forward_kinematics, forward_kinematics_acc, frame_placement,
+    frame_velocity, generalized_gravity,
+};
+use gmlmpc_core::multibody::{Data, Model};
+use gmlmpc_core::spatial::Force;
+use nalgebra::{SVector, Vector2, Vector3};
+
+use cube::Cube;
+use door::Door;
+use sensor::Sensor;
+
+/// The robot's joint positions and velocities.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobotState<const NV: usize> {
+    /// Joint positions (rad or m), URDF order, base first.
+    pub q: SVector<f64, NV>,
+    /// Joint velocities (rad/s or m/s).
+    pub v: SVector<f64, NV>,
+}
+
+/// What the robot's sensors report (see [`SensorNoise`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measurement<const NV: usize> {
+    /// Simulated time of the measurement (s).
+    pub time: f64,
+    /// Measured joint positions.
+    pub q: SVector<f64, NV>,
+    /// Measured joint velocities.
+    pub v: SVector<f64, NV>,
+}
+
+/// Mechanical energy of the plant (J), potential energies relative to the world origin and
+/// the environment's rest state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Energy {
+    /// `½ vᵀ M(q) v` of the robot (payload included).
+    pub robot_kinetic: f64,
+    /// `−Σ m_i gᵀ c_i` over the robot's bodies (payload included).
+    pub robot_potential: f64,
+    /// Kinetic energy of the cube or the door, the door's hinge spring and the coupling spring.
+    pub environment: f64,
+}
+
+impl Energy {
+    /// The total.
+    pub fn total(&self) -> f64 {
+        self.robot_kinetic + self.robot_potential + self.environment
+    }
+}
+
+/// The external force of the algorithms' convention (spatial force on joint `j`'s body, in
+/// its LOCAL frame) for a force `f` in world axes applied at the world point `p`:
+/// `oMj⁻¹ · (f, p × f)`. Needs the joint placements `data.omi` at the current `q`.
+fn point_force_in_joint<const NV: usize>(
+    data: &Data<NV>,
+    j: usize,
+    p: &Vector3<f64>,
+    f: &Vector3<f64>,
+) -> Force {
+    data.omi[j].act_inv_force(&Force::new(*f, p.cross(f)))
+}
+
+/// The true environment's state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum World {
+    /// Nothing coupled (free motion or a payload, which lives in the model).
+    Free,
+    Cube(Cube),
+    /// The door and whether the end effector holds it.
+    Door(Door, bool),
+}
+
+/// The simulated robot and its environment (see the [module](self) documentation).
+#[derive(Clone, Debug)]
+pub struct Plant<const NV: usize> {
+    /// Plant-side model: the robot plus the payload, if any.
+    model: Model<NV>,
+    data: Box<Data<NV>>,
+    config: PlantConfig,
+    environment: Environment,
+    ee: usize,
+    gravity: f64,
+    state: RobotState<NV>,
+    world: World,
+    time: f64,
+    fext: [Force; NV],
+    wrench: Force,
+    applied: SVector<f64, NV>,
+    sensor: Option<Sensor>,
+}
+
+impl<const NV: usize> Plant<NV> {
+    /// A plant of `model` (which must have an `ee` frame) in `environment`, starting at `x0`,
+    /// with the default [`PlantConfig`].
+    pub fn new(
+        model: &Model<NV>,
+        environment: Environment,
+        x0: &RobotState<NV>,
+    ) -> Result<Self, PlantError> {
+        Self::with_config(model, environment, x0, PlantConfig::default())
+    }
+
+    /// A plant with explicit settings. The cube or door is placed from the end effector's
+    /// initial position (see [`PlantConfig::cube_offset`], [`DoorGeometry`]), so the coupling
+    /// spring starts at rest.
+    pub fn with_config(
+        model: &Model<NV>,
+        environment: Environment,
+        x0: &RobotState<NV>,
+        config: PlantConfig,
+    ) -> Result<Self, PlantError> {
+        model.validate().map_err(PlantError::Model)?;
+        config.validate()?;
+        environment.validate()?;
+        if !(x0.q.iter().chain(x0.v.iter()).all(|x| x.is_finite())) {
+            return Err(PlantError::NonFiniteState);
+        }
+        let ee = model.frame_index("ee").ok_or(PlantError::NoEndEffector)?;
+        let model = match environment {
+            Environment::Payload { mass } if mass > 0.0 => payload::with_payload(model, ee, mass),
+            _ => *model,
+        };
+        let gravity = (-model.gravity[2]).max(0.0);
+        let mut data = Box::new(Data::new());
+        forward_kinematics(&model, &mut data, &x0.q);
+        let p = frame_placement(&model, &data, ee)?.translation;
+        let grasp = Vector2::new(p.x, p.y);
+        let world = match environment {
+            Environment::None | Environment::Payload { .. } => World::Free,
+            Environment::Cube { mass, mu } => {
+                let offset = Vector2::from(config.cube_offset);
+                World::Cube(Cube {
+                    mass,
+                    mu,
+                    position: grasp + offset,
+                    velocity: Vector2::zeros(),
+                    grasp: -offset,
+                })
+            }
+            Environment::Door {
+                mass,
+                damping,
+                stiffness,
+                mu,
+            } => {
+                let g = &config.door;
+                let (s, c) = (g.closed_direction + g.initial_angle).sin_cos();
+                let door = Door {
+                    inertia: Door::hinge_inertia(mass),
+                    damping,
+                    stiffness,
+                    friction_torque: mu * mass * gravity * DOOR_WIDTH / 2.0,
+                    hinge: grasp - Vector2::new(c, s) * g.handle_radius,
+                    closed_direction: g.closed_direction,
+                    handle_radius: g.handle_radius,
+                    angle: g.initial_angle,
+                    rate: 0.0,
+                };
+                World::Door(door, g.held)
+            }
+        };
+        Ok(Plant {
+            model,
+            data,
+            config,
+            environment,
+            ee,
+            gravity,
+            state: *x0,
+            world,
+            time: 0.0,
+            fext: [Force::ZERO; NV],
+            wrench: Force::ZERO,
+            applied: SVector::zeros(),
+            sensor: config.noise.map(Sensor::new),
+        })
+    }
+
+    /// Holds `tau_cmd` (clamped to the effort limits) for `duration` seconds, in equal
+    /// substeps no longer than [`PlantConfig::dt`]. On `Err` the state is the one before the
+    /// call.
+    pub fn step(&mut self, tau_cmd: &SVector<f64, NV>, duration: f64) -> Result<(), PlantError> {
+        if let Some(joint) = tau_cmd.iter().position(|t| !t.is_finite()) {
+            return Err(PlantError::NonFiniteCommand { joint });
+        }
+        if !(duration.is_finite() && duration >= 0.0) {
+            return Err(PlantError::InvalidDuration);
+        }
+        let tau = self.clamp(tau_cmd);
+        let n = (duration / self.config.dt - 1e-9).ceil().max(0.0) as usize;
+        if n == 0 {
+            return Ok(());
+        }
+        let h = duration / n as f64;
+        let saved = (self.state, self.world, self.time, self.wrench, self.applied);
+        self.applied = tau;
+        for k in 1..=n {
+            if let Err(e) = self.substep(&tau, h) {
+                (self.state, self.world, self.time, self.wrench, self.applied) = saved;
+                return Err(e);
+            }
+            // Count the time by substeps, not by sums of `h`, to keep it exact over long runs.
+            self.time = saved.2 + h * k as f64;
+            if !self.is_sane() {
+                let time = self.time;
+                (self.state, self.world, self.time, self.wrench, self.applied) = saved;
+                return Err(PlantError::Diverged { time });
+            }
+        }
+        Ok(())
+    }
+
+    /// Holds `tau_cmd` for one control period ([`PlantConfig::control_period`]).
+    pub fn hold(&mut self, tau_cmd: &SVector<f64, NV>) -> Result<(), PlantError> {
+        self.step(tau_cmd, self.config.control_period)
+    }
+
+    /// The command clamped to the effort limits.
+    fn clamp(&self, tau: &SVector<f64, NV>) -> SVector<f64, NV> {
+        SVector::from_fn(|i, _| {
+            let e = self.model.joints[i].limits.effort;
+            if e > 0.0 { tau[i].clamp(-e, e) } else { tau[i] }
+        })
+    }
+
+    /// One semi-implicit Euler substep of the robot and its environment.
+    fn substep(&mut self, tau: &SVector<f64, NV>, h: f64) -> Result<(), PlantError> {
+        let RobotState { q, v } = self.state;
+        forward_kinematics_acc(&self.model, &mut self.data, &q, &v, &SVector::zeros());
+        let p = frame_placement(&self.model, &self.data, self.ee)?.translation;
+        let pv = frame_velocity(
+            &self.model,
+            &self.data,
+            self.ee,
+            ReferenceFrame::LocalWorldAligned,
+        )?
+        .linear;
+        let f = self.coupling_force(&p, &pv);
+        let j = self.model.frames[self.ee].joint;
+        self.fext[j] = point_force_in_joint(&self.data, j, &p, &f);
+        self.wrench = Force::new(f, Vector3::zeros());
+        let ddq = *aba_fext(&self.model, &mut self.data, &q, &v, tau, &self.fext);
+        let v = v + ddq * h;
+        self.state = RobotState { q: q + v * h, v };
+        let reaction = -Vector2::new(f.x, f.y);
+        match &mut self.world {
+            World::Free => {}
+            World::Cube(cube) => cube.step(reaction, self.gravity, h),
+            World::Door(door, _) => door.step(reaction, h),
+        }
+        Ok(())
+    }
+
+    /// The force of the environment on the end effector (world axes) for an end effector at
+    /// `p` moving at `pv`.
+    fn coupling_force(&self, p: &Vector3<f64>, pv: &Vector3<f64>) -> Vector3<f64> {
+        let (a, va) = match &self.world {
+            World::Cube(cube) => cube.anchor(),
+            World::Door(door, true) => door.anchor(),
+            World::Free | World::Door(_, false) => return Vector3::zeros(),
+        };
+        let c = &self.config.coupling;
+        let f = -(Vector2::new(p.x, p.y) - a) * c.stiffness
+            - (Vector2::new(pv.x, pv.y) - va) * c.damping;
+        Vector3::new(f.x, f.y, 0.0)
+    }
+
+    /// Finite and within the divergence bound.
+    fn is_sane(&self) -> bool {
+        let s = &self.state;
+        let robot = s.q.iter().all(|x| x.is_finite())
+            && s.v
+                .iter()
+                .all(|x| x.is_finite() && x.abs() <= self.config.max_speed);
+        let world = match &self.world {
+            World::Free => true,
+            World::Cube(c) => {
+                c.position.iter().all(|x| x.is_finite())
+                    && c.velocity
+                        .iter()
+                        .all(|x| x.is_finite() && x.abs() <= self.config.max_speed)
+            }
+            World::Door(d, _) => {
+                d.angle.is_finite() && d.rate.is_finite() && d.rate.abs() <= self.config.max_speed
+            }
+        };
+        robot && world
+    }
+
+    /// The measured joint state: the true one with the configured noise and quantisation.
+    pub fn measure(&mut self) -> Measurement<NV> {
+        let RobotState { q, v } = self.state;
+        let (q, v) = match &mut self.sensor {
+            Some(s) => s.measure(&q, &v),
+            None => (q, v),
+        };
+        Measurement {
+            time: self.time,
+            q,
+            v,
+        }
+    }
+
+    /// Simulated time (s).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The true robot state.
+    pub fn state(&self) -> &RobotState<NV> {
+        &self.state
+    }
+
+    /// The environment being simulated.
+    pub fn environment(&self) -> &Environment {
+        &self.environment
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &PlantConfig {
+        &self.config
+    }
+
+    /// The plant-side model (the robot plus the payload, if any): the truth, not for the
+    /// controller.
+    pub fn model(&self) -> &Model<NV> {
+        &self.model
+    }
+
+    /// The torque applied during the last step (the command after clamping).
+    pub fn applied_torque(&self) -> &SVector<f64, NV> {
+        &self.applied
+    }
+
+    /// The wrench the environment applied to the end effector in the last substep, at the
+    /// `ee` origin in world axes (LOCAL_WORLD_ALIGNED; linear force first, then the moment,
+    /// which is zero for a point contact). Zero for free motion and a payload.
+    pub fn contact_wrench(&self) -> &Force {
+        &self.wrench
+    }
+
+    /// Centre position (m) and velocity (m/s) of the cube on the floor, with a cube.
+    pub fn cube_state(&self) -> Option<([f64; 2], [f64; 2])> {
+        match &self.world {
+            World::Cube(c) => Some((c.position.into(), c.velocity.into())),
+            _ => None,
+        }
+    }
+
+    /// Door opening angle θ (rad), with a door.
+    pub fn door_angle(&self) -> Option<f64> {
+        match &self.world {
+            World::Door(d, _) => Some(d.angle),
+            _ => None,
+        }
+    }
+
+    /// Door opening rate θ̇ (rad/s), with a door.
+    pub fn door_rate(&self) -> Option<f64> {
+        match &self.world {
+            World::Door(d, _) => Some(d.rate),
+            _ => None,
+        }
+    }
+
+    /// The generalized gravity `g(q)` of the plant-side model at the current state: the torque
+    /// that holds the robot (with its payload) still in free space.
+    pub fn gravity_torque(&mut self) -> Result<SVector<f64, NV>, PlantError> {
+        Ok(*generalized_gravity(
+            &self.model,
+            &mut self.data,
+            &self.state.q,
+        ))
+    }
+
+    /// Mechanical energy of the robot and its environment, for checks: with no damping,
+    /// friction or torque it is conserved by the true dynamics.
+    pub fn energy(&mut self) -> Result<Energy, PlantError> {
+        let RobotState { q, v } = self.state;
+        let kinetic = 0.5 * v.dot(&(crba(&self.model, &mut self.data, &q) * v));
+        forward_kinematics(&self.model, &mut self.data, &q);
+        let g = Vector3::from(self.model.gravity);
+        let potential: f64 = (0..NV)
+            .map(|i| {
+                let b = &self.model.joints[i].inertia;
+                let c = self.data.omi[i].act_point(&Vector3::from(b.com));
+                -b.mass * g.dot(&c)
+            })
+            .sum();
+        let p = frame_placement(&self.model, &self.data, self.ee)?.translation;
+        let spring = |a: Vector2<f64>| {
+            0.5 * self.config.coupling.stiffness * (Vector2::new(p.x, p.y) - a).norm_squared()
+        };
+        let environment = match &self.world {
+            World::Free => 0.0,
+            World::Cube(c) => c.energy() + spring(c.anchor().0),
+            World::Door(d, true) => d.energy() + spring(d.anchor().0),
+            World::Door(d, false) => d.energy(),
+        };
+        Ok(Energy {
+            robot_kinetic: kinetic,
+            robot_potential: potential,
+            environment,
+        })
+    }
+}

@@ -3,15 +3,17 @@
 //!
 //! # Integration
 //!
-//! Semi-implicit (symplectic) Euler at a fixed substep `h ≤ dt` (1 ms by default):
+//! Semi-implicit Euler (symplectic Euler for a separable Hamiltonian) at a fixed substep
+//! `h ≤ dt` (1 ms by default):
 //! `v ← v + h q̈(q, v, τ, f_ext)`, `q ← q + h v`, with `q̈` from the articulated-body algorithm
 //! ([`aba_fext`]), and the same scheme for the cube and the door. Chosen over RK4 because
 //! (i) the friction of the cube and the door is the set-valued Coulomb law, integrated
 //! implicitly inside the step (exact stiction with no regularising velocity); a non-smooth
 //! right-hand side takes RK4's order away, and a stiff regularisation would need a far
-//! smaller step; (ii) for the conservative parts its energy error stays bounded and first
-//! order in `h` instead of growing, checked by the energy tests; (iii) one ABA per substep
-//! instead of four. The stiff coupling spring is inside its stability region at 1 kHz (see
+//! smaller step; (ii) on the conservative parts its energy error is first order in `h` and
+//! small at 1 kHz (the energy tests measure it and check that it halves with `h`), with no
+//! artificial damping; (iii) one ABA per substep instead of four. The default hold of
+//! 1/150 s is 7 substeps of 0.95 ms. The stiff coupling spring is inside its stability region at 1 kHz (see
 //! [`Coupling`]).
 //!
 //! # Zero-order hold

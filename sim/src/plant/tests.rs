@@ -87,8 +87,9 @@ fn energy_drift_is_bounded_and_first_order() {
     }
 }
 
-/// With a frictionless cube and an undamped coupling spring, the robot, the cube and the
-/// spring exchange energy without loss: action and reaction are consistent.
+/// With a frictionless cube, or an undamped held door on its hinge spring, and an undamped
+/// coupling spring, the robot, the object and the springs exchange energy without loss (in
+/// zero gravity from a moderate velocity): action and reaction are consistent.
 #[test]
 fn energy_is_conserved_through_the_coupling_spring() {
     let cfg = PlantConfig {
@@ -98,14 +99,29 @@ fn energy_is_conserved_through_the_coupling_spring() {
         },
         ..config(1e-3)
     };
-    let env = Environment::Cube {
-        mass: 12.0,
-        mu: 0.0,
-    };
-    let plant = Iiwa::with_config(&weightless(), env, &moving(), cfg).unwrap();
-    let drift = relative_energy_drift(plant, 2.0);
-    eprintln!("coupled drift {drift:.3e}");
-    assert!(drift < 8e-3, "{drift}");
+    for env in [
+        Environment::Cube {
+            mass: 12.0,
+            mu: 0.0,
+        },
+        Environment::Door {
+            mass: 5.0,
+            damping: 0.0,
+            stiffness: 12.0,
+            mu: 0.0,
+        },
+    ] {
+        let mut plant = Iiwa::with_config(&weightless(), env, &moving(), cfg).unwrap();
+        let drift = relative_energy_drift(plant.clone(), 2.0);
+        plant.step(&SVector::zeros(), 2.0).unwrap();
+        let pulled = plant
+            .cube_state()
+            .map(|(_, v)| v[0].hypot(v[1]))
+            .or(plant.door_rate().map(f64::abs));
+        eprintln!("{env:?}: coupled drift {drift:.3e}, object speed {pulled:?}");
+        assert!(pulled.unwrap() > 1e-3, "the object must be moved");
+        assert!(drift < 8e-3, "{env:?}: {drift}");
+    }
 }
 
 /// `oMj⁻¹ (f, p × f)` on joint `j` acts on the joints as `J_lwaᵀ (f, 0)` of the frame at `p`.

@@ -22,7 +22,7 @@ pub enum PlantError {
         /// Index of the offending joint.
         joint: usize,
     },
-    /// The hold duration is negative or not finite.
+    /// The hold duration is negative, not finite, or more than 10⁹ substeps.
     InvalidDuration,
     /// A dynamics algorithm failed.
     Dynamics(algorithms::Error),
@@ -45,7 +45,10 @@ impl fmt::Display for PlantError {
                 write!(f, "commanded torque of joint {joint} is not finite")
             }
             PlantError::InvalidDuration => {
-                write!(f, "hold duration must be finite and non-negative")
+                write!(
+                    f,
+                    "hold duration must be finite, non-negative and at most 1e9 substeps"
+                )
             }
             PlantError::Dynamics(e) => write!(f, "dynamics failed: {e}"),
             PlantError::Diverged { time } => {

@@ -82,6 +82,9 @@ use cube::Cube;
 use door::Door;
 use sensor::Sensor;
 
+/// Most substeps one [`Plant::step`] takes (a longer hold is refused, not run for hours).
+const MAX_SUBSTEPS: f64 = 1.0e9;
+
 /// The robot's joint positions and velocities.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RobotState<const NV: usize> {
@@ -250,8 +253,8 @@ impl<const NV: usize> Plant<NV> {
     }
 
     /// Holds `tau_cmd` (clamped to the effort limits) for `duration` seconds, in equal
-    /// substeps no longer than [`PlantConfig::dt`]. On `Err` the state is the one before the
-    /// call.
+    /// substeps no longer than [`PlantConfig::dt`] (at most 10⁹ of them). On `Err` the state is
+    /// the one before the call.
     pub fn step(&mut self, tau_cmd: &SVector<f64, NV>, duration: f64) -> Result<(), PlantError> {
         if let Some(joint) = tau_cmd.iter().position(|t| !t.is_finite()) {
             return Err(PlantError::NonFiniteCommand { joint });
@@ -259,8 +262,12 @@ impl<const NV: usize> Plant<NV> {
         if !(duration.is_finite() && duration >= 0.0) {
             return Err(PlantError::InvalidDuration);
         }
+        let substeps = (duration / self.config.dt - 1e-9).ceil().max(0.0);
+        if substeps > MAX_SUBSTEPS {
+            return Err(PlantError::InvalidDuration);
+        }
+        let n = substeps as usize;
         let tau = self.clamp(tau_cmd);
-        let n = (duration / self.config.dt - 1e-9).ceil().max(0.0) as usize;
         if n == 0 {
             return Ok(());
         }

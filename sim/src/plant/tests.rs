@@ -306,6 +306,10 @@ fn bad_input_is_an_error_and_leaves_the_state() {
         plant.step(&SVector::zeros(), f64::INFINITY),
         Err(PlantError::InvalidDuration)
     );
+    assert_eq!(
+        plant.step(&SVector::zeros(), 1e300),
+        Err(PlantError::InvalidDuration)
+    );
     assert_eq!(*plant.state(), before);
     assert_eq!(plant.time(), 0.0);
     let bad = |env, cfg| Iiwa::with_config(&MOBILE_IIWA14, env, &pose(), cfg).err();

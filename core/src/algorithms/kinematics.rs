@@ -3,7 +3,7 @@
 use nalgebra::{Matrix3, SVector, Vector3};
 
 use crate::multibody::{Data, Joint, JointKind, Model};
-use crate::spatial::{InertiaAtOrigin, Motion, Se3, skew_square};
+use crate::spatial::{InertiaAtOrigin, Motion, Se3};
 
 /// Rotation by angle `q` (given as `sin q`, `cos q`) about the unit `axis`.
 #[inline(always)]
@@ -58,7 +58,11 @@ pub fn joint_placement(joint: &Joint, q: f64) -> Se3 {
 pub(crate) fn world_subspace(joint: &Joint, omi: &Se3) -> Motion {
     match &joint.kind {
         JointKind::Revolute { axis } => {
-            let w = omi.rotation * Vector3::new(axis[0], axis[1], axis[2]);
+            let w = if axis[0] == 0.0 && axis[1] == 0.0 {
+                omi.rotation.column(2) * axis[2]
+            } else {
+                omi.rotation * Vector3::new(axis[0], axis[1], axis[2])
+            };
             Motion::new(omi.translation.cross(&w), w)
         }
         JointKind::Prismatic { axis } => Motion::new(
@@ -78,12 +82,28 @@ pub(crate) fn world_inertia(joint: &Joint, omi: &Se3) -> InertiaAtOrigin {
     let local = Matrix3::new(
         i[0][0], i[0][1], i[0][2], i[1][0], i[1][1], i[1][2], i[2][0], i[2][1], i[2][2],
     );
+    // R Ī Rᵀ is symmetric: six entries of (R Ī) Rᵀ.
     let ri = r * local;
-    let rot = ri * r.transpose();
+    let e = |i: usize, j: usize| ri.row(i).dot(&r.row(j));
+    let (xx, yy, zz, xy, xz, yz) = (e(0, 0), e(1, 1), e(2, 2), e(0, 1), e(0, 2), e(1, 2));
+    // I_O = R Ī Rᵀ − m [c]×² = R Ī Rᵀ + m (|c|² I − c cᵀ)
+    let m = b.mass;
+    let h = c * m;
+    let (hx, hy, hz) = (h.x, h.y, h.z);
     InertiaAtOrigin {
-        mass: b.mass,
-        first_moment: c * b.mass,
-        rotational: rot - skew_square(&c) * b.mass,
+        mass: m,
+        first_moment: h,
+        rotational: Matrix3::new(
+            xx + hy * c.y + hz * c.z,
+            xy - hx * c.y,
+            xz - hx * c.z,
+            xy - hx * c.y,
+            yy + hx * c.x + hz * c.z,
+            yz - hy * c.z,
+            xz - hx * c.z,
+            yz - hy * c.z,
+            zz + hx * c.x + hy * c.y,
+        ),
     }
 }
 

@@ -126,19 +126,20 @@ pub fn nonlinear_effects<'d, const NV: usize>(
 }
 
 /// Generalized gravity (Pinocchio `computeGeneralizedGravity`): `g(q)`, RNEA at zero velocity
-/// and acceleration, where each body force reduces to `Y_i (−g)`.
-/// Fills `limi`, `omi`, `os`, `oinertia`, `of` and `g`.
+/// and acceleration, where each body force reduces to `Y_i (−g) = (−m_i g, −h_i × g)`.
+/// Fills `limi`, `omi`, `os`, `of` and `g`.
 pub fn generalized_gravity<'d, const NV: usize>(
     model: &Model<NV>,
     data: &'d mut Data<NV>,
     q: &SVector<f64, NV>,
 ) -> &'d SVector<f64, NV> {
-    let a_root = minus_gravity(model);
+    let g = Vector3::from(model.gravity);
     for i in 0..NV {
         kinematic_step(model, data, i, q[i]);
-        let y = world_inertia(&model.joints[i], &data.omi[i]);
-        data.of[i] = y.apply(&a_root);
-        data.oinertia[i] = y;
+        // Y (−g, 0) = (−m g, −h × g) needs only the world centre of mass.
+        let b = &model.joints[i].inertia;
+        let h = data.omi[i].act_point(&Vector3::from(b.com)) * b.mass;
+        data.of[i] = Force::new(-g * b.mass, g.cross(&h));
     }
     for i in (0..NV).rev() {
         let f = data.of[i];

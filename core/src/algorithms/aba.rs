@@ -15,7 +15,7 @@ use super::rnea::minus_gravity;
 /// `IA_λ += IA − U Uᵀ / D`, `pA_λ += pA + (IA − U Uᵀ/D) c + U u / D`; forward
 /// `a = a_λ + c`, `q̈ = (u − Uᵀ a) / D`, `a += S q̈`, with `a_root = −g`.
 #[inline(always)]
-pub(crate) fn aba_impl<const NV: usize>(
+fn aba_impl<const NV: usize>(
     model: &Model<NV>,
     data: &mut Data<NV>,
     q: &SVector<f64, NV>,

@@ -1,15 +1,19 @@
 //! Analytical derivatives of forward dynamics (Carpentier & Mansard, RSS 2018, §IV-B):
-//! `∂q̈/∂x = −M⁻¹ ∂τ/∂x` evaluated at `a = aba(q, v, τ)`.
+//! `∂q̈/∂x = −M⁻¹ ∂τ/∂x` evaluated at `a = q̈(q, v, τ)`.
+//!
+//! The RNEA derivative passes give `M` and, at zero acceleration, `τ₀ = C v + g − Jᵀ fext` on
+//! the way, so `q̈ = M⁻¹ (τ − τ₀)` comes from the Cholesky factor needed for `M⁻¹` anyway (no
+//! separate ABA); the accelerations, `dadq` and the subtree forces are then corrected by
+//! the `q̈` terms (linear in `q̈`) before the derivative entries are formed.
 
 use nalgebra::SVector;
 
 use crate::multibody::{Data, Model};
-use crate::spatial::Force;
+use crate::spatial::{Force, Motion};
 
 use super::Error;
-use super::aba::aba_impl;
 use super::minv::invert_mass_matrix;
-use super::rnea_derivatives::rnea_derivatives_impl;
+use super::rnea_derivatives::{derivatives_composites, derivatives_entries, derivatives_forward};
 
 fn aba_derivatives_impl<const NV: usize>(
     model: &Model<NV>,
@@ -19,10 +23,33 @@ fn aba_derivatives_impl<const NV: usize>(
     tau: &SVector<f64, NV>,
     fext: Option<&[Force; NV]>,
 ) -> Result<(), Error> {
-    aba_impl(model, data, q, v, tau, fext);
-    let ddq = data.ddq;
-    rnea_derivatives_impl(model, data, q, v, &ddq, fext);
+    derivatives_forward(model, data, q, v, None, fext);
+    derivatives_composites(model, data);
+    data.nle = data.tau;
     invert_mass_matrix(data)?;
+    data.ddq = data.minv * (tau - data.nle);
+    // Add the q̈ terms: Δa_i = Δa_λ + S_i q̈_i; dadq_i gains Δa_λ × S_i, body forces Y_i Δa_i.
+    for i in 0..NV {
+        let dap = match model.joints[i].parent {
+            Some(p) => data.oda[p],
+            None => Motion::ZERO,
+        };
+        let s = data.os[i];
+        let da = dap + s * data.ddq[i];
+        data.dadq[i] += dap.cross(&s);
+        data.oa_gf[i] += da;
+        data.oda[i] = da;
+        data.odf[i] = data.oinertia[i].apply(&da);
+    }
+    for j in (0..NV).rev() {
+        let df = data.odf[j];
+        data.of[j] += df;
+        data.tau[j] = data.os[j].dot(&data.of[j]);
+        if let Some(p) = model.joints[j].parent {
+            data.odf[p] += df;
+        }
+    }
+    derivatives_entries(model, data);
     data.ddq_dq = -(data.minv * data.dtau_dq);
     data.ddq_dv = -(data.minv * data.dtau_dv);
     Ok(())
@@ -30,9 +57,9 @@ fn aba_derivatives_impl<const NV: usize>(
 
 /// Forward dynamics and its analytical derivatives (Pinocchio `computeABADerivatives`):
 /// `q̈` into `ddq`, `∂q̈/∂q` into `ddq_dq`, `∂q̈/∂v` into `ddq_dv`, `∂q̈/∂τ = M⁻¹` into `minv`
-/// (both triangles). Also fills everything [`aba`](super::aba) and
-/// [`rnea_derivatives`](super::rnea_derivatives) fill (the latter at `a = q̈`, so `m` is `M(q)`
-/// and `tau` equals the input `τ` up to round-off).
+/// (both triangles). Also fills what [`rnea_derivatives`](super::rnea_derivatives) fills, at
+/// `a = q̈` (so `m` is `M(q)`, `dtau_dq`/`dtau_dv` are the RNEA derivatives there and `tau`
+/// equals the input `τ` up to round-off), `nle` (`C v + g − Σ Jᵀ fext`), `oda` and `odf`.
 ///
 /// Fails with [`Error::NotPositiveDefinite`] only for a non-finite state.
 pub fn aba_derivatives<const NV: usize>(

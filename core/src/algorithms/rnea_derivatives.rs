@@ -43,13 +43,14 @@ fn body_variation(
     }
 }
 
-/// The shared pass of [`rnea_derivatives`] and [`rnea_derivatives_fext`].
-pub(crate) fn rnea_derivatives_impl<const NV: usize>(
+/// Forward pass: kinematics, world velocities and accelerations (`a = None` means zero),
+/// body inertias, body forces, body inertia variations, `dvdq` and `dadq`.
+pub(crate) fn derivatives_forward<const NV: usize>(
     model: &Model<NV>,
     data: &mut Data<NV>,
     q: &SVector<f64, NV>,
     v: &SVector<f64, NV>,
-    a: &SVector<f64, NV>,
+    a: Option<&SVector<f64, NV>>,
     fext: Option<&[Force; NV]>,
 ) {
     let a_root = minus_gravity(model);
@@ -62,7 +63,10 @@ pub(crate) fn rnea_derivatives_impl<const NV: usize>(
         };
         let dvdq = vp.cross(&s);
         let ov = vp + s * v[i];
-        let oa = ap + s * a[i] + dvdq * v[i];
+        let mut oa = ap + dvdq * v[i];
+        if let Some(a) = a {
+            oa += s * a[i];
+        }
         let y = world_inertia(&model.joints[i], &data.omi[i]);
         let h = y.apply(&ov);
         let mut f = y.apply(&oa) + ov.cross_force(&h);
@@ -78,19 +82,46 @@ pub(crate) fn rnea_derivatives_impl<const NV: usize>(
         data.dadq[i] = ap.cross(&s) + vp.cross(&dvdq);
         data.obcrb[i] = body_variation(&y, &ov, &h);
     }
-    data.dtau_dq.fill(0.0);
-    data.dtau_dv.fill(0.0);
+}
+
+/// Backward pass 1: composite inertias `oycrb`, inertia variations `obcrb` and subtree forces
+/// `of`; `τ_j = S_jᵀ F_j` into `tau` and `M` (both triangles) into `m`.
+pub(crate) fn derivatives_composites<const NV: usize>(model: &Model<NV>, data: &mut Data<NV>) {
     data.m.fill(0.0);
     for j in (0..NV).rev() {
         let sj = data.os[j];
         let yc = data.oycrb[j];
-        let bc = data.obcrb[j];
         let fj = data.of[j];
         data.tau[j] = sj.dot(&fj);
+        let phi = yc.apply(&sj);
+        let mut next = Some(j);
+        while let Some(i) = next {
+            let mij = data.os[i].dot(&phi);
+            data.m[(i, j)] = mij;
+            data.m[(j, i)] = mij;
+            next = model.joints[i].parent;
+        }
+        if let Some(p) = model.joints[j].parent {
+            data.oycrb[p] += yc;
+            let bc = data.obcrb[j];
+            data.obcrb[p] += bc;
+            data.of[p] += fj;
+        }
+    }
+}
+
+/// Backward pass 2: `dtau_dq` and `dtau_dv` from the complete composites and subtree forces.
+pub(crate) fn derivatives_entries<const NV: usize>(model: &Model<NV>, data: &mut Data<NV>) {
+    data.dtau_dq.fill(0.0);
+    data.dtau_dv.fill(0.0);
+    for j in (0..NV).rev() {
+        let sj = data.os[j];
+        let yc = data.oycrb[j];
+        let bc = data.obcrb[j];
         // Column j, rows i ⪯ j.
         let phi = yc.apply(&sj);
         let ydv = yc.apply(&data.dvdq[j]);
-        let dfdq = yc.apply(&data.dadq[j]) + bc.apply(&data.dvdq[j]) + sj.cross_force(&fj);
+        let dfdq = yc.apply(&data.dadq[j]) + bc.apply(&data.dvdq[j]) + sj.cross_force(&data.of[j]);
         let dfdv = ydv * 2.0 + bc.apply(&sj);
         // Row j, columns i ≺ j: S_jᵀ Y^c_j = φᵀ, S_jᵀ B^c_j = (0, ψ).
         let psi = bc.transpose_apply_angular(&sj);
@@ -99,9 +130,6 @@ pub(crate) fn rnea_derivatives_impl<const NV: usize>(
             let si = &data.os[i];
             data.dtau_dq[(i, j)] = si.dot(&dfdq);
             data.dtau_dv[(i, j)] = si.dot(&dfdv);
-            let mij = si.dot(&phi);
-            data.m[(i, j)] = mij;
-            data.m[(j, i)] = mij;
             if i != j {
                 let dvi = &data.dvdq[i];
                 data.dtau_dq[(j, i)] = data.dadq[i].dot(&phi) + psi.dot(&dvi.angular);
@@ -109,12 +137,21 @@ pub(crate) fn rnea_derivatives_impl<const NV: usize>(
             }
             next = model.joints[i].parent;
         }
-        if let Some(p) = model.joints[j].parent {
-            data.oycrb[p] += yc;
-            data.obcrb[p] += bc;
-            data.of[p] += fj;
-        }
     }
+}
+
+/// The shared pass of [`rnea_derivatives`] and [`rnea_derivatives_fext`].
+fn rnea_derivatives_impl<const NV: usize>(
+    model: &Model<NV>,
+    data: &mut Data<NV>,
+    q: &SVector<f64, NV>,
+    v: &SVector<f64, NV>,
+    a: &SVector<f64, NV>,
+    fext: Option<&[Force; NV]>,
+) {
+    derivatives_forward(model, data, q, v, Some(a), fext);
+    derivatives_composites(model, data);
+    derivatives_entries(model, data);
 }
 
 /// Analytical partial derivatives of inverse dynamics (Pinocchio `computeRNEADerivatives`):

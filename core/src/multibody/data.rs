@@ -104,6 +104,10 @@ pub struct Data<const NV: usize> {
     pub tau_bias: [f64; NV],
     /// ABA: velocity-product accelerations `c_i = v_λ(i) × S_i q̇_i`, world frame.
     pub c: [Motion; NV],
+    /// `aba_derivatives`: accelerations due to the joint accelerations alone, `Σ_{l ⪯ i} S_l q̈_l`.
+    pub oda: [Motion; NV],
+    /// `aba_derivatives`: body, then subtree, forces due to the joint accelerations alone.
+    pub odf: [Force; NV],
     /// Derivatives: `∂v_i/∂q_i` beyond the rigid motion, `v_λ(i) × S_i`.
     pub dvdq: [Motion; NV],
     /// Derivatives: `∂a_i/∂q_i` beyond the rigid motion, `a_λ(i) × S_i + v_λ(i) × (v_λ(i) × S_i)`.
@@ -146,6 +150,8 @@ impl<const NV: usize> Data<NV> {
             d: [0.0; NV],
             tau_bias: [0.0; NV],
             c: [Motion::ZERO; NV],
+            oda: [Motion::ZERO; NV],
+            odf: [Force::ZERO; NV],
             dvdq: [Motion::ZERO; NV],
             dadq: [Motion::ZERO; NV],
             obcrb: [InertiaVariation::ZERO; NV],

@@ -9,8 +9,9 @@ use super::{Error, crba};
 /// Inverts the symmetric positive definite `data.m` into `data.minv` through its Cholesky
 /// factor `M = L Lᵀ`: `M⁻¹ = L⁻ᵀ L⁻¹`, both triangles filled.
 pub(crate) fn invert_mass_matrix<const NV: usize>(data: &mut Data<NV>) -> Result<(), Error> {
-    // In-place Cholesky into `l` (lower triangle), then `l ← L⁻¹`, then `M⁻¹ = L⁻ᵀ L⁻¹`.
+    // In-place Cholesky into `l` (lower triangle), keeping the reciprocal diagonal.
     let mut l = data.m;
+    let mut inv_diag = [0.0; NV];
     for j in 0..NV {
         let mut d = l[(j, j)];
         for k in 0..j {
@@ -19,9 +20,8 @@ pub(crate) fn invert_mass_matrix<const NV: usize>(data: &mut Data<NV>) -> Result
         if d.is_nan() || d <= 0.0 {
             return Err(Error::NotPositiveDefinite);
         }
-        let djj = libm::sqrt(d);
-        l[(j, j)] = djj;
-        let inv = 1.0 / djj;
+        let inv = 1.0 / libm::sqrt(d);
+        inv_diag[j] = inv;
         for i in (j + 1)..NV {
             let mut x = l[(i, j)];
             for k in 0..j {
@@ -33,13 +33,13 @@ pub(crate) fn invert_mass_matrix<const NV: usize>(data: &mut Data<NV>) -> Result
     // Lower-triangular inverse W = L⁻¹, column by column (forward substitution on e_j).
     let mut w = SMatrix::<f64, NV, NV>::zeros();
     for j in 0..NV {
-        w[(j, j)] = 1.0 / l[(j, j)];
+        w[(j, j)] = inv_diag[j];
         for i in (j + 1)..NV {
             let mut x = 0.0;
             for k in j..i {
                 x -= l[(i, k)] * w[(k, j)];
             }
-            w[(i, j)] = x / l[(i, i)];
+            w[(i, j)] = x * inv_diag[i];
         }
     }
     // M⁻¹_ij = Σ_{k ≥ max(i,j)} W_ki W_kj.

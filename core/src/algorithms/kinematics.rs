@@ -128,8 +128,7 @@ pub(crate) fn kinematic_step<const NV: usize>(
     joint.parent
 }
 
-/// Forward kinematics (Pinocchio `forwardKinematics(model, data, q)`): fills `limi`, `omi` and
-/// the world motion subspaces `os`.
+/// Forward kinematics (Pinocchio `forwardKinematics(model, data, q)`): fills `limi` and `omi`.
 pub fn forward_kinematics<const NV: usize>(
     model: &Model<NV>,
     data: &mut Data<NV>,

@@ -11,8 +11,8 @@ use nalgebra::{ArrayStorage, Matrix3, Matrix6, SMatrix, SVector, Vector3, Vector
 use crate::spatial::{Force, InertiaAtOrigin, Motion, Se3};
 
 /// The derivative of the body momentum force `Y a + v ×* (Y v)` with respect to a velocity
-/// perturbation `δv` that is not a rigid motion of the body (Carpentier & Mansard, RSS 2018,
-/// the `Ẏ`-like term of eq. 18): the 6×6 matrix `B = [v×*] Y − Y [v×] + [·×* h]` with
+/// perturbation `δv` that is not a rigid motion of the body (the inertia-variation term of
+/// Carpentier & Mansard, RSS 2018): the 6×6 matrix `B = [v×*] Y − Y [v×] + [·×* h]` with
 /// `h = Y v`. For any body it has the block form `[[0, −2 [l]×], [0, Q]]` (`l` the linear
 /// momentum), so it acts on the angular part of `δv` only and sums entry-wise over bodies.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -56,7 +56,7 @@ impl core::ops::AddAssign for InertiaVariation {
 
 /// Workspace and results of the algorithms for a model with `NV` joints.
 ///
-/// World-frame quantities are prefixed `o` as in Pinocchio. Large (about 10 kB for `NV = 10`):
+/// World-frame quantities are prefixed `o` as in Pinocchio. Large (19 kB for `NV = 10`):
 /// build it once and reuse it; on a host keep it in a `Box` when stacks are small.
 #[derive(Clone, Debug)]
 pub struct Data<const NV: usize> {

@@ -131,6 +131,7 @@ mod tests {
                 let (dq, dv, minv, ddq) = (data.ddq_dq, data.ddq_dv, data.minv, data.ddq);
                 prop_assert!(rel_err(&dq, &finite_difference(&q, &v, &tau, &fext, true)) < 1e-6);
                 prop_assert!(rel_err(&dv, &finite_difference(&q, &v, &tau, &fext, false)) < 1e-6);
+                prop_assert!(rel_err(&data.tau, &tau) < 1e-11);
                 prop_assert!(rel_err(&ddq, aba_fext(&TREE, &mut data, &q, &v, &tau, &fext)) < 1e-12);
                 prop_assert!(rel_err(&minv, compute_minverse(&TREE, &mut data, &q).unwrap()) < 1e-12);
             }

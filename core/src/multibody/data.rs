@@ -176,3 +176,18 @@ const fn matrix<const R: usize, const C: usize>() -> SMatrix<f64, R, C> {
 const fn vector<const R: usize>() -> SVector<f64, R> {
     matrix::<R, 1>()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `Data::new` is `const`, so a workspace can be a `static` on a microcontroller.
+    static DATA: Data<10> = Data::new();
+
+    #[test]
+    fn new_is_zeroed_and_const() {
+        assert_eq!(DATA.m, SMatrix::<f64, 10, 10>::zeros());
+        assert_eq!(DATA.omi[3], Se3::IDENTITY);
+        assert_eq!(Data::<10>::default().tau, DATA.tau);
+    }
+}

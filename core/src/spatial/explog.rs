@@ -1,8 +1,10 @@
 //! Exponential and logarithm maps of SO(3) and SE(3) (Murray, Li & Sastry, "A Mathematical
 //! Introduction to Robotic Manipulation", 1994, ch. 2; Pinocchio's `exp3`/`log3`/`exp6`/`log6`).
-//! Twists are `(v, ω)`, linear first.
+//! Twists are `(v, ω)`, linear first. `jlog3`/`jlog6` are the derivatives of the logarithms
+//! under a right (body-frame) perturbation (Barfoot, "State Estimation for Robotics", 2017,
+//! §7.1.5 and §7.2.5), as Pinocchio's `Jlog3`/`Jlog6`.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Matrix6, Vector3};
 
 use super::{Motion, Se3, skew, skew_square};
 
@@ -94,13 +96,71 @@ pub fn exp6(nu: &Motion) -> Se3 {
 /// `ω = log3(R)`, `v = V⁻¹ t` with `V⁻¹ = I − ½ [ω]× + (1/θ² − cot(θ/2)/(2θ)) [ω]×²`.
 pub fn log6(m: &Se3) -> Motion {
     let w = log3(&m.rotation);
-    let theta = w.norm();
-    let coef = if theta < SMALL_ANGLE {
+    let v_inv = Matrix3::identity() - skew(&w) * 0.5
+        + skew_square(&w) * inverse_jacobian_coefficient(w.norm());
+    Motion::new(v_inv * m.translation, w)
+}
+
+/// `1/θ² − cot(θ/2)/(2θ)`, the `[ω]×²` coefficient of the inverse SO(3) Jacobians.
+#[inline(always)]
+fn inverse_jacobian_coefficient(theta: f64) -> f64 {
+    if theta < SMALL_ANGLE {
         1.0 / 12.0 + theta * theta / 720.0
     } else {
         let half = 0.5 * theta;
         1.0 / (theta * theta) - libm::cos(half) / (libm::sin(half) * 2.0 * theta)
+    }
+}
+
+/// `Jlog3(R)`: `∂ log3(R exp3(δ)) / ∂δ` at `δ = 0`, the inverse right Jacobian of SO(3),
+/// `I + ½ [ω]× + (1/θ² − cot(θ/2)/(2θ)) [ω]×²` with `ω = log3(R)`.
+pub fn jlog3(r: &Matrix3<f64>) -> Matrix3<f64> {
+    inverse_right_jacobian3(&log3(r))
+}
+
+#[inline(always)]
+fn inverse_right_jacobian3(w: &Vector3<f64>) -> Matrix3<f64> {
+    let c = inverse_jacobian_coefficient(w.norm());
+    Matrix3::identity() + skew(w) * 0.5 + skew_square(w) * c
+}
+
+/// Barfoot's `Q(ρ, φ)` (eq. 7.86), the coupling block of the left Jacobian of SE(3).
+fn se3_coupling(rho: &Vector3<f64>, phi: &Vector3<f64>) -> Matrix3<f64> {
+    let theta = phi.norm();
+    let t2 = theta * theta;
+    let (a, b, c) = if theta < 1e-3 {
+        (
+            1.0 / 6.0 - t2 / 120.0,
+            1.0 / 24.0 - t2 / 720.0,
+            1.0 / 120.0 - t2 / 2520.0,
+        )
+    } else {
+        let (s, co) = libm::sincos(theta);
+        (
+            (theta - s) / (t2 * theta),
+            (t2 + 2.0 * co - 2.0) / (2.0 * t2 * t2),
+            (2.0 * theta - 3.0 * s + theta * co) / (2.0 * t2 * t2 * theta),
+        )
     };
-    let v_inv = Matrix3::identity() - skew(&w) * 0.5 + skew_square(&w) * coef;
-    Motion::new(v_inv * m.translation, w)
+    let p = skew(phi);
+    let r = skew(rho);
+    let pr = p * r;
+    let rp = r * p;
+    let prp = pr * p;
+    let pp = p * p;
+    r * 0.5 + (pr + rp + prp) * a + (p * pr + rp * p - prp * 3.0) * b + (prp * p + p * prp) * c
+}
+
+/// `Jlog6(M)`: `∂ log6(M exp6(δ)) / ∂δ` at `δ = 0` (6×6, linear rows and columns first), the
+/// inverse right Jacobian of SE(3): with `(u, ω) = log6(M)`, `J = Jr⁻¹(ω)` and
+/// `Q = Q(−u, −ω)`, it is `[[J, −J Q J], [0, J]]`.
+pub fn jlog6(m: &Se3) -> Matrix6<f64> {
+    let nu = log6(m);
+    let j = inverse_right_jacobian3(&nu.angular);
+    let q = se3_coupling(&-nu.linear, &-nu.angular);
+    let mut out = Matrix6::zeros();
+    out.fixed_view_mut::<3, 3>(0, 0).copy_from(&j);
+    out.fixed_view_mut::<3, 3>(3, 3).copy_from(&j);
+    out.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-(j * q * j)));
+    out
 }

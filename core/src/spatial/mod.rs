@@ -9,7 +9,7 @@ mod inertia;
 mod motion;
 mod se3;
 
-pub use explog::{exp3, exp6, log3, log6};
+pub use explog::{exp3, exp6, jlog3, jlog6, log3, log6};
 pub use force::Force;
 pub use inertia::{Inertia, InertiaAtOrigin};
 pub use motion::Motion;
@@ -146,6 +146,33 @@ mod tests {
             let m = exp6(&nu);
             prop_assert!((m.rotation - r).amax() < 1e-14);
             prop_assert!((log6(&m).to_vector() - nu.to_vector()).amax() < 1e-9);
+        }
+    }
+
+    proptest! {
+        /// Jlog3 and Jlog6 are the derivatives of log3(R exp3(δ)) and log6(M exp6(δ)).
+        #[test]
+        fn jlog_matches_finite_differences(w in vec3(2.5), t in vec3(2.0), tiny in 0usize..3) {
+            // Also tiny and zero rotations.
+            let w = w * [1.0, 1e-4, 0.0][tiny];
+            let m = exp6(&Motion::new(t, w));
+            let j3 = jlog3(&m.rotation);
+            let j6 = jlog6(&m);
+            let h = 1e-6;
+            for k in 0..6 {
+                let mut d = nalgebra::Vector6::zeros();
+                d[k] = h;
+                let plus = log6(&(m * exp6(&Motion::from_vector(&d))));
+                let minus = log6(&(m * exp6(&Motion::from_vector(&-d))));
+                let fd = (plus.to_vector() - minus.to_vector()) / (2.0 * h);
+                prop_assert!((j6.column(k) - fd).amax() < 1e-7, "column {k}");
+                if k >= 3 {
+                    let e = Vector3::from_fn(|i, _| if i == k - 3 { h } else { 0.0 });
+                    let p3 = log3(&(m.rotation * exp3(&e)));
+                    let m3 = log3(&(m.rotation * exp3(&-e)));
+                    prop_assert!((j3.column(k - 3) - (p3 - m3) / (2.0 * h)).amax() < 1e-7);
+                }
+            }
         }
     }
 

@@ -148,7 +148,7 @@ fn se3_coupling(rho: &Vector3<f64>, phi: &Vector3<f64>) -> Matrix3<f64> {
     let rp = r * p;
     let prp = pr * p;
     let pp = p * p;
-    r * 0.5 + (pr + rp + prp) * a + (p * pr + rp * p - prp * 3.0) * b + (prp * p + p * prp) * c
+    r * 0.5 + (pr + rp + prp) * a + (pp * r + r * pp - prp * 3.0) * b + (prp * p + p * prp) * c
 }
 
 /// `Jlog6(M)`: `∂ log6(M exp6(δ)) / ∂δ` at `δ = 0` (6×6, linear rows and columns first), the

@@ -11,8 +11,8 @@ use nalgebra::{ArrayStorage, Matrix3, Matrix6, SMatrix, SVector, Vector3, Vector
 use crate::spatial::{Force, InertiaAtOrigin, Motion, Se3};
 
 /// The derivative of the body momentum force `Y a + v ×* (Y v)` with respect to a velocity
-/// perturbation `δv` that is not a rigid motion of the body (Carpentier & Mansard, RSS 2018,
-/// the `Ẏ`-like term of eq. 18): the 6×6 matrix `B = [v×*] Y − Y [v×] + [·×* h]` with
+/// perturbation `δv` that is not a rigid motion of the body (the inertia-variation term of
+/// Carpentier & Mansard, RSS 2018): the 6×6 matrix `B = [v×*] Y − Y [v×] + [·×* h]` with
 /// `h = Y v`. For any body it has the block form `[[0, −2 [l]×], [0, Q]]` (`l` the linear
 /// momentum), so it acts on the angular part of `δv` only and sums entry-wise over bodies.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -56,7 +56,7 @@ impl core::ops::AddAssign for InertiaVariation {
 
 /// Workspace and results of the algorithms for a model with `NV` joints.
 ///
-/// World-frame quantities are prefixed `o` as in Pinocchio. Large (about 10 kB for `NV = 10`):
+/// World-frame quantities are prefixed `o` as in Pinocchio. Large (19 kB for `NV = 10`):
 /// build it once and reuse it; on a host keep it in a `Box` when stacks are small.
 #[derive(Clone, Debug)]
 pub struct Data<const NV: usize> {
@@ -104,6 +104,10 @@ pub struct Data<const NV: usize> {
     pub tau_bias: [f64; NV],
     /// ABA: velocity-product accelerations `c_i = v_λ(i) × S_i q̇_i`, world frame.
     pub c: [Motion; NV],
+    /// `aba_derivatives`: accelerations due to the joint accelerations alone, `Σ_{l ⪯ i} S_l q̈_l`.
+    pub oda: [Motion; NV],
+    /// `aba_derivatives`: body, then subtree, forces due to the joint accelerations alone.
+    pub odf: [Force; NV],
     /// Derivatives: `∂v_i/∂q_i` beyond the rigid motion, `v_λ(i) × S_i`.
     pub dvdq: [Motion; NV],
     /// Derivatives: `∂a_i/∂q_i` beyond the rigid motion, `a_λ(i) × S_i + v_λ(i) × (v_λ(i) × S_i)`.
@@ -146,6 +150,8 @@ impl<const NV: usize> Data<NV> {
             d: [0.0; NV],
             tau_bias: [0.0; NV],
             c: [Motion::ZERO; NV],
+            oda: [Motion::ZERO; NV],
+            odf: [Force::ZERO; NV],
             dvdq: [Motion::ZERO; NV],
             dadq: [Motion::ZERO; NV],
             obcrb: [InertiaVariation::ZERO; NV],
@@ -169,4 +175,19 @@ const fn matrix<const R: usize, const C: usize>() -> SMatrix<f64, R, C> {
 
 const fn vector<const R: usize>() -> SVector<f64, R> {
     matrix::<R, 1>()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `Data::new` is `const`, so a workspace can be a `static` on a microcontroller.
+    static DATA: Data<10> = Data::new();
+
+    #[test]
+    fn new_is_zeroed_and_const() {
+        assert_eq!(DATA.m, SMatrix::<f64, 10, 10>::zeros());
+        assert_eq!(DATA.omi[3], Se3::IDENTITY);
+        assert_eq!(Data::<10>::default().tau, DATA.tau);
+    }
 }

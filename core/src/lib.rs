@@ -9,4 +9,8 @@
 #![no_std]
 #![forbid(unsafe_code)]
 
+// Lets generated code name this crate as `gmlmpc_core` from inside it too.
+extern crate self as gmlmpc_core;
+
+pub mod gmm;
 pub mod multibody;

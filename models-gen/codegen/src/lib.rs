@@ -4,4 +4,6 @@
 //! `static` tables for `gmlmpc-core`. It does not depend on `gmlmpc-core`, so that core's build
 //! script can use it.
 
+pub mod gmm_bake;
+pub mod gmm_factor;
 pub mod gmm_file;

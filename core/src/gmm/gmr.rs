@@ -1,0 +1,220 @@
+//! `Gmr<DI, DO, K>`: Gaussian mixture regression of DO outputs given DI inputs (eq. 8).
+
+use super::kernel::RegressionRef;
+use super::{Gmm, GmmError, GmmParts, Regression};
+
+/// The precomputed data of a [`Gmr`], as `gmlmpc-codegen` emits them (scaled space; see
+/// [`RegressionRef`] for what `cross` and `cond_cov` are).
+#[derive(Clone, Debug, PartialEq)]
+pub struct GmrParts<const DI: usize, const DO: usize, const K: usize> {
+    /// The input marginal: the inputs' block of every component (its Cholesky factor is the
+    /// leading block of the joint one).
+    pub input: GmmParts<DI, K>,
+    /// μ_k,out.
+    pub out_means: [[f64; DO]; K],
+    /// B_k = Σ_k,out,in L_k,inᵀ⁻¹ (the joint factor's lower-left block), row per output.
+    pub cross: [[[f64; DI]; DO]; K],
+    /// C_k = Σ_k,out,out − Σ_k,out,in Σ_k,in,in⁻¹ Σ_k,in,out, row-major.
+    pub cond_cov: [[[f64; DO]; DO]; K],
+    /// Output offsets (raw units).
+    pub out_offset: [f64; DO],
+    /// Output scales (> 0).
+    pub out_scale: [f64; DO],
+}
+
+/// E[y | x_in] and Cov[y | x_in] in raw units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Prediction<const DO: usize> {
+    /// E[y | x_in] = Σ_k h_k m_k (eq. 8's E(a)).
+    pub mean: [f64; DO],
+    /// Σ_k h_k (C_k + (m_k − m)(m_k − m)ᵀ).
+    pub cov: [[f64; DO]; DO],
+}
+
+/// Everything conditioning yields: the prediction, the GMR weights and the input marginal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Conditional<const DO: usize, const K: usize> {
+    /// Mean and covariance of the conditional mixture.
+    pub prediction: Prediction<DO>,
+    /// ln h_k(x_in) = ln π_k N(x_in; μ_k,in, Σ_k,in,in) − ln p(x_in).
+    pub log_weights: [f64; K],
+    /// ln p(x_in).
+    pub marginal_log_density: f64,
+}
+
+impl<const DO: usize, const K: usize> Conditional<DO, K> {
+    /// The GMR weights h_k(x_in), summing to 1.
+    pub fn weights(&self) -> [f64; K] {
+        self.log_weights.map(libm::exp)
+    }
+}
+
+/// Gaussian mixture regression p(y | x_in) of a mixture over [x_in, y] (eq. 8), with every
+/// factor that does not depend on x_in computed at build time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gmr<const DI: usize, const DO: usize, const K: usize> {
+    input: Gmm<DI, K>,
+    out_means: [[f64; DO]; K],
+    cross: [[[f64; DI]; DO]; K],
+    cond_cov: [[[f64; DO]; DO]; K],
+    out_offset: [f64; DO],
+    out_scale: [f64; DO],
+}
+
+impl<const DI: usize, const DO: usize, const K: usize> Gmr<DI, DO, K> {
+    /// Builds a regression from precomputed data (usable in a `static` initialiser);
+    /// `Err(InvalidModel)` on a non-finite entry or a non-positive scale (finiteness is checked
+    /// first, so the comparison sees no NaN).
+    pub const fn new(parts: GmrParts<DI, DO, K>) -> Result<Self, GmmError> {
+        const { assert!(DO > 0, "a regression needs at least one output") };
+        let GmrParts {
+            input,
+            out_means,
+            cross,
+            cond_cov,
+            out_offset,
+            out_scale,
+        } = parts;
+        let input = match Gmm::new(input) {
+            Ok(g) => g,
+            Err(e) => return Err(e),
+        };
+        if !all_finite(out_means.as_flattened())
+            || !all_finite(cross.as_flattened().as_flattened())
+            || !all_finite(cond_cov.as_flattened().as_flattened())
+            || !all_finite(&out_offset)
+            || !all_finite(&out_scale)
+        {
+            return Err(GmmError::InvalidModel);
+        }
+        let mut o = 0;
+        while o < DO {
+            if out_scale[o] <= 0.0 {
+                return Err(GmmError::InvalidModel);
+            }
+            o += 1;
+        }
+        Ok(Self {
+            input,
+            out_means,
+            cross,
+            cond_cov,
+            out_offset,
+            out_scale,
+        })
+    }
+
+    /// The input marginal as a mixture of its own.
+    pub fn marginal(&self) -> &Gmm<DI, K> {
+        &self.input
+    }
+
+    /// The slice view every evaluation runs on.
+    pub fn as_regression_ref(&self) -> RegressionRef<'_> {
+        RegressionRef::from_checked(
+            self.input.as_mixture_ref(),
+            DO,
+            self.out_means.as_flattened(),
+            self.cross.as_flattened().as_flattened(),
+            self.cond_cov.as_flattened().as_flattened(),
+            &self.out_offset,
+            &self.out_scale,
+        )
+    }
+
+    /// Conditions on the raw input: prediction, GMR weights and marginal log-density.
+    pub fn condition(&self, x_in: &[f64; DI]) -> Result<Conditional<DO, K>, GmmError> {
+        let mut scratch = [[0.0; DI]; 2];
+        let mut log_weights = [0.0; K];
+        let mut comp_means = [[0.0; DO]; K];
+        let mut mean = [0.0; DO];
+        let mut cov = [[0.0; DO]; DO];
+        let marginal_log_density = self.as_regression_ref().condition(
+            x_in,
+            scratch.as_flattened_mut(),
+            &mut log_weights,
+            comp_means.as_flattened_mut(),
+            &mut mean,
+            cov.as_flattened_mut(),
+        )?;
+        Ok(Conditional {
+            prediction: Prediction { mean, cov },
+            log_weights,
+            marginal_log_density,
+        })
+    }
+
+    /// E[y | x_in] and Cov[y | x_in] (eq. 8).
+    pub fn predict(&self, x_in: &[f64; DI]) -> Result<Prediction<DO>, GmmError> {
+        self.condition(x_in).map(|c| c.prediction)
+    }
+}
+
+const fn all_finite(values: &[f64]) -> bool {
+    let mut i = 0;
+    while i < values.len() {
+        if !values[i].is_finite() {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
+impl<const DI: usize, const DO: usize, const K: usize> Regression<DI, DO> for Gmr<DI, DO, K> {
+    fn components(&self) -> usize {
+        K
+    }
+
+    fn marginal_log_density(&self, x_in: &[f64; DI]) -> Result<f64, GmmError> {
+        self.input.log_density(x_in)
+    }
+
+    fn predict(&self, x_in: &[f64; DI]) -> Result<Prediction<DO>, GmmError> {
+        Gmr::predict(self, x_in)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gmm::kernel::LN_2PI;
+
+    /// One component over [x, y] with Σ = [[4, 2], [2, 3]], μ = (1, −1), no scaling:
+    /// E[y | x] = −1 + (2/4)(x − 1), Var = 3 − 1 = 2.
+    fn one_component() -> Gmr<1, 1, 1> {
+        Gmr::new(GmrParts {
+            input: GmmParts {
+                log_weights: [0.0],
+                log_norms: [-0.5 * (LN_2PI + 4.0_f64.ln())],
+                means: [[1.0]],
+                chol_columns: [[[2.0]]],
+                inv_diag: [[0.5]],
+                offset: [0.0],
+                inv_scale: [1.0],
+            },
+            out_means: [[-1.0]],
+            cross: [[[1.0]]], // B = Σ_yx / L_x = 2 / 2
+            cond_cov: [[[2.0]]],
+            out_offset: [0.0],
+            out_scale: [1.0],
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn one_component_conditional_is_the_gaussian_formula() {
+        let c = one_component().condition(&[5.0]).unwrap();
+        assert!((c.prediction.mean[0] - 1.0).abs() < 1e-15);
+        assert!((c.prediction.cov[0][0] - 2.0).abs() < 1e-15);
+        assert_eq!(c.weights(), [1.0]);
+    }
+
+    #[test]
+    fn non_finite_input_is_an_error() {
+        assert_eq!(
+            one_component().predict(&[f64::NAN]),
+            Err(GmmError::NonFinite)
+        );
+    }
+}

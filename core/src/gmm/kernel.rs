@@ -1,0 +1,466 @@
+//! The slice-based evaluation that every mixture type runs on.
+//!
+//! [`MixtureRef`] and [`RegressionRef`] borrow a mixture's precomputed data as flat slices; the
+//! const-generic [`Gmm`](super::Gmm) and [`Gmr`](super::Gmr) lend theirs, and host tools build
+//! them over mixtures whose size is known only at run time (the fixture verifier), so both run
+//! the same arithmetic. The caller provides the scratch space, so nothing allocates.
+//!
+//! Layout, for K components over d dimensions (all in the scaled space z = (x − offset)/scale):
+//! - `log_weights[k]` = ln π_k, `log_norms[k]` = −½(d ln 2π + ln det Σ_k) − Σ_i ln scale_i;
+//! - `means[k·d + i]` = μ_k,i;
+//! - `chol[k·d·d + j·d + i]` = L_k,ij for i ≥ j: column j of the lower Cholesky factor
+//!   Σ_k = L_k L_kᵀ (entries above the diagonal are not read); `inv_diag[k·d + j]` = 1 / L_k,jj.
+
+use super::GmmError;
+
+/// ln(2π).
+pub const LN_2PI: f64 = 1.837_877_066_409_345_5;
+
+/// A borrowed mixture of any size; see the [module](self) for the layout.
+#[derive(Clone, Copy, Debug)]
+pub struct MixtureRef<'a> {
+    dim: usize,
+    log_weights: &'a [f64],
+    log_norms: &'a [f64],
+    means: &'a [f64],
+    chol: &'a [f64],
+    inv_diag: &'a [f64],
+    offset: &'a [f64],
+    inv_scale: &'a [f64],
+}
+
+/// One component's terms at a point, handed to [`MixtureRef::for_each_component`]'s callback.
+#[derive(Clone, Copy, Debug)]
+pub struct Component<'s> {
+    /// Component index k.
+    pub index: usize,
+    /// ln π_k.
+    pub log_weight: f64,
+    /// ln N(x; μ_k, Σ_k) in raw units (without the weight).
+    pub log_density: f64,
+    /// Squared Mahalanobis distance (z − μ_k)ᵀ Σ_k⁻¹ (z − μ_k).
+    pub mahalanobis_sq: f64,
+    /// The whitened residual w = L_k⁻¹ (z − μ_k).
+    pub whitened: &'s [f64],
+}
+
+impl<'a> MixtureRef<'a> {
+    /// Borrows a mixture laid out as in the [module](self); `Err(Shape)` when the lengths do not
+    /// describe `log_weights.len()` components over `dim ≥ 1` dimensions.
+    pub fn new(
+        dim: usize,
+        log_weights: &'a [f64],
+        log_norms: &'a [f64],
+        means: &'a [f64],
+        chol: &'a [f64],
+        inv_diag: &'a [f64],
+        offset: &'a [f64],
+        inv_scale: &'a [f64],
+    ) -> Result<Self, GmmError> {
+        let k = log_weights.len();
+        let fits = dim > 0
+            && k > 0
+            && log_norms.len() == k
+            && means.len() == k * dim
+            && chol.len() == k * dim * dim
+            && inv_diag.len() == k * dim
+            && offset.len() == dim
+            && inv_scale.len() == dim;
+        if fits {
+            Ok(Self::from_checked(
+                dim,
+                log_weights,
+                log_norms,
+                means,
+                chol,
+                inv_diag,
+                offset,
+                inv_scale,
+            ))
+        } else {
+            Err(GmmError::Shape)
+        }
+    }
+
+    /// The constructor for callers whose lengths hold by their types.
+    pub(crate) const fn from_checked(
+        dim: usize,
+        log_weights: &'a [f64],
+        log_norms: &'a [f64],
+        means: &'a [f64],
+        chol: &'a [f64],
+        inv_diag: &'a [f64],
+        offset: &'a [f64],
+        inv_scale: &'a [f64],
+    ) -> Self {
+        Self {
+            dim,
+            log_weights,
+            log_norms,
+            means,
+            chol,
+            inv_diag,
+            offset,
+            inv_scale,
+        }
+    }
+
+    /// Dimension d.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// Number of components K.
+    pub fn components(&self) -> usize {
+        self.log_weights.len()
+    }
+
+    /// Scales the raw point `x` and calls `f` with every component's terms in turn: one forward
+    /// triangular solve L_k w = z − μ_k per component, ‖w‖² its squared Mahalanobis distance.
+    ///
+    /// `scratch` holds 2·d values. `Err(NonFinite)` when `x` has a NaN or infinity,
+    /// `Err(Overflow)` when a distance overflows; `f` is not called for any component then.
+    #[inline]
+    pub fn for_each_component<F>(
+        &self,
+        x: &[f64],
+        scratch: &mut [f64],
+        mut f: F,
+    ) -> Result<(), GmmError>
+    where
+        F: FnMut(Component<'_>),
+    {
+        let d = self.dim;
+        if x.len() != d || scratch.len() != 2 * d {
+            return Err(GmmError::Shape);
+        }
+        let (z, r) = scratch.split_at_mut(d);
+        for ((zi, &xi), (&o, &s)) in z
+            .iter_mut()
+            .zip(x)
+            .zip(self.offset.iter().zip(self.inv_scale))
+        {
+            if !xi.is_finite() {
+                return Err(GmmError::NonFinite);
+            }
+            *zi = (xi - o) * s;
+        }
+        // All distances first, so an overflow is reported before any callback runs.
+        let components = self
+            .log_weights
+            .iter()
+            .zip(self.log_norms)
+            .zip(self.means.chunks_exact(d))
+            .zip(self.chol.chunks_exact(d * d))
+            .zip(self.inv_diag.chunks_exact(d));
+        for (index, ((((&log_weight, &log_norm), mean), chol), inv_diag)) in components.enumerate()
+        {
+            for ((ri, &zi), &mi) in r.iter_mut().zip(z.iter()).zip(mean) {
+                *ri = zi - mi;
+            }
+            let mahalanobis_sq = forward_solve_in_place(chol, inv_diag, r);
+            if !mahalanobis_sq.is_finite() {
+                return Err(GmmError::Overflow);
+            }
+            f(Component {
+                index,
+                log_weight,
+                log_density: log_norm - 0.5 * mahalanobis_sq,
+                mahalanobis_sq,
+                whitened: r,
+            });
+        }
+        Ok(())
+    }
+
+    /// Writes ln π_k + ln N(x; μ_k, Σ_k) into `log_terms` (length K) and returns
+    /// ln p(x) = logsumexp_k of them (eq. 5), finite however far `x` is in the tails.
+    #[inline]
+    pub fn log_density(
+        &self,
+        x: &[f64],
+        scratch: &mut [f64],
+        log_terms: &mut [f64],
+    ) -> Result<f64, GmmError> {
+        if log_terms.len() != self.components() {
+            return Err(GmmError::Shape);
+        }
+        self.for_each_component(x, scratch, |c| {
+            if let Some(t) = log_terms.get_mut(c.index) {
+                *t = c.log_weight + c.log_density;
+            }
+        })?;
+        Ok(log_sum_exp(log_terms))
+    }
+
+    /// Writes the log-responsibilities ln γ_k(x) = ln π_k N_k(x) − ln p(x) into `log_resp`
+    /// (length K) and returns ln p(x).
+    #[inline]
+    pub fn log_responsibilities(
+        &self,
+        x: &[f64],
+        scratch: &mut [f64],
+        log_resp: &mut [f64],
+    ) -> Result<f64, GmmError> {
+        let log_p = self.log_density(x, scratch, log_resp)?;
+        log_resp.iter_mut().for_each(|l| *l -= log_p);
+        Ok(log_p)
+    }
+}
+
+/// Solves L w = r in place (forward substitution, column by column) and returns ‖w‖².
+///
+/// `chol` holds the d columns of L (d·d values), `inv_diag` the reciprocals of its diagonal.
+/// The column form makes the inner loop an axpy, which vectorises without reassociating sums.
+#[inline]
+fn forward_solve_in_place(chol: &[f64], inv_diag: &[f64], r: &mut [f64]) -> f64 {
+    let mut norm_sq = 0.0;
+    for (j, (column, &inv)) in chol.chunks_exact(r.len()).zip(inv_diag).enumerate() {
+        let Some((head, tail)) = r.split_at_mut_checked(j + 1) else {
+            break;
+        };
+        let Some(rj) = head.last_mut() else {
+            break;
+        };
+        let w = *rj * inv;
+        *rj = w;
+        norm_sq += w * w;
+        let below = column.get(j + 1..).unwrap_or_default();
+        for (ri, &lij) in tail.iter_mut().zip(below) {
+            *ri -= lij * w;
+        }
+    }
+    norm_sq
+}
+
+/// ln Σ_k exp(v_k) without overflow or underflow: the largest term is factored out and the
+/// rest summed with `log1p`. Returns −∞ for an empty slice or all-−∞ terms.
+#[inline]
+pub fn log_sum_exp(values: &[f64]) -> f64 {
+    let (arg, max) = values
+        .iter()
+        .copied()
+        .enumerate()
+        .fold((0, f64::NEG_INFINITY), |best, (k, v)| {
+            if v > best.1 { (k, v) } else { best }
+        });
+    if !max.is_finite() {
+        return max;
+    }
+    let rest: f64 = values
+        .iter()
+        .enumerate()
+        .filter(|&(k, _)| k != arg)
+        .map(|(_, &v)| libm::exp(v - max))
+        .sum();
+    max + libm::log1p(rest)
+}
+
+/// A borrowed mixture regression (GMR) of an output block given the input block.
+///
+/// With the inputs ordered first, the joint Cholesky factor of component k is
+/// `[[L_in, 0], [B, L_c]]`: `L_in` factors the input marginal Σ_in,in, B = Σ_out,in L_inᵀ⁻¹, and
+/// C_k = L_c L_cᵀ = Σ_out,out − Σ_out,in Σ_in,in⁻¹ Σ_in,out is the conditional covariance. The
+/// regression matrix A_k = Σ_out,in Σ_in,in⁻¹ = B L_in⁻¹ is applied as B w with the whitened
+/// input residual w that the weight's density already computed, so conditioning costs one
+/// triangular solve per component.
+///
+/// Layout (scaled space, as [`MixtureRef`]): `out_means[k·p + o]` = μ_k,out,o; `cross[k·p·q +
+/// o·q + i]` = B_k,oi; `cond_cov[k·p·p + a·p + b]` = C_k,ab; raw outputs are
+/// `out_offset + out_scale ⊙ y`, for q inputs and p outputs.
+#[derive(Clone, Copy, Debug)]
+pub struct RegressionRef<'a> {
+    input: MixtureRef<'a>,
+    out_dim: usize,
+    out_means: &'a [f64],
+    cross: &'a [f64],
+    cond_cov: &'a [f64],
+    out_offset: &'a [f64],
+    out_scale: &'a [f64],
+}
+
+impl<'a> RegressionRef<'a> {
+    /// Borrows a regression; `Err(Shape)` when the lengths do not fit `input`'s K and d and
+    /// `out_dim ≥ 1`.
+    pub fn new(
+        input: MixtureRef<'a>,
+        out_dim: usize,
+        out_means: &'a [f64],
+        cross: &'a [f64],
+        cond_cov: &'a [f64],
+        out_offset: &'a [f64],
+        out_scale: &'a [f64],
+    ) -> Result<Self, GmmError> {
+        let (k, q, p) = (input.components(), input.dim(), out_dim);
+        let fits = p > 0
+            && out_means.len() == k * p
+            && cross.len() == k * p * q
+            && cond_cov.len() == k * p * p
+            && out_offset.len() == p
+            && out_scale.len() == p;
+        if fits {
+            Ok(Self::from_checked(
+                input, out_dim, out_means, cross, cond_cov, out_offset, out_scale,
+            ))
+        } else {
+            Err(GmmError::Shape)
+        }
+    }
+
+    /// The constructor for callers whose lengths hold by their types.
+    pub(crate) const fn from_checked(
+        input: MixtureRef<'a>,
+        out_dim: usize,
+        out_means: &'a [f64],
+        cross: &'a [f64],
+        cond_cov: &'a [f64],
+        out_offset: &'a [f64],
+        out_scale: &'a [f64],
+    ) -> Self {
+        Self {
+            input,
+            out_dim,
+            out_means,
+            cross,
+            cond_cov,
+            out_offset,
+            out_scale,
+        }
+    }
+
+    /// The input marginal p(x_in) = Σ_k π_k N(x_in; μ_k,in, Σ_k,in,in).
+    pub fn input(&self) -> MixtureRef<'a> {
+        self.input
+    }
+
+    /// Number of outputs p.
+    pub fn out_dim(&self) -> usize {
+        self.out_dim
+    }
+
+    /// Conditions on the raw input `x_in` (eq. 8): writes the GMR log-weights ln h_k(x_in) into
+    /// `log_weights` (K), E[y | x_in] into `mean` (p) and the conditional mixture's covariance
+    /// Σ_k h_k (C_k + (m_k − m)(m_k − m)ᵀ) row-major into `cov` (p·p), both in raw units, and
+    /// returns the marginal ln p(x_in). `scratch` holds 2·q values and `comp_means` K·p (the
+    /// per-component conditional means m_k = μ_k,out + A_k (x_in − μ_k,in), scaled).
+    #[inline]
+    pub fn condition(
+        &self,
+        x_in: &[f64],
+        scratch: &mut [f64],
+        log_weights: &mut [f64],
+        comp_means: &mut [f64],
+        mean: &mut [f64],
+        cov: &mut [f64],
+    ) -> Result<f64, GmmError> {
+        let (k, q, p) = (self.input.components(), self.input.dim(), self.out_dim);
+        if log_weights.len() != k
+            || comp_means.len() != k * p
+            || mean.len() != p
+            || cov.len() != p * p
+        {
+            return Err(GmmError::Shape);
+        }
+        self.input.for_each_component(x_in, scratch, |c| {
+            if let Some(t) = log_weights.get_mut(c.index) {
+                *t = c.log_weight + c.log_density;
+            }
+            let at = c.index * p..(c.index + 1) * p;
+            let rows = c.index * p * q..(c.index + 1) * p * q;
+            if let (Some(m), Some(mu), Some(b)) = (
+                comp_means.get_mut(at.clone()),
+                self.out_means.get(at),
+                self.cross.get(rows),
+            ) {
+                for ((mo, &muo), row) in m.iter_mut().zip(mu).zip(b.chunks_exact(q)) {
+                    *mo = muo
+                        + row
+                            .iter()
+                            .zip(c.whitened)
+                            .map(|(&bi, &wi)| bi * wi)
+                            .sum::<f64>();
+                }
+            }
+        })?;
+        let log_p = log_sum_exp(log_weights);
+        log_weights.iter_mut().for_each(|l| *l -= log_p);
+
+        mean.fill(0.0);
+        for (&lh, m) in log_weights.iter().zip(comp_means.chunks_exact(p)) {
+            let h = libm::exp(lh);
+            mean.iter_mut().zip(m).for_each(|(y, &mk)| *y += h * mk);
+        }
+        cov.fill(0.0);
+        for ((&lh, m), c) in log_weights
+            .iter()
+            .zip(comp_means.chunks_exact(p))
+            .zip(self.cond_cov.chunks_exact(p * p))
+        {
+            let h = libm::exp(lh);
+            for (((row, c_row), &ma), &ya) in cov
+                .chunks_exact_mut(p)
+                .zip(c.chunks_exact(p))
+                .zip(m)
+                .zip(mean.iter())
+            {
+                let da = ma - ya;
+                for (((v, &cab), &mb), &yb) in row.iter_mut().zip(c_row).zip(m).zip(mean.iter()) {
+                    *v += h * (cab + da * (mb - yb));
+                }
+            }
+        }
+        for (row, &sa) in cov.chunks_exact_mut(p).zip(self.out_scale) {
+            row.iter_mut()
+                .zip(self.out_scale)
+                .for_each(|(v, &sb)| *v *= sa * sb);
+        }
+        for ((y, &o), &s) in mean.iter_mut().zip(self.out_offset).zip(self.out_scale) {
+            *y = o + s * *y;
+        }
+        Ok(log_p)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn log_sum_exp_is_finite_where_exp_underflows() {
+        let v = [-1.0e6, -1.0e6 - 2.0_f64.ln()];
+        let expected = -1.0e6 + 1.5_f64.ln();
+        assert!((log_sum_exp(&v) - expected).abs() < 1e-9);
+        assert_eq!(log_sum_exp(&[]), f64::NEG_INFINITY);
+        assert_eq!(log_sum_exp(&[f64::NEG_INFINITY; 2]), f64::NEG_INFINITY);
+    }
+
+    #[test]
+    fn forward_solve_matches_a_hand_solve() {
+        // L = [[2, 0], [1, 4]] stored by columns; L w = [2, 9] gives w = [1, 2].
+        let chol = [2.0, 1.0, 0.0, 4.0];
+        let inv = [0.5, 0.25];
+        let mut r = [2.0, 9.0];
+        let m = forward_solve_in_place(&chol, &inv, &mut r);
+        assert_eq!(r, [1.0, 2.0]);
+        assert_eq!(m, 5.0);
+    }
+
+    #[test]
+    fn shapes_are_checked() {
+        let one = [0.0];
+        assert_eq!(
+            MixtureRef::new(1, &one, &one, &one, &[1.0, 0.0], &[1.0], &one, &[1.0]).err(),
+            Some(GmmError::Shape)
+        );
+        let m = MixtureRef::new(1, &one, &one, &one, &[1.0], &[1.0], &one, &[1.0]).unwrap();
+        let mut scratch = [0.0; 2];
+        assert_eq!(
+            m.log_density(&[0.0, 1.0], &mut scratch, &mut [0.0]),
+            Err(GmmError::Shape)
+        );
+        assert_eq!(
+            m.log_density(&[f64::NAN], &mut scratch, &mut [0.0]),
+            Err(GmmError::NonFinite)
+        );
+    }
+}

@@ -1,0 +1,3 @@
+//! The subcommands of the `models-gen` command line.
+
+pub mod verify_gmm;

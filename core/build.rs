@@ -3,7 +3,7 @@
 
 fn main() {
     if let Err(e) = gmlmpc_codegen::gmm_bake::bake_for_cargo() {
-        eprintln!("error: {e}");
+        println!("cargo::error={e}");
         std::process::exit(1);
     }
 }

@@ -1,1 +1,6 @@
 //! Host-side integration tests across the gmlmpc crates; the tests live in `tests/tests/`.
+//!
+//! This library holds what several tests share: turning codegen's run-time sized factorisations
+//! into core's const-generic mixtures, and an evaluator over those for the fixture checks.
+
+pub mod gmm_const;

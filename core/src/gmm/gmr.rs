@@ -109,6 +109,14 @@ impl<const DI: usize, const DO: usize, const K: usize> Gmr<DI, DO, K> {
         &self.input
     }
 
+    /// The conditional covariance C_k = Σ_k,out,out − Σ_k,out,in Σ_k,in,in⁻¹ Σ_k,in,out of every
+    /// component, in raw units (it does not depend on x_in).
+    pub fn conditional_covariances(&self) -> [[[f64; DO]; DO]; K] {
+        let s = self.out_scale;
+        self.cond_cov
+            .map(|c| core::array::from_fn(|a| core::array::from_fn(|b| c[a][b] * s[a] * s[b])))
+    }
+
     /// The slice view every evaluation runs on.
     pub fn as_regression_ref(&self) -> RegressionRef<'_> {
         RegressionRef::from_checked(

@@ -237,13 +237,14 @@ fn forward_solve_in_place(chol: &[f64], inv_diag: &[f64], r: &mut [f64]) -> f64 
 /// rest summed with `log1p`. Returns −∞ for an empty slice or all-−∞ terms.
 #[inline]
 pub fn log_sum_exp(values: &[f64]) -> f64 {
-    let (arg, max) = values
-        .iter()
-        .copied()
-        .enumerate()
-        .fold((0, f64::NEG_INFINITY), |best, (k, v)| {
-            if v > best.1 { (k, v) } else { best }
-        });
+    let (arg, max) =
+        values
+            .iter()
+            .copied()
+            .enumerate()
+            .fold((0, f64::NEG_INFINITY), |best, (k, v)| {
+                if v > best.1 { (k, v) } else { best }
+            });
     if !max.is_finite() {
         return max;
     }

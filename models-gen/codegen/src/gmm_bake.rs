@@ -24,7 +24,7 @@ pub const DEFAULT_DIMS: (usize, usize) = (24, 7);
 /// Core's build script: bakes `$GMLMPC_MODELS_DIR/gmm` (default `<crate>/../models/gmm`) into
 /// `$OUT_DIR/gmm_baked.rs` and tells cargo what to watch.
 pub fn bake_for_cargo() -> Result<(), ModelError> {
-    println!("cargo:rerun-if-env-changed={MODELS_DIR_ENV}");
+    println!("cargo::rerun-if-env-changed={MODELS_DIR_ENV}");
     let models = match std::env::var_os(MODELS_DIR_ENV) {
         Some(dir) => PathBuf::from(dir),
         None => PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_default())
@@ -32,9 +32,9 @@ pub fn bake_for_cargo() -> Result<(), ModelError> {
     };
     let out = PathBuf::from(std::env::var_os("OUT_DIR").unwrap_or_default());
     let gmm_dir = models.join("gmm");
-    println!("cargo:rerun-if-changed={}", gmm_dir.display());
+    println!("cargo::rerun-if-changed={}", gmm_dir.display());
     for file in bake_mixtures(&gmm_dir, &out)? {
-        println!("cargo:rerun-if-changed={}", file.display());
+        println!("cargo::rerun-if-changed={}", file.display());
     }
     Ok(())
 }
@@ -320,5 +320,156 @@ fn nested(values: &[f64], shape: &[usize]) -> String {
                 .collect();
             format!("[{}]", items.join(",\n"))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gmm_file::Scaling;
+    use crate::gmm_file::tests::example;
+
+    /// A fresh temporary folder holding the given files.
+    fn folder(name: &str, files: &[(&str, String)]) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("gmlmpc-bake-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        for (file, text) in files {
+            std::fs::write(dir.join(file), text).unwrap();
+        }
+        dir
+    }
+
+    fn json(f: &GmmFile) -> String {
+        serde_json::to_string(f).unwrap()
+    }
+
+    /// Bakes the files and returns the error's file name (last component) and field.
+    fn error(name: &str, files: &[(&str, String)]) -> (String, String) {
+        let dir = folder(name, files);
+        let e = bake_mixtures(&dir, &dir).unwrap_err();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert!(!e.to_string().contains('\n'), "one line: {e}");
+        let file = Path::new(&e.file)
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        (file, e.error.field)
+    }
+
+    #[test]
+    fn a_missing_folder_bakes_an_empty_bank() {
+        let dir = folder("empty", &[]);
+        assert!(bake_mixtures(&dir.join("none"), &dir).unwrap().is_empty());
+        let src = std::fs::read_to_string(dir.join(BAKED_FILE)).unwrap();
+        assert!(
+            src.contains("pub const EX_DIM: usize = 24;")
+                && src.contains("pub const A_DIM: usize = 7;")
+        );
+        assert!(src.contains("TaskModels] = &[\n];") && src.contains("= None;"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_task_bakes_both_mixtures_with_its_own_k() {
+        let mut b = example(Role::GmmB);
+        b.k = 1;
+        b.weights = vec![1.0];
+        b.means.truncate(1);
+        b.covariances.truncate(1);
+        let dir = folder(
+            "task",
+            &[
+                ("a.json", json(&example(Role::GmmA))),
+                ("b.json", json(&b)),
+                ("readme.md", "x".into()),
+            ],
+        );
+        assert_eq!(bake_mixtures(&dir, &dir).unwrap().len(), 2);
+        let src = std::fs::read_to_string(dir.join(BAKED_FILE)).unwrap();
+        assert!(
+            src.contains("pub const EX_DIM: usize = 2;")
+                && src.contains("pub const A_DIM: usize = 1;")
+        );
+        assert!(src.contains("static TASK_0_GMM_A: gmlmpc_core::gmm::Gmr<EX_DIM, A_DIM, 2>"));
+        assert!(src.contains("static TASK_0_GMM_B: gmlmpc_core::gmm::Gmm<EX_DIM, 1>"));
+        assert!(src.contains("task: \"carry\"") && src.contains("damping: 3.0, stiffness: 0.0"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn every_bad_set_of_files_names_file_and_field() {
+        let a = || example(Role::GmmA);
+        let b = || example(Role::GmmB);
+        assert_eq!(
+            error("no-b", &[("a.json", json(&a()))]),
+            ("a.json".into(), "task".into())
+        );
+        assert_eq!(
+            error(
+                "dup",
+                &[
+                    ("a.json", json(&a())),
+                    ("a2.json", json(&a())),
+                    ("b.json", json(&b()))
+                ]
+            ),
+            ("a2.json".into(), "task".into())
+        );
+        let mut single = a();
+        single.role = Role::Single;
+        assert_eq!(
+            error(
+                "singles",
+                &[
+                    ("a.json", json(&a())),
+                    ("b.json", json(&b())),
+                    ("s1.json", json(&single)),
+                    ("s2.json", json(&single))
+                ]
+            ),
+            ("s2.json".into(), "role".into())
+        );
+        let mut known = b();
+        known.known.damping = 4.0;
+        assert_eq!(
+            error("known", &[("a.json", json(&a())), ("b.json", json(&known))]),
+            ("a.json".into(), "known".into())
+        );
+        let mut narrow = b();
+        narrow.columns.pop();
+        narrow.inputs.pop();
+        narrow.scaling = Scaling {
+            offset: vec![0.0],
+            scale: vec![1.0],
+        };
+        narrow.means = vec![vec![0.0], vec![1.0]];
+        narrow.covariances = vec![vec![vec![1.0]], vec![vec![2.0]]];
+        assert_eq!(
+            error("dims", &[("a.json", json(&a())), ("b.json", json(&narrow))]),
+            ("b.json".into(), "inputs".into())
+        );
+        let mut other = a();
+        other.task = "push".into();
+        other.outputs = vec!["Fx".into()];
+        other.columns[2] = "Fx".into();
+        assert_eq!(
+            error(
+                "outputs",
+                &[("a.json", json(&a())), ("p.json", json(&other))]
+            ),
+            ("p.json".into(), "outputs".into())
+        );
+        let mut not_pd = b();
+        not_pd.covariances[1][1][1] = -3.0;
+        assert_eq!(
+            error("pd", &[("a.json", json(&a())), ("b.json", json(&not_pd))]),
+            ("b.json".into(), "covariances[1]".into())
+        );
+        assert_eq!(
+            error("json", &[("a.json", "{ \"format\": ".into())]),
+            ("a.json".into(), "(json)".into())
+        );
     }
 }

@@ -199,18 +199,18 @@ impl Evaluator for RuntimeEvaluator {
     fn point(&self, x: &[f64]) -> Result<PointEval, GmmError> {
         let m = mixture_ref(&self.mixture)?;
         let (d, k) = (m.dim(), m.components());
-        let mut scratch = vec![0.0; 2 * d];
+        let (mut point, mut whitened) = (vec![0.0; d], vec![0.0; k * d]);
         let mut out = PointEval {
             component_loglik: vec![0.0; k],
             mahalanobis_sq: vec![0.0; k],
             log_resp: vec![0.0; k],
             ..PointEval::default()
         };
-        m.for_each_component(x, &mut scratch, |c| {
+        m.for_each_component(x, &mut point, &mut whitened, |c| {
             out.component_loglik[c.index] = c.log_density;
             out.mahalanobis_sq[c.index] = c.mahalanobis_sq;
         })?;
-        out.loglik = m.log_responsibilities(x, &mut scratch, &mut out.log_resp)?;
+        out.loglik = m.log_responsibilities(x, &mut point, &mut whitened, &mut out.log_resp)?;
 
         let r = regression_ref(&self.regression)?;
         let (q, p) = (r.input().dim(), r.out_dim());
@@ -219,14 +219,15 @@ impl Evaluator for RuntimeEvaluator {
             .iter()
             .map(|&i| x.get(i).copied().unwrap_or(f64::NAN))
             .collect();
-        let mut scratch = vec![0.0; 2 * q];
+        let (mut point, mut whitened) = (vec![0.0; q], vec![0.0; k * q]);
         let mut comp_means = vec![0.0; k * p];
         out.gmr_log_weights = vec![0.0; k];
         out.gmr_mean = vec![0.0; p];
         out.gmr_cov = vec![0.0; p * p];
         out.marginal_loglik = r.condition(
             &x_in,
-            &mut scratch,
+            &mut point,
+            &mut whitened,
             &mut out.gmr_log_weights,
             &mut comp_means,
             &mut out.gmr_mean,

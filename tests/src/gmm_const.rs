@@ -1,52 +1,9 @@
-//! Core's const-generic [`Gmm`] and [`Gmr`] built from codegen's factorisations at run time, and
-//! an [`Evaluator`] over them, so the fixture checks exercise the types the build bakes.
+//! An [`Evaluator`] over core's const-generic [`Gmm`] and [`Gmr`], copied from codegen's
+//! factorisations at run time, so the fixture checks exercise the types the build bakes.
 
 use gmlmpc_codegen::gmm_factor::{FactorisedGmm, FactorisedGmr};
-use gmlmpc_core::gmm::{Gmm, GmmError, GmmParts, Gmr, GmrParts};
-use gmlmpc_models_gen::gmm_fixture::{Evaluator, PointEval};
-
-fn arr<const N: usize>(v: &[f64]) -> [f64; N] {
-    v.try_into().expect("length matches the const size")
-}
-
-fn arr2<const A: usize, const B: usize>(v: &[f64]) -> [[f64; B]; A] {
-    assert_eq!(v.len(), A * B);
-    core::array::from_fn(|i| arr(&v[i * B..(i + 1) * B]))
-}
-
-fn arr3<const A: usize, const B: usize, const C: usize>(v: &[f64]) -> [[[f64; C]; B]; A] {
-    assert_eq!(v.len(), A * B * C);
-    core::array::from_fn(|i| arr2(&v[i * B * C..(i + 1) * B * C]))
-}
-
-/// [`GmmParts`] of a factorised mixture; panics when D or K do not match.
-pub fn gmm_parts<const D: usize, const K: usize>(g: &FactorisedGmm) -> GmmParts<D, K> {
-    assert_eq!((g.dim, g.components()), (D, K));
-    GmmParts {
-        log_weights: arr(&g.log_weights),
-        log_norms: arr(&g.log_norms),
-        means: arr2(&g.means),
-        chol_columns: arr3(&g.chol_columns),
-        inv_diag: arr2(&g.inv_diag),
-        offset: arr(&g.offset),
-        inv_scale: arr(&g.inv_scale),
-    }
-}
-
-/// [`GmrParts`] of a factorised regression; panics when the sizes do not match.
-pub fn gmr_parts<const DI: usize, const DO: usize, const K: usize>(
-    r: &FactorisedGmr,
-) -> GmrParts<DI, DO, K> {
-    assert_eq!(r.out_dim, DO);
-    GmrParts {
-        input: gmm_parts(&r.input),
-        out_means: arr2(&r.out_means),
-        cross: arr3(&r.cross),
-        cond_cov: arr3(&r.cond_cov),
-        out_offset: arr(&r.out_offset),
-        out_scale: arr(&r.out_scale),
-    }
-}
+use gmlmpc_core::gmm::{Gmm, GmmError, Gmr};
+use gmlmpc_models_gen::gmm_fixture::{Evaluator, PointEval, mixture_ref, regression_ref};
 
 /// A fixture evaluator over core's const-generic types: a mixture over D = DI + DO dimensions
 /// and its regression of the last DO on the first DI.
@@ -64,8 +21,8 @@ impl<const D: usize, const DI: usize, const DO: usize, const K: usize>
     pub fn new(mixture: &FactorisedGmm, regression: &FactorisedGmr) -> Result<Self, GmmError> {
         const { assert!(D == DI + DO) };
         Ok(Self {
-            gmm: Box::new(Gmm::new(gmm_parts(mixture))?),
-            gmr: Box::new(Gmr::new(gmr_parts(regression))?),
+            gmm: Box::new(Gmm::from_mixture_ref(&mixture_ref(mixture)?)?),
+            gmr: Box::new(Gmr::from_regression_ref(&regression_ref(regression)?)?),
         })
     }
 }

@@ -104,6 +104,29 @@ impl<const DI: usize, const DO: usize, const K: usize> Gmr<DI, DO, K> {
         })
     }
 
+    /// Copies a slice view of the same sizes into a regression (e.g. one factorised at run time
+    /// by a host tool); `Err(Shape)` when a size differs, `Err(InvalidModel)` as [`Gmr::new`].
+    pub fn from_regression_ref(r: &RegressionRef<'_>) -> Result<Self, GmmError> {
+        let mut parts = GmrParts {
+            input: GmmParts {
+                log_weights: [0.0; K],
+                log_norms: [0.0; K],
+                means: [[0.0; DI]; K],
+                chol_columns: [[[0.0; DI]; DI]; K],
+                inv_diag: [[0.0; DI]; K],
+                offset: [0.0; DI],
+                inv_scale: [0.0; DI],
+            },
+            out_means: [[0.0; DO]; K],
+            cross: [[[0.0; DI]; DO]; K],
+            cond_cov: [[[0.0; DO]; DO]; K],
+            out_offset: [0.0; DO],
+            out_scale: [0.0; DO],
+        };
+        r.copy_to(&mut parts)?;
+        Self::new(parts)
+    }
+
     /// The input marginal as a mixture of its own.
     pub fn marginal(&self) -> &Gmm<DI, K> {
         &self.input
@@ -132,14 +155,15 @@ impl<const DI: usize, const DO: usize, const K: usize> Gmr<DI, DO, K> {
 
     /// Conditions on the raw input: prediction, GMR weights and marginal log-density.
     pub fn condition(&self, x_in: &[f64; DI]) -> Result<Conditional<DO, K>, GmmError> {
-        let mut scratch = [[0.0; DI]; 2];
+        let (mut point, mut whitened) = ([0.0; DI], [[0.0; DI]; K]);
         let mut log_weights = [0.0; K];
         let mut comp_means = [[0.0; DO]; K];
         let mut mean = [0.0; DO];
         let mut cov = [[0.0; DO]; DO];
         let marginal_log_density = self.as_regression_ref().condition(
             x_in,
-            scratch.as_flattened_mut(),
+            &mut point,
+            whitened.as_flattened_mut(),
             &mut log_weights,
             comp_means.as_flattened_mut(),
             &mut mean,

@@ -110,32 +110,57 @@ impl<'a> MixtureRef<'a> {
         self.dim
     }
 
+    /// Copies the data into fixed-size storage of the same sizes (of [`Gmm`](super::Gmm)'s
+    /// parts); `Err(Shape)` when d or K differ.
+    pub(crate) fn copy_to<const D: usize, const K: usize>(
+        &self,
+        p: &mut super::GmmParts<D, K>,
+    ) -> Result<(), GmmError> {
+        if self.dim != D || self.components() != K {
+            return Err(GmmError::Shape);
+        }
+        copy(self.log_weights, &mut p.log_weights);
+        copy(self.log_norms, &mut p.log_norms);
+        copy(self.means, p.means.as_flattened_mut());
+        copy(
+            self.chol,
+            p.chol_columns.as_flattened_mut().as_flattened_mut(),
+        );
+        copy(self.inv_diag, p.inv_diag.as_flattened_mut());
+        copy(self.offset, &mut p.offset);
+        copy(self.inv_scale, &mut p.inv_scale);
+        Ok(())
+    }
+
     /// Number of components K.
     pub fn components(&self) -> usize {
         self.log_weights.len()
     }
 
     /// Scales the raw point `x` and calls `f` with every component's terms in turn: one forward
-    /// triangular solve L_k w = z − μ_k per component, ‖w‖² its squared Mahalanobis distance.
+    /// triangular solve L_k w_k = z − μ_k per component, ‖w_k‖² its squared Mahalanobis
+    /// distance. The K solves run interleaved, column by column, so that their dependency
+    /// chains (each column needs the previous one's result) overlap.
     ///
-    /// `scratch` holds 2·d values. `Err(NonFinite)` when `x` has a NaN or infinity,
-    /// `Err(Overflow)` when a distance overflows; `f` is not called for any component then.
+    /// `point` holds d values and `whitened` K·d (the w_k, left there). `Err(NonFinite)` when
+    /// `x` has a NaN or infinity, `Err(Overflow)` when a distance overflows; `f` is not called
+    /// for any component then.
     #[inline]
     pub fn for_each_component<F>(
         &self,
         x: &[f64],
-        scratch: &mut [f64],
+        point: &mut [f64],
+        whitened: &mut [f64],
         mut f: F,
     ) -> Result<(), GmmError>
     where
         F: FnMut(Component<'_>),
     {
         let d = self.dim;
-        if x.len() != d || scratch.len() != 2 * d {
+        if x.len() != d || point.len() != d || whitened.len() != self.components() * d {
             return Err(GmmError::Shape);
         }
-        let (z, r) = scratch.split_at_mut(d);
-        for ((zi, &xi), (&o, &s)) in z
+        for ((zi, &xi), (&o, &s)) in point
             .iter_mut()
             .zip(x)
             .zip(self.offset.iter().zip(self.inv_scale))
@@ -145,47 +170,60 @@ impl<'a> MixtureRef<'a> {
             }
             *zi = (xi - o) * s;
         }
-        // All distances first, so an overflow is reported before any callback runs.
+        for (r, mean) in whitened.chunks_exact_mut(d).zip(self.means.chunks_exact(d)) {
+            for ((ri, &zi), &mi) in r.iter_mut().zip(point.iter()).zip(mean) {
+                *ri = zi - mi;
+            }
+        }
+        for j in 0..d {
+            let solves = whitened
+                .chunks_exact_mut(d)
+                .zip(self.chol.chunks_exact(d * d))
+                .zip(self.inv_diag.chunks_exact(d));
+            for ((r, chol), inv_diag) in solves {
+                forward_solve_column(j, chol, inv_diag, r);
+            }
+        }
+        let mut overflow = false;
+        for w in whitened.chunks_exact(d) {
+            overflow |= !norm_sq(w).is_finite();
+        }
+        if overflow {
+            return Err(GmmError::Overflow);
+        }
         let components = self
             .log_weights
             .iter()
             .zip(self.log_norms)
-            .zip(self.means.chunks_exact(d))
-            .zip(self.chol.chunks_exact(d * d))
-            .zip(self.inv_diag.chunks_exact(d));
-        for (index, ((((&log_weight, &log_norm), mean), chol), inv_diag)) in components.enumerate()
-        {
-            for ((ri, &zi), &mi) in r.iter_mut().zip(z.iter()).zip(mean) {
-                *ri = zi - mi;
-            }
-            let mahalanobis_sq = forward_solve_in_place(chol, inv_diag, r);
-            if !mahalanobis_sq.is_finite() {
-                return Err(GmmError::Overflow);
-            }
+            .zip(whitened.chunks_exact(d));
+        for (index, ((&log_weight, &log_norm), w)) in components.enumerate() {
+            let mahalanobis_sq = norm_sq(w);
             f(Component {
                 index,
                 log_weight,
                 log_density: log_norm - 0.5 * mahalanobis_sq,
                 mahalanobis_sq,
-                whitened: r,
+                whitened: w,
             });
         }
         Ok(())
     }
 
-    /// Writes ln π_k + ln N(x; μ_k, Σ_k) into `log_terms` (length K) and returns
+    /// Writes ln π_k + ln N(x; μ_k, Σ_k) into `log_terms` (length K; `point` and `whitened` as
+    /// for [`for_each_component`](Self::for_each_component)) and returns
     /// ln p(x) = logsumexp_k of them (eq. 5), finite however far `x` is in the tails.
     #[inline]
     pub fn log_density(
         &self,
         x: &[f64],
-        scratch: &mut [f64],
+        point: &mut [f64],
+        whitened: &mut [f64],
         log_terms: &mut [f64],
     ) -> Result<f64, GmmError> {
         if log_terms.len() != self.components() {
             return Err(GmmError::Shape);
         }
-        self.for_each_component(x, scratch, |c| {
+        self.for_each_component(x, point, whitened, |c| {
             if let Some(t) = log_terms.get_mut(c.index) {
                 *t = c.log_weight + c.log_density;
             }
@@ -199,38 +237,49 @@ impl<'a> MixtureRef<'a> {
     pub fn log_responsibilities(
         &self,
         x: &[f64],
-        scratch: &mut [f64],
+        point: &mut [f64],
+        whitened: &mut [f64],
         log_resp: &mut [f64],
     ) -> Result<f64, GmmError> {
-        let log_p = self.log_density(x, scratch, log_resp)?;
+        let log_p = self.log_density(x, point, whitened, log_resp)?;
         log_resp.iter_mut().for_each(|l| *l -= log_p);
         Ok(log_p)
     }
 }
 
-/// Solves L w = r in place (forward substitution, column by column) and returns ‖w‖².
-///
-/// `chol` holds the d columns of L (d·d values), `inv_diag` the reciprocals of its diagonal.
-/// The column form makes the inner loop an axpy, which vectorises without reassociating sums.
-#[inline]
-fn forward_solve_in_place(chol: &[f64], inv_diag: &[f64], r: &mut [f64]) -> f64 {
-    let mut norm_sq = 0.0;
-    for (j, (column, &inv)) in chol.chunks_exact(r.len()).zip(inv_diag).enumerate() {
-        let Some((head, tail)) = r.split_at_mut_checked(j + 1) else {
-            break;
-        };
-        let Some(rj) = head.last_mut() else {
-            break;
-        };
-        let w = *rj * inv;
-        *rj = w;
-        norm_sq += w * w;
-        let below = column.get(j + 1..).unwrap_or_default();
-        for (ri, &lij) in tail.iter_mut().zip(below) {
-            *ri -= lij * w;
-        }
+/// Copies `src` into `dst` (equal lengths by construction).
+pub(crate) fn copy(src: &[f64], dst: &mut [f64]) {
+    dst.iter_mut().zip(src).for_each(|(d, &s)| *d = s);
+}
+
+/// Step j of the forward substitution L w = r in place: w_j = r_j / L_jj, then
+/// r_i −= L_ij w_j below it. `chol` holds the d columns of L, `inv_diag` the reciprocals of its
+/// diagonal. The column form makes the inner loop an axpy, which vectorises without
+/// reassociating sums; after steps 0..d, `r` holds w.
+#[inline(always)]
+fn forward_solve_column(j: usize, chol: &[f64], inv_diag: &[f64], r: &mut [f64]) {
+    let d = r.len();
+    let (Some((head, tail)), Some(column), Some(&inv)) = (
+        r.split_at_mut_checked(j + 1),
+        chol.get(j * d + j + 1..(j + 1) * d),
+        inv_diag.get(j),
+    ) else {
+        return;
+    };
+    let Some(rj) = head.last_mut() else {
+        return;
+    };
+    let w = *rj * inv;
+    *rj = w;
+    for (ri, &lij) in tail.iter_mut().zip(column) {
+        *ri -= lij * w;
     }
-    norm_sq
+}
+
+/// ‖w‖².
+#[inline]
+fn norm_sq(w: &[f64]) -> f64 {
+    w.iter().map(|v| v * v).sum()
 }
 
 /// ln Σ_k exp(v_k) without overflow or underflow: the largest term is factored out and the
@@ -339,16 +388,38 @@ impl<'a> RegressionRef<'a> {
         self.out_dim
     }
 
+    /// Copies the data into fixed-size storage of the same sizes (of [`Gmr`](super::Gmr)'s
+    /// parts); `Err(Shape)` when a size differs.
+    pub(crate) fn copy_to<const DI: usize, const DO: usize, const K: usize>(
+        &self,
+        p: &mut super::GmrParts<DI, DO, K>,
+    ) -> Result<(), GmmError> {
+        self.input.copy_to(&mut p.input)?;
+        if self.out_dim != DO {
+            return Err(GmmError::Shape);
+        }
+        copy(self.out_means, p.out_means.as_flattened_mut());
+        copy(self.cross, p.cross.as_flattened_mut().as_flattened_mut());
+        copy(
+            self.cond_cov,
+            p.cond_cov.as_flattened_mut().as_flattened_mut(),
+        );
+        copy(self.out_offset, &mut p.out_offset);
+        copy(self.out_scale, &mut p.out_scale);
+        Ok(())
+    }
+
     /// Conditions on the raw input `x_in` (eq. 8): writes the GMR log-weights ln h_k(x_in) into
     /// `log_weights` (K), E[y | x_in] into `mean` (p) and the conditional mixture's covariance
     /// Σ_k h_k (C_k + (m_k − m)(m_k − m)ᵀ) row-major into `cov` (p·p), both in raw units, and
-    /// returns the marginal ln p(x_in). `scratch` holds 2·q values and `comp_means` K·p (the
+    /// returns the marginal ln p(x_in). `point` holds q values, `whitened` K·q and `comp_means` K·p (the
     /// per-component conditional means m_k = μ_k,out + A_k (x_in − μ_k,in), scaled).
     #[inline]
     pub fn condition(
         &self,
         x_in: &[f64],
-        scratch: &mut [f64],
+        point: &mut [f64],
+        whitened: &mut [f64],
         log_weights: &mut [f64],
         comp_means: &mut [f64],
         mean: &mut [f64],
@@ -362,7 +433,7 @@ impl<'a> RegressionRef<'a> {
         {
             return Err(GmmError::Shape);
         }
-        self.input.for_each_component(x_in, scratch, |c| {
+        self.input.for_each_component(x_in, point, whitened, |c| {
             if let Some(t) = log_weights.get_mut(c.index) {
                 *t = c.log_weight + c.log_density;
             }
@@ -441,9 +512,11 @@ mod tests {
         let chol = [2.0, 1.0, 0.0, 4.0];
         let inv = [0.5, 0.25];
         let mut r = [2.0, 9.0];
-        let m = forward_solve_in_place(&chol, &inv, &mut r);
+        for j in 0..2 {
+            forward_solve_column(j, &chol, &inv, &mut r);
+        }
         assert_eq!(r, [1.0, 2.0]);
-        assert_eq!(m, 5.0);
+        assert_eq!(norm_sq(&r), 5.0);
     }
 
     #[test]
@@ -454,13 +527,13 @@ mod tests {
             Some(GmmError::Shape)
         );
         let m = MixtureRef::new(1, &one, &one, &one, &[1.0], &[1.0], &one, &[1.0]).unwrap();
-        let mut scratch = [0.0; 2];
+        let (mut z, mut w) = ([0.0], [0.0]);
         assert_eq!(
-            m.log_density(&[0.0, 1.0], &mut scratch, &mut [0.0]),
+            m.log_density(&[0.0, 1.0], &mut z, &mut w, &mut [0.0]),
             Err(GmmError::Shape)
         );
         assert_eq!(
-            m.log_density(&[f64::NAN], &mut scratch, &mut [0.0]),
+            m.log_density(&[f64::NAN], &mut z, &mut w, &mut [0.0]),
             Err(GmmError::NonFinite)
         );
     }

@@ -127,6 +127,22 @@ impl<const D: usize, const K: usize> Gmm<D, K> {
         }
     }
 
+    /// Copies a slice view of the same D and K into a mixture (e.g. one factorised at run time
+    /// by a host tool); `Err(Shape)` when the sizes differ, `Err(InvalidModel)` as [`Gmm::new`].
+    pub fn from_mixture_ref(m: &MixtureRef<'_>) -> Result<Self, GmmError> {
+        let mut parts = GmmParts {
+            log_weights: [0.0; K],
+            log_norms: [0.0; K],
+            means: [[0.0; D]; K],
+            chol_columns: [[[0.0; D]; D]; K],
+            inv_diag: [[0.0; D]; K],
+            offset: [0.0; D],
+            inv_scale: [0.0; D],
+        };
+        m.copy_to(&mut parts)?;
+        Self::new(parts)
+    }
+
     /// The precomputed data.
     pub fn parts(&self) -> &GmmParts<D, K> {
         &self.parts
@@ -149,19 +165,20 @@ impl<const D: usize, const K: usize> Gmm<D, K> {
 
     /// ln p(x) by log-sum-exp over the components (eq. 5).
     pub fn log_density(&self, x: &[f64; D]) -> Result<f64, GmmError> {
-        let mut scratch = [[0.0; D]; 2];
+        let (mut point, mut whitened) = ([0.0; D], [[0.0; D]; K]);
         let mut terms = [0.0; K];
         self.as_mixture_ref()
-            .log_density(x, scratch.as_flattened_mut(), &mut terms)
+            .log_density(x, &mut point, whitened.as_flattened_mut(), &mut terms)
     }
 
     /// ln p(x) and the log-responsibilities of every component.
     pub fn posterior(&self, x: &[f64; D]) -> Result<Posterior<K>, GmmError> {
-        let mut scratch = [[0.0; D]; 2];
+        let (mut point, mut whitened) = ([0.0; D], [[0.0; D]; K]);
         let mut log_responsibilities = [0.0; K];
         let log_density = self.as_mixture_ref().log_responsibilities(
             x,
-            scratch.as_flattened_mut(),
+            &mut point,
+            whitened.as_flattened_mut(),
             &mut log_responsibilities,
         )?;
         Ok(Posterior {
@@ -189,9 +206,9 @@ impl<const D: usize, const K: usize> Gmm<D, K> {
         x: &[f64; D],
         f: impl FnMut(super::kernel::Component<'_>),
     ) -> Result<(), GmmError> {
-        let mut scratch = [[0.0; D]; 2];
+        let (mut point, mut whitened) = ([0.0; D], [[0.0; D]; K]);
         self.as_mixture_ref()
-            .for_each_component(x, scratch.as_flattened_mut(), f)
+            .for_each_component(x, &mut point, whitened.as_flattened_mut(), f)
     }
 }
 

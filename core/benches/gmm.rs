@@ -1,0 +1,118 @@
+//! The run-time mixture evaluator on fixture (i) (d = 31 = 24 + 7, K = 4): one log-likelihood
+//! and one GMR prediction (24 → 7), beside the machine's rate on the solve's inner loop.
+//!
+//! Arithmetic lower bound: K forward triangular solves of size d cost K·d² flops (d²/2 multiply
+//! and subtract pairs each). `machine/axpy_1024` runs the solve's inner loop, y −= l·w, over 1024
+//! values in L1 (2048 flops a call), which gives the flop rate the bound is taken at.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use gmlmpc_codegen::gmm_factor::MixtureSpec;
+use gmlmpc_core::gmm::kernel::{MixtureRef, RegressionRef};
+use gmlmpc_core::gmm::{Gmm, Gmr};
+use serde_json::Value;
+use std::hint::black_box;
+
+fn floats(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+fn fixture() -> (MixtureSpec, Vec<Vec<f64>>) {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../tests/fixtures/gmm/eval_i_d31_K4.json"
+    );
+    let f: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let d = f["d"].as_u64().unwrap() as usize;
+    let spec = MixtureSpec {
+        weights: floats(&f["weights"]),
+        means: f["means"].as_array().unwrap().iter().map(floats).collect(),
+        covariances: f["covariances"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(floats)
+            .collect(),
+        offset: vec![0.0; d],
+        scale: vec![1.0; d],
+    };
+    (
+        spec,
+        f["queries"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(floats)
+            .collect(),
+    )
+}
+
+fn bench(c: &mut Criterion) {
+    let (spec, queries) = fixture();
+    let g = spec.factorise().unwrap();
+    let m = MixtureRef::new(
+        g.dim,
+        &g.log_weights,
+        &g.log_norms,
+        &g.means,
+        &g.chol_columns,
+        &g.inv_diag,
+        &g.offset,
+        &g.inv_scale,
+    )
+    .unwrap();
+    let gmm = Box::new(Gmm::<31, 4>::from_mixture_ref(&m).unwrap());
+    let r = spec
+        .regression(&(0..24).collect::<Vec<_>>(), &(24..31).collect::<Vec<_>>())
+        .unwrap();
+    let i = &r.input;
+    let input = MixtureRef::new(
+        i.dim,
+        &i.log_weights,
+        &i.log_norms,
+        &i.means,
+        &i.chol_columns,
+        &i.inv_diag,
+        &i.offset,
+        &i.inv_scale,
+    )
+    .unwrap();
+    let rr = RegressionRef::new(
+        input,
+        r.out_dim,
+        &r.out_means,
+        &r.cross,
+        &r.cond_cov,
+        &r.out_offset,
+        &r.out_scale,
+    )
+    .unwrap();
+    let gmr = Box::new(Gmr::<24, 7, 4>::from_regression_ref(&rr).unwrap());
+    let x: [f64; 31] = queries[0].clone().try_into().unwrap();
+    let x_in: [f64; 24] = x[..24].try_into().unwrap();
+
+    c.bench_function("gmm/log_density_d31_k4", |b| {
+        b.iter(|| gmm.log_density(black_box(&x)))
+    });
+    c.bench_function("gmm/gmr_predict_24_to_7_k4", |b| {
+        b.iter(|| gmr.predict(black_box(&x_in)))
+    });
+
+    let l: Vec<f64> = (0..1024).map(|i| 1.0 + 1e-3 * i as f64).collect();
+    let mut y = vec![1.0; 1024];
+    c.bench_function("machine/axpy_1024", |b| {
+        b.iter(|| {
+            let w = black_box(1e-9);
+            for (yi, &li) in y.iter_mut().zip(&l) {
+                *yi -= li * w;
+            }
+            black_box(&mut y);
+        })
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

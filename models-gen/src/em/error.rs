@@ -1,0 +1,111 @@
+//! The errors of the EM trainer: one clear line each, never a panic.
+
+use thiserror::Error;
+
+/// Everything that can go wrong while loading data and fitting a mixture.
+#[derive(Debug, Error)]
+pub enum TrainError {
+    /// The data file could not be read.
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// The file is not well-formed CSV (ragged row, bad quoting, no header, ...).
+    #[error("{path}: malformed CSV: {message}")]
+    Csv {
+        /// The file.
+        path: String,
+        /// What the CSV reader said.
+        message: String,
+    },
+    /// A column named on the command line is not in the header.
+    #[error("{path}: no column named '{name}' in the header")]
+    MissingColumn {
+        /// The file.
+        path: String,
+        /// The column asked for.
+        name: String,
+    },
+    /// A glob pattern matched no column of the header.
+    #[error("{path}: the pattern '{pattern}' matches no column")]
+    NoMatch {
+        /// The file.
+        path: String,
+        /// The pattern.
+        pattern: String,
+    },
+    /// A column was selected twice (named twice, or in both inputs and outputs).
+    #[error("column '{name}' is selected more than once")]
+    DuplicateColumn {
+        /// The column.
+        name: String,
+    },
+    /// A cell of a selected column is not a number.
+    #[error("{path}: line {line}, column '{column}': '{value}' is not a number")]
+    NonNumeric {
+        /// The file.
+        path: String,
+        /// The 1-based line number in the file (the header is line 1).
+        line: u64,
+        /// The column.
+        column: String,
+        /// The cell as written.
+        value: String,
+    },
+    /// A cell of a selected column is NaN or infinite.
+    #[error("{path}: line {line}, column '{column}': '{value}' is not finite")]
+    NonFinite {
+        /// The file.
+        path: String,
+        /// The 1-based line number in the file (the header is line 1).
+        line: u64,
+        /// The column.
+        column: String,
+        /// The cell as written.
+        value: String,
+    },
+    /// A selected column has the same value in every row, so it cannot be standardised.
+    #[error("column '{column}' is constant ({value}) over the training rows; drop it")]
+    ConstantColumn {
+        /// The column.
+        column: String,
+        /// Its only value.
+        value: f64,
+    },
+    /// Not enough rows for the number of free parameters of a mixture.
+    #[error(
+        "{rows} rows are fewer than the {params} free parameters of a K = {k} mixture over {d} columns"
+    )]
+    TooFewRows {
+        /// Rows available.
+        rows: usize,
+        /// Free parameters of the mixture.
+        params: usize,
+        /// Number of components.
+        k: usize,
+        /// Dimension.
+        d: usize,
+    },
+    /// A row filter names a value that no row has, or the file has no data rows.
+    #[error("{path}: no data rows{filter}")]
+    NoRows {
+        /// The file.
+        path: String,
+        /// The filter, as ` where COL = VALUE`, or empty.
+        filter: String,
+    },
+    /// A setting is out of range.
+    #[error("invalid setting: {0}")]
+    Setting(String),
+    /// A covariance lost positive definiteness in every restart (reg_covar too small?).
+    #[error(
+        "K = {k}: a component covariance is not positive definite in every restart; increase --reg-covar"
+    )]
+    NotPositiveDefinite {
+        /// Number of components.
+        k: usize,
+    },
+}

@@ -1,0 +1,122 @@
+//! E-step: per-component log-densities, their log-sum-exp (the sample log-likelihood) and the
+//! responsibilities `r_ik = w_k N(z_i; μ_k, Σ_k) / Σ_j w_j N(z_i; μ_j, Σ_j)` (Dempster, Laird &
+//! Rubin 1977; Bishop, PRML §9.2.2).
+//!
+//! `log N(z; μ, Σ) = log det U − ½ d log 2π − ½ ‖Uᵀ (z − μ)‖²` with `U = L⁻ᵀ`, evaluated a block
+//! of samples at a time with the samples in the inner loop (see [`super::samples`]).
+
+use super::mixture::Mixture;
+use super::samples::{BLOCK, Samples};
+use rayon::prelude::*;
+
+const LN_2PI: f64 = 1.837_877_066_409_345_5;
+
+/// Fills `resp` (block layout: block `b` holds `k · nb` values, component-major) and returns
+/// `Σ_i log p(z_i)`. Blocks run in parallel; the sum is taken in block order, so the result does
+/// not depend on the number of threads.
+pub fn e_step(mix: &Mixture, samples: &Samples, resp: &mut [f64]) -> f64 {
+    let d = samples.d;
+    let partial: Vec<f64> = samples
+        .data
+        .par_chunks(BLOCK * d)
+        .zip(resp.par_chunks_mut(BLOCK * mix.k))
+        .map(|(zb, rb)| block(mix, zb, rb))
+        .collect();
+    partial.iter().sum()
+}
+
+/// `Σ_i log p(z_i)` only.
+pub fn log_likelihood(mix: &Mixture, samples: &Samples) -> f64 {
+    let mut resp = vec![0.0; samples.n * mix.k];
+    e_step(mix, samples, &mut resp)
+}
+
+/// One block: component log-densities into `rb`, then normalised in place.
+fn block(mix: &Mixture, zb: &[f64], rb: &mut [f64]) -> f64 {
+    let d = mix.d;
+    let nb = zb.len() / d;
+    let mut c = vec![0.0; d * nb];
+    let mut acc = vec![0.0; nb];
+    let mut maha = vec![0.0; nb];
+    for k in 0..mix.k {
+        let mu = mix.mean(k);
+        let u = &mix.prec_chol[k * d * d..][..d * d];
+        for l in 0..d {
+            for (ci, zi) in c[l * nb..][..nb].iter_mut().zip(&zb[l * nb..][..nb]) {
+                *ci = zi - mu[l];
+            }
+        }
+        maha.fill(0.0);
+        for j in 0..d {
+            acc.fill(0.0);
+            for l in 0..=j {
+                let ulj = u[l * d + j];
+                for (a, cl) in acc.iter_mut().zip(&c[l * nb..][..nb]) {
+                    *a += ulj * cl;
+                }
+            }
+            for (m, a) in maha.iter_mut().zip(&acc) {
+                *m += a * a;
+            }
+        }
+        let cst = mix.weights[k].ln() + mix.log_det_prec_chol[k] - 0.5 * d as f64 * LN_2PI;
+        for (r, m) in rb[k * nb..][..nb].iter_mut().zip(&maha) {
+            *r = cst - 0.5 * m;
+        }
+    }
+    let mut total = 0.0;
+    for i in 0..nb {
+        let max = (0..mix.k).fold(f64::NEG_INFINITY, |m, k| m.max(rb[k * nb + i]));
+        let s: f64 = (0..mix.k).map(|k| (rb[k * nb + i] - max).exp()).sum();
+        let lse = max + s.ln();
+        for k in 0..mix.k {
+            rb[k * nb + i] = (rb[k * nb + i] - lse).exp();
+        }
+        total += lse;
+    }
+    total
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use gmlmpc_codegen::gmm_file::Scaling;
+
+    /// Direct evaluation of a 2-D, 2-component mixture against the closed form.
+    #[test]
+    fn log_likelihood_and_resp_match_a_direct_evaluation() {
+        let d = 2;
+        let mix = Mixture::new(
+            d,
+            vec![0.3, 0.7],
+            vec![0.0, 0.0, 1.0, -1.0],
+            vec![1.0, 0.5, 0.5, 2.0, 0.5, 0.0, 0.0, 0.25],
+        )
+        .unwrap();
+        let pts: Vec<f64> = (0..(BLOCK + 3) * d).map(|v| ((v * 37 % 11) as f64 - 5.0) * 0.4).collect();
+        let scaling = Scaling { offset: vec![0.0; d], scale: vec![1.0; d] };
+        let samples = Samples::new(&pts, d, &scaling);
+        let mut resp = vec![0.0; samples.n * 2];
+        let total = e_step(&mix, &samples, &mut resp);
+        let dens = |x: &[f64], k: usize| {
+            let c = mix.covariance(k);
+            let det = c[0] * c[3] - c[1] * c[2];
+            let (a, b) = (x[0] - mix.mean(k)[0], x[1] - mix.mean(k)[1]);
+            let q = (c[3] * a * a - 2.0 * c[1] * a * b + c[0] * b * b) / det;
+            mix.weights[k] * (-0.5 * q).exp() / (2.0 * std::f64::consts::PI * det.sqrt())
+        };
+        let mut want = 0.0;
+        for i in 0..samples.n {
+            let x = &pts[i * d..][..d];
+            let (p0, p1) = (dens(x, 0), dens(x, 1));
+            want += (p0 + p1).ln();
+            let (b, r) = (i / BLOCK, i % BLOCK);
+            let nb = if b == 0 { BLOCK } else { 3 };
+            let r0 = resp[b * BLOCK * 2 + r];
+            let r1 = resp[b * BLOCK * 2 + nb + r];
+            assert!((r0 - p0 / (p0 + p1)).abs() < 1e-14, "resp {i}");
+            assert!((r0 + r1 - 1.0).abs() < 1e-14);
+        }
+        assert!((total - want).abs() < 1e-12 * want.abs(), "{total} {want}");
+    }
+}

@@ -1,0 +1,156 @@
+//! M-step: weights, means and covariances from responsibilities (Bishop, PRML eq. 9.24–9.26),
+//! with scikit-learn's conventions: `N_k = Σ_i r_ik + 10·ε`, covariances divided by `N_k`
+//! (maximum likelihood) and a diagonal regularisation added to every covariance in every
+//! M-step, the initial one included.
+//!
+//! Two passes over the data (means first, then covariances about them), so the covariances are
+//! accumulated from centred values; partial sums are taken per block in parallel and added in
+//! block order (deterministic for any thread count).
+
+use super::mixture::Mixture;
+use super::samples::{BLOCK, Samples};
+use rayon::prelude::*;
+
+/// `Σ_i a_i b_i`, in four independent lanes (vectorises; fixed order).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let rest: f64 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();
+    for (x, y) in ca.zip(cb) {
+        for w in 0..4 {
+            acc[w] += x[w] * y[w];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest
+}
+
+/// Adds block partials in block order.
+fn sum_partials(partials: Vec<Vec<f64>>, len: usize) -> Vec<f64> {
+    partials.into_iter().fold(vec![0.0; len], |mut s, p| {
+        s.iter_mut().zip(&p).for_each(|(a, b)| *a += b);
+        s
+    })
+}
+
+/// The mixture maximising the expected complete-data log-likelihood for `resp` (block layout,
+/// see [`super::estep::e_step`]), with `reg[j]` added to every covariance's j-th diagonal entry.
+/// `None` when a covariance is not positive definite.
+pub fn m_step(samples: &Samples, resp: &[f64], k: usize, reg: &[f64]) -> Option<Mixture> {
+    let d = samples.d;
+    let blocks = || samples.data.par_chunks(BLOCK * d).zip(resp.par_chunks(BLOCK * k));
+    // Pass 1: N_k and Σ_i r_ik z_i.
+    let first = blocks()
+        .map(|(zb, rb)| {
+            let nb = zb.len() / d;
+            let mut p = vec![0.0; k * (1 + d)];
+            for c in 0..k {
+                let r = &rb[c * nb..][..nb];
+                p[c * (1 + d)] = r.iter().sum();
+                for l in 0..d {
+                    p[c * (1 + d) + 1 + l] = dot(r, &zb[l * nb..][..nb]);
+                }
+            }
+            p
+        })
+        .collect();
+    let first = sum_partials(first, k * (1 + d));
+    let nk: Vec<f64> = (0..k).map(|c| first[c * (1 + d)] + 10.0 * f64::EPSILON).collect();
+    let mut means = vec![0.0; k * d];
+    for c in 0..k {
+        for l in 0..d {
+            means[c * d + l] = first[c * (1 + d) + 1 + l] / nk[c];
+        }
+    }
+    // Pass 2: Σ_i r_ik (z_i − μ_k)(z_i − μ_k)ᵀ, lower triangle.
+    let tri = d * (d + 1) / 2;
+    let second = blocks()
+        .map(|(zb, rb)| {
+            let nb = zb.len() / d;
+            let mut p = vec![0.0; k * tri];
+            let mut cen = vec![0.0; d * nb];
+            let mut rcen = vec![0.0; d * nb];
+            for c in 0..k {
+                let r = &rb[c * nb..][..nb];
+                for l in 0..d {
+                    let m = means[c * d + l];
+                    let (zl, cl, rl) = (&zb[l * nb..][..nb], &mut cen[l * nb..][..nb], &mut rcen[l * nb..][..nb]);
+                    for i in 0..nb {
+                        cl[i] = zl[i] - m;
+                        rl[i] = r[i] * cl[i];
+                    }
+                }
+                let mut t = c * tri;
+                for j in 0..d {
+                    for l in 0..=j {
+                        p[t] = dot(&rcen[j * nb..][..nb], &cen[l * nb..][..nb]);
+                        t += 1;
+                    }
+                }
+            }
+            p
+        })
+        .collect();
+    let second = sum_partials(second, k * tri);
+    let mut covariances = vec![0.0; k * d * d];
+    for c in 0..k {
+        let cov = &mut covariances[c * d * d..][..d * d];
+        let mut t = c * tri;
+        for j in 0..d {
+            for l in 0..=j {
+                let v = second[t] / nk[c];
+                cov[j * d + l] = v;
+                cov[l * d + j] = v;
+                t += 1;
+            }
+            cov[j * d + j] += reg[j];
+        }
+    }
+    let total: f64 = nk.iter().sum();
+    let weights = nk.iter().map(|n| n / total).collect();
+    Mixture::new(d, weights, means, covariances)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use gmlmpc_codegen::gmm_file::Scaling;
+
+    #[test]
+    fn dot_matches_the_plain_sum() {
+        let a: Vec<f64> = (0..11).map(|v| v as f64 * 0.5).collect();
+        let b: Vec<f64> = (0..11).map(|v| 3.0 - v as f64).collect();
+        let want: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+        assert!((dot(&a, &b) - want).abs() < 1e-12);
+    }
+
+    /// Hard responsibilities give the per-cluster sample mean and ML covariance + reg.
+    #[test]
+    fn hard_assignments_give_cluster_moments() {
+        let d = 2;
+        let n = BLOCK + 9;
+        let pts: Vec<f64> = (0..n * d).map(|v| ((v * 29 % 17) as f64) * 0.3 - 2.0).collect();
+        let samples = Samples::new(&pts, d, &Scaling { offset: vec![0.0; d], scale: vec![1.0; d] });
+        let label = |i: usize| i % 3 == 0;
+        let mut resp = vec![0.0; n * 2];
+        for i in 0..n {
+            let (b, r) = (i / BLOCK, i % BLOCK);
+            let nb = if b == 0 { BLOCK } else { 9 };
+            resp[b * BLOCK * 2 + if label(i) { 0 } else { nb } + r] = 1.0;
+        }
+        let mix = m_step(&samples, &resp, 2, &[0.1, 0.2]).unwrap();
+        for (c, want_label) in [(0, true), (1, false)] {
+            let rows: Vec<&[f64]> = (0..n).filter(|&i| label(i) == want_label).map(|i| &pts[i * d..][..d]).collect();
+            let m = rows.len() as f64;
+            assert!((mix.weights[c] - m / n as f64).abs() < 1e-14);
+            let mu: Vec<f64> = (0..d).map(|l| rows.iter().map(|x| x[l]).sum::<f64>() / m).collect();
+            for l in 0..d {
+                assert!((mix.mean(c)[l] - mu[l]).abs() < 1e-13);
+                for q in 0..d {
+                    let cov = rows.iter().map(|x| (x[l] - mu[l]) * (x[q] - mu[q])).sum::<f64>() / m
+                        + if l == q { [0.1, 0.2][l] } else { 0.0 };
+                    assert!((mix.covariance(c)[l * d + q] - cov).abs() < 1e-13);
+                }
+            }
+        }
+    }
+}

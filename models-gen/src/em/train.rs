@@ -1,0 +1,140 @@
+//! The whole `train` pipeline: load, standardise, fit the K grid, choose K, write a
+//! [`GmmFile`].
+
+use super::data::{RowFilter, Table, load, pick_names, pick_specs};
+use super::error::TrainError;
+use super::fit::EmSettings;
+use super::grid::{Criterion, KResult, choose, fit_grid};
+use super::samples::Samples;
+use super::scaling::{log_jacobian, scaled_reg, standardise};
+use gmlmpc_codegen::gmm_file::{DataSource, FORMAT, GmmFile, KnownEnvironment, Role};
+use std::path::PathBuf;
+
+/// What to train.
+#[derive(Clone, Debug)]
+pub struct TrainSpec {
+    /// Training CSV.
+    pub data: PathBuf,
+    /// Input columns: comma-separated names or globs.
+    pub inputs: String,
+    /// Output columns (GMM_A, single); `None` for GMM_B.
+    pub outputs: Option<String>,
+    /// Keep only rows where a column has a value (both files).
+    pub filter: Option<RowFilter>,
+    /// Held-out CSV, scored with the same columns.
+    pub holdout: Option<PathBuf>,
+    /// The K values to fit.
+    pub ks: Vec<usize>,
+    /// How K is chosen.
+    pub select: Criterion,
+    /// EM settings.
+    pub settings: EmSettings,
+    /// Task name written to the file.
+    pub task: String,
+    /// Role written to the file.
+    pub role: Role,
+    /// Known damping and stiffness written to the file.
+    pub known: KnownEnvironment,
+}
+
+/// The result: the file for the chosen K and the whole grid.
+#[derive(Clone, Debug)]
+pub struct Trained {
+    /// The model file of the chosen K.
+    pub file: GmmFile,
+    /// Every K fitted, in grid order.
+    pub grid: Vec<KResult>,
+    /// Index of the chosen K in `grid`.
+    pub chosen: usize,
+}
+
+/// Checks the settings that EM cannot work with.
+fn check(spec: &TrainSpec) -> Result<(), TrainError> {
+    let s = &spec.settings;
+    if !(s.reg_covar >= 0.0 && s.reg_covar.is_finite()) {
+        return Err(TrainError::Setting(format!("--reg-covar {} must be finite and ≥ 0", s.reg_covar)));
+    }
+    if !(s.tol >= 0.0 && s.tol.is_finite()) {
+        return Err(TrainError::Setting(format!("--tol {} must be finite and ≥ 0", s.tol)));
+    }
+    if s.max_iter == 0 || s.n_init == 0 {
+        return Err(TrainError::Setting("--max-iter and --n-init must be at least 1".into()));
+    }
+    if spec.ks.is_empty() {
+        return Err(TrainError::Setting("the K grid is empty".into()));
+    }
+    if spec.select == Criterion::Holdout && spec.holdout.is_none() {
+        return Err(TrainError::Setting("--select holdout needs --holdout FILE.csv".into()));
+    }
+    Ok(())
+}
+
+/// Runs the pipeline; `done` is called after each (K, restart) run, `jobs` tells how many
+/// there are before the first.
+pub fn train(
+    spec: &TrainSpec,
+    jobs: &dyn Fn(usize),
+    done: &(dyn Fn() + Sync),
+) -> Result<Trained, TrainError> {
+    check(spec)?;
+    let mut specs = vec![spec.inputs.as_str()];
+    specs.extend(spec.outputs.as_deref());
+    let table = load(&spec.data, &pick_specs(&specs), spec.filter.as_ref())?;
+    let n_inputs = count_inputs(&table, spec)?;
+    let scaling = standardise(&table)?;
+    let d = table.dim();
+    let samples = Samples::new(&table.values, d, &scaling);
+    let holdout = spec
+        .holdout
+        .as_ref()
+        .map(|h| load(h, &pick_names(&table.columns), spec.filter.as_ref()))
+        .transpose()?
+        .map(|h| Samples::new(&h.values, d, &scaling));
+    let reg = scaled_reg(spec.settings.reg_covar, &scaling);
+    jobs(spec.ks.len() * spec.settings.n_init);
+    let grid = fit_grid(
+        &samples,
+        &spec.ks,
+        &reg,
+        &spec.settings,
+        log_jacobian(&scaling),
+        holdout.as_ref(),
+        done,
+    )?;
+    let chosen = choose(&grid, spec.select)?;
+    let r = &grid[chosen];
+    let mix = &r.fit.mixture;
+    let file = GmmFile {
+        format: FORMAT.to_owned(),
+        task: spec.task.clone(),
+        role: spec.role,
+        columns: table.columns.clone(),
+        inputs: table.columns[..n_inputs].to_vec(),
+        outputs: table.columns[n_inputs..].to_vec(),
+        scaling,
+        k: r.k,
+        weights: mix.weights.clone(),
+        means: (0..mix.k).map(|c| mix.mean(c).to_vec()).collect(),
+        covariances: (0..mix.k)
+            .map(|c| mix.covariance(c).chunks(d).map(<[f64]>::to_vec).collect())
+            .collect(),
+        reg_covar: spec.settings.reg_covar,
+        train_mean_loglik: r.train_mean_loglik,
+        bic: r.bic,
+        holdout_mean_loglik: r.holdout_mean_loglik,
+        known: spec.known,
+        data: DataSource {
+            path: table.path.clone(),
+            rows: table.rows,
+            hash: table.hash.clone(),
+        },
+    };
+    Ok(Trained { file, grid, chosen })
+}
+
+/// How many of the table's columns are inputs (the inputs spec resolved alone).
+fn count_inputs(table: &Table, spec: &TrainSpec) -> Result<usize, TrainError> {
+    let header = &table.columns;
+    let n = pick_specs(&[spec.inputs.as_str()])(header, &table.path)?.len();
+    Ok(n)
+}

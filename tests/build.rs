@@ -1,11 +1,19 @@
-//! Bakes model files derived from evaluator fixture (i) (d = 31 = 24 + 7, K = 4) with the same
-//! codegen as core's build, so `tests/gmm_baked.rs` can check the baked statics against the
-//! fixture's 40-digit references: a GMM_A, its e_x marginal as GMM_B, and the same GMM_A as the
-//! `single` mixture. The scales are powers of two, so the scaled files describe exactly the
-//! fixture's mixture in raw units.
+//! Bakes model files with the same codegen as core's build, into `$OUT_DIR/gmm_baked.rs`:
+//!
+//! - derived from evaluator fixture (i) (d = 31 = 24 + 7, K = 4), so `tests/gmm_baked.rs` can
+//!   check the baked statics against the fixture's 40-digit references: a GMM_A, its e_x
+//!   marginal as GMM_B, and the same GMM_A as the `single` mixture. The scales are powers of
+//!   two, so the scaled files describe exactly the fixture's mixture in raw units;
+//! - trained here by the EM trainer (models-gen's library) on task 0 of `em_train.csv` with a
+//!   fixed seed, so `tests/gmm_round_trip.rs` can check that train → write → bake → evaluate
+//!   gives the trainer's own numbers.
 
 use gmlmpc_codegen::gmm_bake::bake_mixtures;
 use gmlmpc_codegen::gmm_file::{DataSource, FORMAT, GmmFile, KnownEnvironment, Role, Scaling};
+use gmlmpc_models_gen::em::data::RowFilter;
+use gmlmpc_models_gen::em::fit::EmSettings;
+use gmlmpc_models_gen::em::grid::Criterion;
+use gmlmpc_models_gen::em::train::{TrainSpec, train};
 use serde_json::Value;
 use std::path::PathBuf;
 
@@ -24,10 +32,38 @@ fn floats(v: &Value) -> Vec<f64> {
         .collect()
 }
 
+/// Trains task 0's GMM_A (outputs given) or GMM_B at K = 2, seed 7, one restart.
+fn trained(fixtures: &std::path::Path, outputs: Option<&str>, role: Role) -> GmmFile {
+    let spec = TrainSpec {
+        data: fixtures.join("em_train.csv"),
+        inputs: "ee_*,base_*".to_string(),
+        outputs: outputs.map(str::to_string),
+        filter: Some(RowFilter::parse("task=0").unwrap()),
+        holdout: Some(fixtures.join("em_test.csv")),
+        ks: vec![2],
+        select: Criterion::Bic,
+        settings: EmSettings {
+            n_init: 1,
+            seed: 7,
+            ..EmSettings::default()
+        },
+        task: "task0".to_string(),
+        role,
+        known: KnownEnvironment {
+            damping: 40.0,
+            stiffness: 0.0,
+        },
+    };
+    train(&spec, &|_| {}, &|| {}).unwrap().file
+}
+
 fn main() {
-    let fixture = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap())
-        .join("../tests/fixtures/gmm/eval_i_d31_K4.json");
-    println!("cargo:rerun-if-changed={}", fixture.display());
+    let fixtures = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap())
+        .join("../tests/fixtures/gmm");
+    let fixture = fixtures.join("eval_i_d31_K4.json");
+    println!("cargo::rerun-if-changed={}", fixtures.display());
+    let gmm_a = trained(&fixtures, Some("mass,Ixx,Iyy,Izz,Fx,Fy,Fz"), Role::GmmA);
+    let gmm_b = trained(&fixtures, None, Role::GmmB);
     let f: Value = serde_json::from_str(&std::fs::read_to_string(&fixture).unwrap()).unwrap();
     let d = f["d"].as_u64().unwrap() as usize;
     let weights = floats(&f["weights"]);
@@ -38,15 +74,9 @@ fn main() {
         .iter()
         .map(floats)
         .collect();
-    let names: Vec<String> = (0..d)
-        .map(|i| {
-            if i < EX {
-                format!("e{i}")
-            } else {
-                format!("a{}", i - EX)
-            }
-        })
-        .collect();
+    // The trained files' column names, so that all files agree.
+    let names = gmm_a.columns.clone();
+    assert_eq!((names.len(), gmm_a.inputs.len()), (d, EX));
 
     let file = |role: Role, task: &str, dims: usize| GmmFile {
         format: FORMAT.to_string(),
@@ -98,6 +128,8 @@ fn main() {
         ("fixture_i_a.json", file(Role::GmmA, "fixture_i", d)),
         ("fixture_i_b.json", file(Role::GmmB, "fixture_i", EX)),
         ("all.json", file(Role::Single, "all", d)),
+        ("task0_a.json", gmm_a),
+        ("task0_b.json", gmm_b),
     ] {
         std::fs::write(
             gmm_dir.join(name),

@@ -23,7 +23,9 @@ fn fixture() -> EvalFixture {
 #[test]
 fn the_bank_holds_the_baked_task() {
     assert_eq!((baked::EX_DIM, baked::A_DIM), (24, 7));
-    assert_eq!(baked::TASKS.len(), 1);
+    // Tasks in name order: the fixture-derived one, then the trained one (gmm_round_trip.rs).
+    let names: Vec<&str> = baked::TASKS.iter().map(|t| t.task).collect();
+    assert_eq!(names, ["fixture_i", "task0"]);
     let task = &baked::TASKS[0];
     assert_eq!(task.task, "fixture_i");
     assert_eq!((task.known.damping, task.known.stiffness), (12.5, 3.0));

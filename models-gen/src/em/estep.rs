@@ -93,8 +93,13 @@ mod tests {
             vec![1.0, 0.5, 0.5, 2.0, 0.5, 0.0, 0.0, 0.25],
         )
         .unwrap();
-        let pts: Vec<f64> = (0..(BLOCK + 3) * d).map(|v| ((v * 37 % 11) as f64 - 5.0) * 0.4).collect();
-        let scaling = Scaling { offset: vec![0.0; d], scale: vec![1.0; d] };
+        let pts: Vec<f64> = (0..(BLOCK + 3) * d)
+            .map(|v| ((v * 37 % 11) as f64 - 5.0) * 0.4)
+            .collect();
+        let scaling = Scaling {
+            offset: vec![0.0; d],
+            scale: vec![1.0; d],
+        };
         let samples = Samples::new(&pts, d, &scaling);
         let mut resp = vec![0.0; samples.n * 2];
         let total = e_step(&mix, &samples, &mut resp);

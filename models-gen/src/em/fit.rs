@@ -71,7 +71,13 @@ pub fn restart_seed(seed: u64, k: usize, r: usize) -> u64 {
 
 /// One EM run from k-means++ seeded with `seed`; `None` when a covariance stops being positive
 /// definite.
-pub fn fit_once(samples: &Samples, k: usize, reg: &[f64], settings: &EmSettings, seed: u64) -> Option<Fit> {
+pub fn fit_once(
+    samples: &Samples,
+    k: usize,
+    reg: &[f64],
+    settings: &EmSettings,
+    seed: u64,
+) -> Option<Fit> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut resp = one_hot(&kmeans(samples, k, &mut rng), k);
     let mut mixture = m_step(samples, &resp, k, reg)?;

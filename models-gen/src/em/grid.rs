@@ -62,7 +62,12 @@ pub fn fit_grid(
         }
         let params = n_parameters(k, d);
         if n < params {
-            return Err(TrainError::TooFewRows { rows: n, params, k, d });
+            return Err(TrainError::TooFewRows {
+                rows: n,
+                params,
+                k,
+                d,
+            });
         }
     }
     let restarts = settings.n_init.max(1);

@@ -60,7 +60,10 @@ pub fn kmeans(samples: &Samples, k: usize, rng: &mut impl RngCore) -> Vec<usize>
         for _ in 0..trials {
             let p = samples.row(draw(&closest, rng));
             dist2_to(samples, &p, &mut cand_d2);
-            cand_d2.iter_mut().zip(&closest).for_each(|(c, o)| *c = c.min(*o));
+            cand_d2
+                .iter_mut()
+                .zip(&closest)
+                .for_each(|(c, o)| *c = c.min(*o));
             let pot: f64 = cand_d2.iter().sum();
             if best.as_ref().is_none_or(|(bp, _)| pot < *bp) {
                 best = Some((pot, p));
@@ -148,11 +151,21 @@ mod tests {
         let pts: Vec<f64> = (0..n)
             .flat_map(|i| {
                 let c = centres[i % 3];
-                let e = ((i * 7919 % 101) as f64 / 101.0 - 0.5, (i * 104_729 % 97) as f64 / 97.0 - 0.5);
+                let e = (
+                    (i * 7919 % 101) as f64 / 101.0 - 0.5,
+                    (i * 104_729 % 97) as f64 / 97.0 - 0.5,
+                );
                 [c[0] + e.0, c[1] + e.1]
             })
             .collect();
-        let samples = Samples::new(&pts, d, &Scaling { offset: vec![0.0; d], scale: vec![1.0; d] });
+        let samples = Samples::new(
+            &pts,
+            d,
+            &Scaling {
+                offset: vec![0.0; d],
+                scale: vec![1.0; d],
+            },
+        );
         for seed in 0..5 {
             let labels = kmeans(&samples, 3, &mut ChaCha8Rng::seed_from_u64(seed));
             for i in 0..n {

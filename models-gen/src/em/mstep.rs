@@ -15,7 +15,12 @@ use rayon::prelude::*;
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     let mut acc = [0.0; 4];
     let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let rest: f64 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();
+    let rest: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
     for (x, y) in ca.zip(cb) {
         for w in 0..4 {
             acc[w] += x[w] * y[w];
@@ -37,7 +42,12 @@ fn sum_partials(partials: Vec<Vec<f64>>, len: usize) -> Vec<f64> {
 /// `None` when a covariance is not positive definite.
 pub fn m_step(samples: &Samples, resp: &[f64], k: usize, reg: &[f64]) -> Option<Mixture> {
     let d = samples.d;
-    let blocks = || samples.data.par_chunks(BLOCK * d).zip(resp.par_chunks(BLOCK * k));
+    let blocks = || {
+        samples
+            .data
+            .par_chunks(BLOCK * d)
+            .zip(resp.par_chunks(BLOCK * k))
+    };
     // Pass 1: N_k and Σ_i r_ik z_i.
     let first = blocks()
         .map(|(zb, rb)| {
@@ -54,7 +64,9 @@ pub fn m_step(samples: &Samples, resp: &[f64], k: usize, reg: &[f64]) -> Option<
         })
         .collect();
     let first = sum_partials(first, k * (1 + d));
-    let nk: Vec<f64> = (0..k).map(|c| first[c * (1 + d)] + 10.0 * f64::EPSILON).collect();
+    let nk: Vec<f64> = (0..k)
+        .map(|c| first[c * (1 + d)] + 10.0 * f64::EPSILON)
+        .collect();
     let mut means = vec![0.0; k * d];
     for c in 0..k {
         for l in 0..d {
@@ -73,7 +85,11 @@ pub fn m_step(samples: &Samples, resp: &[f64], k: usize, reg: &[f64]) -> Option<
                 let r = &rb[c * nb..][..nb];
                 for l in 0..d {
                     let m = means[c * d + l];
-                    let (zl, cl, rl) = (&zb[l * nb..][..nb], &mut cen[l * nb..][..nb], &mut rcen[l * nb..][..nb]);
+                    let (zl, cl, rl) = (
+                        &zb[l * nb..][..nb],
+                        &mut cen[l * nb..][..nb],
+                        &mut rcen[l * nb..][..nb],
+                    );
                     for i in 0..nb {
                         cl[i] = zl[i] - m;
                         rl[i] = r[i] * cl[i];
@@ -128,8 +144,17 @@ mod tests {
     fn hard_assignments_give_cluster_moments() {
         let d = 2;
         let n = BLOCK + 9;
-        let pts: Vec<f64> = (0..n * d).map(|v| ((v * 29 % 17) as f64) * 0.3 - 2.0).collect();
-        let samples = Samples::new(&pts, d, &Scaling { offset: vec![0.0; d], scale: vec![1.0; d] });
+        let pts: Vec<f64> = (0..n * d)
+            .map(|v| ((v * 29 % 17) as f64) * 0.3 - 2.0)
+            .collect();
+        let samples = Samples::new(
+            &pts,
+            d,
+            &Scaling {
+                offset: vec![0.0; d],
+                scale: vec![1.0; d],
+            },
+        );
         let label = |i: usize| i % 3 == 0;
         let mut resp = vec![0.0; n * 2];
         for i in 0..n {
@@ -139,14 +164,23 @@ mod tests {
         }
         let mix = m_step(&samples, &resp, 2, &[0.1, 0.2]).unwrap();
         for (c, want_label) in [(0, true), (1, false)] {
-            let rows: Vec<&[f64]> = (0..n).filter(|&i| label(i) == want_label).map(|i| &pts[i * d..][..d]).collect();
+            let rows: Vec<&[f64]> = (0..n)
+                .filter(|&i| label(i) == want_label)
+                .map(|i| &pts[i * d..][..d])
+                .collect();
             let m = rows.len() as f64;
             assert!((mix.weights[c] - m / n as f64).abs() < 1e-14);
-            let mu: Vec<f64> = (0..d).map(|l| rows.iter().map(|x| x[l]).sum::<f64>() / m).collect();
+            let mu: Vec<f64> = (0..d)
+                .map(|l| rows.iter().map(|x| x[l]).sum::<f64>() / m)
+                .collect();
             for l in 0..d {
                 assert!((mix.mean(c)[l] - mu[l]).abs() < 1e-13);
                 for q in 0..d {
-                    let cov = rows.iter().map(|x| (x[l] - mu[l]) * (x[q] - mu[q])).sum::<f64>() / m
+                    let cov = rows
+                        .iter()
+                        .map(|x| (x[l] - mu[l]) * (x[q] - mu[q]))
+                        .sum::<f64>()
+                        / m
                         + if l == q { [0.1, 0.2][l] } else { 0.0 };
                     assert!((mix.covariance(c)[l * d + q] - cov).abs() < 1e-13);
                 }

@@ -52,19 +52,29 @@ pub struct Trained {
 fn check(spec: &TrainSpec) -> Result<(), TrainError> {
     let s = &spec.settings;
     if !(s.reg_covar >= 0.0 && s.reg_covar.is_finite()) {
-        return Err(TrainError::Setting(format!("--reg-covar {} must be finite and ≥ 0", s.reg_covar)));
+        return Err(TrainError::Setting(format!(
+            "--reg-covar {} must be finite and ≥ 0",
+            s.reg_covar
+        )));
     }
     if !(s.tol >= 0.0 && s.tol.is_finite()) {
-        return Err(TrainError::Setting(format!("--tol {} must be finite and ≥ 0", s.tol)));
+        return Err(TrainError::Setting(format!(
+            "--tol {} must be finite and ≥ 0",
+            s.tol
+        )));
     }
     if s.max_iter == 0 || s.n_init == 0 {
-        return Err(TrainError::Setting("--max-iter and --n-init must be at least 1".into()));
+        return Err(TrainError::Setting(
+            "--max-iter and --n-init must be at least 1".into(),
+        ));
     }
     if spec.ks.is_empty() {
         return Err(TrainError::Setting("the K grid is empty".into()));
     }
     if spec.select == Criterion::Holdout && spec.holdout.is_none() {
-        return Err(TrainError::Setting("--select holdout needs --holdout FILE.csv".into()));
+        return Err(TrainError::Setting(
+            "--select holdout needs --holdout FILE.csv".into(),
+        ));
     }
     Ok(())
 }

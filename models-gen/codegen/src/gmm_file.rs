@@ -84,7 +84,8 @@ pub struct GmmFile {
     pub means: Vec<Vec<f64>>,
     /// Component covariances in the scaled space, `[k][d][d]`, symmetric positive definite.
     pub covariances: Vec<Vec<Vec<f64>>>,
-    /// The regularisation added to every covariance diagonal during EM (scaled space).
+    /// The regularisation added to every covariance diagonal during EM, in **raw** units
+    /// (scikit-learn's `reg_covar`; in the scaled space it is `reg_covar / scale[j]²` on entry j).
     pub reg_covar: f64,
     /// Mean per-sample log-likelihood of the training rows, in raw units.
     pub train_mean_loglik: f64,

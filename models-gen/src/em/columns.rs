@@ -47,12 +47,14 @@ pub fn select(spec: &str, header: &[String], path: &str) -> Result<Vec<usize>, T
             }
             out.extend(hits);
         } else {
-            let j = header.iter().position(|h| h == item).ok_or_else(|| {
-                TrainError::MissingColumn {
-                    path: path.to_owned(),
-                    name: item.to_owned(),
-                }
-            })?;
+            let j =
+                header
+                    .iter()
+                    .position(|h| h == item)
+                    .ok_or_else(|| TrainError::MissingColumn {
+                        path: path.to_owned(),
+                        name: item.to_owned(),
+                    })?;
             out.push(j);
         }
     }
@@ -85,7 +87,10 @@ mod tests {
     #[test]
     fn select_keeps_pattern_order_then_header_order() {
         let h = header();
-        assert_eq!(select("mass, ee_*,base_*", &h, "f").unwrap(), vec![4, 1, 2, 3]);
+        assert_eq!(
+            select("mass, ee_*,base_*", &h, "f").unwrap(),
+            vec![4, 1, 2, 3]
+        );
     }
 
     #[test]

@@ -160,10 +160,10 @@ pub fn parse(
     let mut record = csv::StringRecord::new();
     while reader.read_record(&mut record).map_err(csv_err)? {
         let line = record.position().map_or(0, |p| p.line());
-        if let (Some(f), Some(c)) = (filter, filter_col) {
-            if !f.keeps(&record[c]) {
-                continue;
-            }
+        if let (Some(f), Some(c)) = (filter, filter_col)
+            && !f.keeps(&record[c])
+        {
+            continue;
         }
         for &j in &idx {
             let cell = &record[j];
@@ -251,13 +251,19 @@ mod tests {
     fn structural_errors_are_one_line() {
         let e = parse("r.csv", b"x,y\n1,2\n3\n", &xy(), None).unwrap_err();
         assert!(matches!(e, TrainError::Csv { .. }), "{e}");
-        let e = parse("e.csv", b"x,y\n", &xy(), None).unwrap_err().to_string();
+        let e = parse("e.csv", b"x,y\n", &xy(), None)
+            .unwrap_err()
+            .to_string();
         assert_eq!(e, "e.csv: no data rows");
         let f = RowFilter::parse("task=7").unwrap();
-        let e = parse("m.csv", CSV, &xy(), Some(&f)).unwrap_err().to_string();
+        let e = parse("m.csv", CSV, &xy(), Some(&f))
+            .unwrap_err()
+            .to_string();
         assert_eq!(e, "m.csv: no data rows where task = 7");
         let f = RowFilter::parse("stage=1").unwrap();
-        let e = parse("m.csv", CSV, &xy(), Some(&f)).unwrap_err().to_string();
+        let e = parse("m.csv", CSV, &xy(), Some(&f))
+            .unwrap_err()
+            .to_string();
         assert_eq!(e, "m.csv: no column named 'stage' in the header");
         assert!(RowFilter::parse("task").is_err());
         let e = parse("m.csv", CSV, &pick_specs(&["x,y", "?"]), None)

@@ -75,15 +75,16 @@ pub enum TrainError {
         /// Its only value.
         value: f64,
     },
-    /// Not enough rows for the number of free parameters of a mixture.
+    /// Not enough rows: fewer than the parameters of one full-covariance Gaussian
+    /// (`d(d+3)/2`), or fewer than `d + 1` per component.
     #[error(
-        "{rows} rows are fewer than the {params} free parameters of a K = {k} mixture over {d} columns"
+        "{rows} rows are too few for K = {k} over {d} columns: need at least {needed} (the d(d+3)/2 parameters of one full-covariance Gaussian, and d + 1 rows per component)"
     )]
     TooFewRows {
         /// Rows available.
         rows: usize,
-        /// Free parameters of the mixture.
-        params: usize,
+        /// Rows needed.
+        needed: usize,
         /// Number of components.
         k: usize,
         /// Dimension.

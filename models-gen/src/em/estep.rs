@@ -31,37 +31,70 @@ pub fn log_likelihood(mix: &Mixture, samples: &Samples) -> f64 {
     e_step(mix, samples, &mut resp)
 }
 
+/// Samples per register tile of the Mahalanobis kernel.
+const W: usize = 8;
+
+/// `‖Uᵀ c_i‖²` for the `W` samples of `c` (feature-major, row stride `stride`) starting at
+/// `i0`: `y_j = Σ_{l ≤ j} U_lj c_l`, two rows `j` at a time sharing the loads of `c_l`, the
+/// accumulators in registers.
+fn maha_tile(u: &[f64], d: usize, c: &[f64], stride: usize, i0: usize) -> [f64; W] {
+    let lane = |l: usize| -> &[f64] { &c[l * stride + i0..][..W] };
+    let mut m = [0.0; W];
+    let mut j = 0;
+    while j + 1 < d {
+        let (mut a0, mut a1) = ([0.0; W], [0.0; W]);
+        for l in 0..=j {
+            let (u0, u1) = (u[l * d + j], u[l * d + j + 1]);
+            let cl = lane(l);
+            for w in 0..W {
+                a0[w] += u0 * cl[w];
+                a1[w] += u1 * cl[w];
+            }
+        }
+        let (u1, cl) = (u[(j + 1) * d + j + 1], lane(j + 1));
+        for w in 0..W {
+            a1[w] += u1 * cl[w];
+            m[w] += a0[w] * a0[w] + a1[w] * a1[w];
+        }
+        j += 2;
+    }
+    if j < d {
+        let mut a0 = [0.0; W];
+        for l in 0..=j {
+            let (u0, cl) = (u[l * d + j], lane(l));
+            for w in 0..W {
+                a0[w] += u0 * cl[w];
+            }
+        }
+        for w in 0..W {
+            m[w] += a0[w] * a0[w];
+        }
+    }
+    m
+}
+
 /// One block: component log-densities into `rb`, then normalised in place.
 fn block(mix: &Mixture, zb: &[f64], rb: &mut [f64]) -> f64 {
     let d = mix.d;
     let nb = zb.len() / d;
-    let mut c = vec![0.0; d * nb];
-    let mut acc = vec![0.0; nb];
-    let mut maha = vec![0.0; nb];
+    // Centred samples, padded with zeros to whole tiles.
+    let stride = nb.div_ceil(W) * W;
+    let mut c = vec![0.0; d * stride];
     for k in 0..mix.k {
         let mu = mix.mean(k);
         let u = &mix.prec_chol[k * d * d..][..d * d];
         for l in 0..d {
-            for (ci, zi) in c[l * nb..][..nb].iter_mut().zip(&zb[l * nb..][..nb]) {
+            for (ci, zi) in c[l * stride..][..nb].iter_mut().zip(&zb[l * nb..][..nb]) {
                 *ci = zi - mu[l];
             }
         }
-        maha.fill(0.0);
-        for j in 0..d {
-            acc.fill(0.0);
-            for l in 0..=j {
-                let ulj = u[l * d + j];
-                for (a, cl) in acc.iter_mut().zip(&c[l * nb..][..nb]) {
-                    *a += ulj * cl;
-                }
-            }
-            for (m, a) in maha.iter_mut().zip(&acc) {
-                *m += a * a;
-            }
-        }
         let cst = mix.weights[k].ln() + mix.log_det_prec_chol[k] - 0.5 * d as f64 * LN_2PI;
-        for (r, m) in rb[k * nb..][..nb].iter_mut().zip(&maha) {
-            *r = cst - 0.5 * m;
+        let r = &mut rb[k * nb..][..nb];
+        for i0 in (0..nb).step_by(W) {
+            let m = maha_tile(u, d, &c, stride, i0);
+            for (ri, mi) in r[i0..].iter_mut().zip(m) {
+                *ri = cst - 0.5 * mi;
+            }
         }
     }
     let mut total = 0.0;
@@ -93,8 +126,13 @@ mod tests {
             vec![1.0, 0.5, 0.5, 2.0, 0.5, 0.0, 0.0, 0.25],
         )
         .unwrap();
-        let pts: Vec<f64> = (0..(BLOCK + 3) * d).map(|v| ((v * 37 % 11) as f64 - 5.0) * 0.4).collect();
-        let scaling = Scaling { offset: vec![0.0; d], scale: vec![1.0; d] };
+        let pts: Vec<f64> = (0..(BLOCK + 3) * d)
+            .map(|v| ((v * 37 % 11) as f64 - 5.0) * 0.4)
+            .collect();
+        let scaling = Scaling {
+            offset: vec![0.0; d],
+            scale: vec![1.0; d],
+        };
         let samples = Samples::new(&pts, d, &scaling);
         let mut resp = vec![0.0; samples.n * 2];
         let total = e_step(&mix, &samples, &mut resp);

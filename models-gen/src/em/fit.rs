@@ -4,6 +4,11 @@
 //! M-steps until the mean per-sample log-likelihood (the lower bound, computed in the E-step)
 //! changes by less than `tol`, or `max_iter` rounds. Of `n_init` restarts the one with the
 //! highest final lower bound is kept (ties: the first).
+//!
+//! k-means can cluster in the standardised space or in raw units ([`Init`]): on the fixture's
+//! all-task data the standardised clusters reach optima 2–4 nats/sample higher than raw ones,
+//! while on single-task data the raw ones (dominated by mass and force, i.e. by the parameter
+//! variation) are often better; the default alternates between the two over the restarts.
 
 use super::estep::{e_step, log_likelihood};
 use super::kmeans::{kmeans, one_hot};
@@ -12,6 +17,28 @@ use super::mstep::m_step;
 use super::samples::Samples;
 use rand_chacha::ChaCha8Rng;
 use rand_core::SeedableRng;
+
+/// The space k-means initialises in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Init {
+    /// k-means on standardised features (every feature weighs the same).
+    Standardised,
+    /// k-means on raw features (scikit-learn's default; large-variance columns dominate).
+    Raw,
+    /// Alternate: even restarts standardised, odd restarts raw.
+    Both,
+}
+
+impl Init {
+    /// Whether restart `r` clusters in raw units.
+    pub fn raw_metric(self, r: usize) -> bool {
+        match self {
+            Init::Standardised => false,
+            Init::Raw => true,
+            Init::Both => r % 2 == 1,
+        }
+    }
+}
 
 /// EM settings (scikit-learn's names and meanings).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,6 +53,8 @@ pub struct EmSettings {
     pub max_iter: usize,
     /// Seed of all randomness; results are a function of it (and the data) only.
     pub seed: u64,
+    /// The k-means space of each restart.
+    pub init: Init,
 }
 
 impl Default for EmSettings {
@@ -37,6 +66,7 @@ impl Default for EmSettings {
             tol: 1e-3,
             max_iter: 100,
             seed: 0,
+            init: Init::Both,
         }
     }
 }
@@ -69,11 +99,18 @@ pub fn restart_seed(seed: u64, k: usize, r: usize) -> u64 {
     mix64(mix64(mix64(seed) ^ k as u64) ^ r as u64)
 }
 
-/// One EM run from k-means++ seeded with `seed`; `None` when a covariance stops being positive
+/// One EM run from k-means++ (distance `Σ_l metric_l (z_l − c_l)²`) seeded with `seed`; `None` when a covariance stops being positive
 /// definite.
-pub fn fit_once(samples: &Samples, k: usize, reg: &[f64], settings: &EmSettings, seed: u64) -> Option<Fit> {
+pub fn fit_once(
+    samples: &Samples,
+    metric: &[f64],
+    k: usize,
+    reg: &[f64],
+    settings: &EmSettings,
+    seed: u64,
+) -> Option<Fit> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut resp = one_hot(&kmeans(samples, k, &mut rng), k);
+    let mut resp = one_hot(&kmeans(samples, metric, k, &mut rng), k);
     let mut mixture = m_step(samples, &resp, k, reg)?;
     let n = samples.n as f64;
     let mut lower_bound = f64::NEG_INFINITY;

@@ -8,6 +8,8 @@ use super::error::TrainError;
 use super::estep::log_likelihood;
 use super::fit::{EmSettings, Fit, best, fit_once, restart_seed};
 use super::samples::Samples;
+use super::scaling::{log_jacobian, scaled_reg};
+use gmlmpc_codegen::gmm_file::Scaling;
 use rayon::prelude::*;
 
 /// How K is chosen.
@@ -32,6 +34,8 @@ pub struct KResult {
     pub bic: f64,
     /// Mean per-sample log-likelihood of the held-out rows (raw units), when given.
     pub holdout_mean_loglik: Option<f64>,
+    /// EM iterations summed over all restarts at this K.
+    pub total_iter: usize,
 }
 
 /// Free parameters of a full-covariance mixture: `K·d(d+1)/2 + K·d + K − 1`.
@@ -39,19 +43,27 @@ pub fn n_parameters(k: usize, d: usize) -> usize {
     k * d * (d + 1) / 2 + k * d + k - 1
 }
 
+/// The fewest rows a K-component fit accepts: the `d(d+3)/2` parameters of one Gaussian, and
+/// `d + 1` rows per component (the least for non-singular sample covariances).
+///
+/// Larger K may have more parameters than rows in all, as in scikit-learn and the fixture's
+/// per-task grids; BIC penalises them.
+pub fn min_rows(k: usize, d: usize) -> usize {
+    n_parameters(1, d).max(k * (d + 1))
+}
+
 /// `−2·n·mean_loglik + p·ln n`.
 pub fn bic(mean_loglik: f64, n: usize, k: usize, d: usize) -> f64 {
     -2.0 * n as f64 * mean_loglik + n_parameters(k, d) as f64 * (n as f64).ln()
 }
 
-/// Fits every K of `ks`; `log_jacobian` (`Σ log s_j`) turns standardised log-likelihoods into
-/// raw ones. `done` is called after each (K, restart) run.
+/// Fits every K of `ks` to `samples`, standardised with `scaling` (which gives the raw-unit
+/// regularisation, the raw k-means metric and the Jacobian to report raw log-likelihoods). `done` is called after each (K, restart) run.
 pub fn fit_grid(
     samples: &Samples,
     ks: &[usize],
-    reg: &[f64],
     settings: &EmSettings,
-    log_jacobian: f64,
+    scaling: &Scaling,
     holdout: Option<&Samples>,
     done: &(dyn Fn() + Sync),
 ) -> Result<Vec<KResult>, TrainError> {
@@ -60,12 +72,21 @@ pub fn fit_grid(
         if k == 0 {
             return Err(TrainError::Setting("K must be at least 1".into()));
         }
-        let params = n_parameters(k, d);
-        if n < params {
-            return Err(TrainError::TooFewRows { rows: n, params, k, d });
+        let needed = min_rows(k, d);
+        if n < needed {
+            return Err(TrainError::TooFewRows {
+                rows: n,
+                needed,
+                k,
+                d,
+            });
         }
     }
     let restarts = settings.n_init.max(1);
+    let unit = vec![1.0; d];
+    let raw_metric: Vec<f64> = scaling.scale.iter().map(|s| s * s).collect();
+    let reg = scaled_reg(settings.reg_covar, scaling);
+    let log_jacobian = log_jacobian(scaling);
     let jobs: Vec<(usize, usize)> = ks
         .iter()
         .flat_map(|&k| (0..restarts).map(move |r| (k, r)))
@@ -73,7 +94,19 @@ pub fn fit_grid(
     let mut runs: Vec<Option<Fit>> = jobs
         .par_iter()
         .map(|&(k, r)| {
-            let f = fit_once(samples, k, reg, settings, restart_seed(settings.seed, k, r));
+            let metric = if settings.init.raw_metric(r) {
+                &raw_metric
+            } else {
+                &unit
+            };
+            let f = fit_once(
+                samples,
+                metric,
+                k,
+                &reg,
+                settings,
+                restart_seed(settings.seed, k, r),
+            );
             done();
             f
         })
@@ -81,6 +114,7 @@ pub fn fit_grid(
     let mut out = Vec::with_capacity(ks.len());
     for (g, &k) in ks.iter().enumerate().rev() {
         let group = runs.split_off(g * restarts);
+        let total_iter = group.iter().flatten().map(|f| f.n_iter).sum();
         let fit = best(group).ok_or(TrainError::NotPositiveDefinite { k })?;
         let train_mean_loglik = fit.mean_loglik - log_jacobian;
         let holdout_mean_loglik =
@@ -91,6 +125,7 @@ pub fn fit_grid(
             fit,
             train_mean_loglik,
             holdout_mean_loglik,
+            total_iter,
         });
     }
     out.reverse();

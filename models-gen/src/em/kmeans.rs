@@ -14,8 +14,8 @@ fn uniform(rng: &mut impl RngCore) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
-/// `out[i] = ‖z_i − p‖²` for every sample, in sample order.
-fn dist2_to(samples: &Samples, p: &[f64], out: &mut [f64]) {
+/// `out[i] = Σ_l w_l (z_il − p_l)²` for every sample, in sample order.
+fn dist2_to(samples: &Samples, w: &[f64], p: &[f64], out: &mut [f64]) {
     let d = samples.d;
     for (b, zb) in samples.blocks().enumerate() {
         let nb = zb.len() / d;
@@ -24,7 +24,7 @@ fn dist2_to(samples: &Samples, p: &[f64], out: &mut [f64]) {
         for l in 0..d {
             for (oi, zi) in o.iter_mut().zip(&zb[l * nb..][..nb]) {
                 let t = zi - p[l];
-                *oi += t * t;
+                *oi += w[l] * t * t;
             }
         }
     }
@@ -45,13 +45,13 @@ fn draw(weights: &[f64], rng: &mut impl RngCore) -> usize {
 }
 
 /// Cluster labels (one per sample, in order) from k-means++ seeding and Lloyd iterations.
-pub fn kmeans(samples: &Samples, k: usize, rng: &mut impl RngCore) -> Vec<usize> {
+pub fn kmeans(samples: &Samples, w: &[f64], k: usize, rng: &mut impl RngCore) -> Vec<usize> {
     let (n, d) = (samples.n, samples.d);
     let mut centers = Vec::with_capacity(k * d);
     let first = (uniform(rng) * n as f64) as usize;
     centers.extend(samples.row(first.min(n - 1)));
     let mut closest = vec![0.0; n];
-    dist2_to(samples, &centers, &mut closest);
+    dist2_to(samples, w, &centers, &mut closest);
     let trials = 2 + (k as f64).ln() as usize;
     let mut cand_d2 = vec![0.0; n];
     let mut best_d2 = vec![0.0; n];
@@ -59,8 +59,11 @@ pub fn kmeans(samples: &Samples, k: usize, rng: &mut impl RngCore) -> Vec<usize>
         let mut best: Option<(f64, Vec<f64>)> = None;
         for _ in 0..trials {
             let p = samples.row(draw(&closest, rng));
-            dist2_to(samples, &p, &mut cand_d2);
-            cand_d2.iter_mut().zip(&closest).for_each(|(c, o)| *c = c.min(*o));
+            dist2_to(samples, w, &p, &mut cand_d2);
+            cand_d2
+                .iter_mut()
+                .zip(&closest)
+                .for_each(|(c, o)| *c = c.min(*o));
             let pot: f64 = cand_d2.iter().sum();
             if best.as_ref().is_none_or(|(bp, _)| pot < *bp) {
                 best = Some((pot, p));
@@ -72,11 +75,11 @@ pub fn kmeans(samples: &Samples, k: usize, rng: &mut impl RngCore) -> Vec<usize>
             closest.copy_from_slice(&best_d2);
         }
     }
-    lloyd(samples, k, centers)
+    lloyd(samples, w, k, centers)
 }
 
 /// Lloyd's algorithm from `centers`; an emptied cluster keeps its centre.
-fn lloyd(samples: &Samples, k: usize, mut centers: Vec<f64>) -> Vec<usize> {
+fn lloyd(samples: &Samples, w: &[f64], k: usize, mut centers: Vec<f64>) -> Vec<usize> {
     let (n, d) = (samples.n, samples.d);
     let mut labels = vec![usize::MAX; n];
     let mut next = vec![0; n];
@@ -84,7 +87,7 @@ fn lloyd(samples: &Samples, k: usize, mut centers: Vec<f64>) -> Vec<usize> {
     let mut dist = vec![0.0; n];
     for _ in 0..LLOYD_MAX_ITER {
         for c in 0..k {
-            dist2_to(samples, &centers[c * d..][..d], &mut dist);
+            dist2_to(samples, w, &centers[c * d..][..d], &mut dist);
             for i in 0..n {
                 if c == 0 || dist[i] < best[i] {
                     best[i] = dist[i];
@@ -148,13 +151,28 @@ mod tests {
         let pts: Vec<f64> = (0..n)
             .flat_map(|i| {
                 let c = centres[i % 3];
-                let e = ((i * 7919 % 101) as f64 / 101.0 - 0.5, (i * 104_729 % 97) as f64 / 97.0 - 0.5);
+                let e = (
+                    (i * 7919 % 101) as f64 / 101.0 - 0.5,
+                    (i * 104_729 % 97) as f64 / 97.0 - 0.5,
+                );
                 [c[0] + e.0, c[1] + e.1]
             })
             .collect();
-        let samples = Samples::new(&pts, d, &Scaling { offset: vec![0.0; d], scale: vec![1.0; d] });
+        let samples = Samples::new(
+            &pts,
+            d,
+            &Scaling {
+                offset: vec![0.0; d],
+                scale: vec![1.0; d],
+            },
+        );
         for seed in 0..5 {
-            let labels = kmeans(&samples, 3, &mut ChaCha8Rng::seed_from_u64(seed));
+            let labels = kmeans(
+                &samples,
+                &[1.0, 1.0],
+                3,
+                &mut ChaCha8Rng::seed_from_u64(seed),
+            );
             for i in 0..n {
                 assert_eq!(labels[i], labels[i % 3], "seed {seed}, sample {i}");
             }

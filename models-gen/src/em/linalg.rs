@@ -10,7 +10,7 @@ pub fn cholesky(a: &[f64], d: usize) -> Option<Vec<f64>> {
         for p in 0..j {
             diag -= l[j * d + p] * l[j * d + p];
         }
-        if !(diag > 0.0) || !diag.is_finite() {
+        if diag.is_nan() || diag <= 0.0 || diag.is_infinite() {
             return None;
         }
         let ljj = diag.sqrt();
@@ -52,7 +52,8 @@ mod tests {
         let mut a = vec![0.0; d * d];
         for i in 0..d {
             for j in 0..d {
-                a[i * d + j] = 1.0 / (1.0 + (i as f64 - j as f64).abs()) + if i == j { d as f64 } else { 0.0 };
+                a[i * d + j] =
+                    1.0 / (1.0 + (i as f64 - j as f64).abs()) + if i == j { d as f64 } else { 0.0 };
             }
         }
         a
@@ -70,7 +71,9 @@ mod tests {
                 assert!((llt - a[i * d + j]).abs() < 1e-13, "LLᵀ {i} {j}");
                 // (U Uᵀ) A = I
                 let prec_a: f64 = (0..d)
-                    .map(|m| (0..d).map(|p| u[i * d + p] * u[m * d + p]).sum::<f64>() * a[m * d + j])
+                    .map(|m| {
+                        (0..d).map(|p| u[i * d + p] * u[m * d + p]).sum::<f64>() * a[m * d + j]
+                    })
                     .sum();
                 let id = if i == j { 1.0 } else { 0.0 };
                 assert!((prec_a - id).abs() < 1e-13, "Σ⁻¹Σ {i} {j}");

@@ -13,15 +13,44 @@ use rayon::prelude::*;
 
 /// `Σ_i a_i b_i`, in four independent lanes (vectorises; fixed order).
 fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let (ca, ra) = a.as_chunks::<4>();
+    let (cb, rb) = b.as_chunks::<4>();
     let mut acc = [0.0; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let rest: f64 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();
-    for (x, y) in ca.zip(cb) {
+    for (x, y) in ca.iter().zip(cb) {
         for w in 0..4 {
             acc[w] += x[w] * y[w];
         }
     }
+    let rest: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest
+}
+
+/// Lanes of [`dots2x2`] (one SSE2 register).
+const L: usize = 4;
+
+/// `[a_p · b_q]` for `p, q ∈ {0, 1}`: four dot products sharing their loads, [`L`] lanes each.
+fn dots2x2(a: [&[f64]; 2], b: [&[f64]; 2]) -> [[f64; 2]; 2] {
+    let (a0, ra0) = a[0].as_chunks::<L>();
+    let (a1, ra1) = a[1].as_chunks::<L>();
+    let (b0, rb0) = b[0].as_chunks::<L>();
+    let (b1, rb1) = b[1].as_chunks::<L>();
+    let (mut s00, mut s01, mut s10, mut s11) = ([0.0; L], [0.0; L], [0.0; L], [0.0; L]);
+    for (((x0, x1), y0), y1) in a0.iter().zip(a1).zip(b0).zip(b1) {
+        for w in 0..L {
+            s00[w] += x0[w] * y0[w];
+            s01[w] += x0[w] * y1[w];
+            s10[w] += x1[w] * y0[w];
+            s11[w] += x1[w] * y1[w];
+        }
+    }
+    let fin = |s: [f64; L], x: &[f64], y: &[f64]| {
+        let rest: f64 = x.iter().zip(y).map(|(p, q)| p * q).sum();
+        s.iter().sum::<f64>() + rest
+    };
+    [
+        [fin(s00, ra0, rb0), fin(s01, ra0, rb1)],
+        [fin(s10, ra1, rb0), fin(s11, ra1, rb1)],
+    ]
 }
 
 /// Adds block partials in block order.
@@ -37,7 +66,12 @@ fn sum_partials(partials: Vec<Vec<f64>>, len: usize) -> Vec<f64> {
 /// `None` when a covariance is not positive definite.
 pub fn m_step(samples: &Samples, resp: &[f64], k: usize, reg: &[f64]) -> Option<Mixture> {
     let d = samples.d;
-    let blocks = || samples.data.par_chunks(BLOCK * d).zip(resp.par_chunks(BLOCK * k));
+    let blocks = || {
+        samples
+            .data
+            .par_chunks(BLOCK * d)
+            .zip(resp.par_chunks(BLOCK * k))
+    };
     // Pass 1: N_k and Σ_i r_ik z_i.
     let first = blocks()
         .map(|(zb, rb)| {
@@ -54,53 +88,65 @@ pub fn m_step(samples: &Samples, resp: &[f64], k: usize, reg: &[f64]) -> Option<
         })
         .collect();
     let first = sum_partials(first, k * (1 + d));
-    let nk: Vec<f64> = (0..k).map(|c| first[c * (1 + d)] + 10.0 * f64::EPSILON).collect();
+    let nk: Vec<f64> = (0..k)
+        .map(|c| first[c * (1 + d)] + 10.0 * f64::EPSILON)
+        .collect();
     let mut means = vec![0.0; k * d];
     for c in 0..k {
         for l in 0..d {
             means[c * d + l] = first[c * (1 + d) + 1 + l] / nk[c];
         }
     }
-    // Pass 2: Σ_i r_ik (z_i − μ_k)(z_i − μ_k)ᵀ, lower triangle.
-    let tri = d * (d + 1) / 2;
+    // Pass 2: Σ_i r_ik (z_i − μ_k)(z_i − μ_k)ᵀ, lower triangle, in 2 × 2 tiles (an odd last
+    // row or column is paired with itself; the upper entries a tile touches are not used).
     let second = blocks()
         .map(|(zb, rb)| {
             let nb = zb.len() / d;
-            let mut p = vec![0.0; k * tri];
+            let mut p = vec![0.0; k * d * d];
             let mut cen = vec![0.0; d * nb];
             let mut rcen = vec![0.0; d * nb];
             for c in 0..k {
                 let r = &rb[c * nb..][..nb];
                 for l in 0..d {
                     let m = means[c * d + l];
-                    let (zl, cl, rl) = (&zb[l * nb..][..nb], &mut cen[l * nb..][..nb], &mut rcen[l * nb..][..nb]);
+                    let zl = &zb[l * nb..][..nb];
+                    let cl = &mut cen[l * nb..][..nb];
+                    let rl = &mut rcen[l * nb..][..nb];
                     for i in 0..nb {
                         cl[i] = zl[i] - m;
                         rl[i] = r[i] * cl[i];
                     }
                 }
-                let mut t = c * tri;
-                for j in 0..d {
-                    for l in 0..=j {
-                        p[t] = dot(&rcen[j * nb..][..nb], &cen[l * nb..][..nb]);
-                        t += 1;
+                let pc = &mut p[c * d * d..][..d * d];
+                let row = |j: usize| j.min(d - 1) * nb..j.min(d - 1) * nb + nb;
+                for j in (0..d).step_by(2) {
+                    let a = [&rcen[row(j)], &rcen[row(j + 1)]];
+                    for l in (0..=j).step_by(2) {
+                        let t = dots2x2(a, [&cen[row(l)], &cen[row(l + 1)]]);
+                        for (dj, tj) in t.iter().enumerate() {
+                            for (dl, v) in tj.iter().enumerate() {
+                                let (jj, ll) = (j + dj, l + dl);
+                                if jj < d && ll <= jj {
+                                    pc[jj * d + ll] = *v;
+                                }
+                            }
+                        }
                     }
                 }
             }
             p
         })
         .collect();
-    let second = sum_partials(second, k * tri);
+    let second = sum_partials(second, k * d * d);
     let mut covariances = vec![0.0; k * d * d];
     for c in 0..k {
         let cov = &mut covariances[c * d * d..][..d * d];
-        let mut t = c * tri;
+        let sc = &second[c * d * d..][..d * d];
         for j in 0..d {
             for l in 0..=j {
-                let v = second[t] / nk[c];
+                let v = sc[j * d + l] / nk[c];
                 cov[j * d + l] = v;
                 cov[l * d + j] = v;
-                t += 1;
             }
             cov[j * d + j] += reg[j];
         }
@@ -126,28 +172,47 @@ mod tests {
     /// Hard responsibilities give the per-cluster sample mean and ML covariance + reg.
     #[test]
     fn hard_assignments_give_cluster_moments() {
-        let d = 2;
+        let d = 3;
         let n = BLOCK + 9;
-        let pts: Vec<f64> = (0..n * d).map(|v| ((v * 29 % 17) as f64) * 0.3 - 2.0).collect();
-        let samples = Samples::new(&pts, d, &Scaling { offset: vec![0.0; d], scale: vec![1.0; d] });
-        let label = |i: usize| i % 3 == 0;
+        let pts: Vec<f64> = (0..n * d)
+            .map(|v| ((v * 29 % 17) as f64) * 0.3 - 2.0)
+            .collect();
+        let samples = Samples::new(
+            &pts,
+            d,
+            &Scaling {
+                offset: vec![0.0; d],
+                scale: vec![1.0; d],
+            },
+        );
+        let label = |i: usize| i.is_multiple_of(3);
         let mut resp = vec![0.0; n * 2];
         for i in 0..n {
             let (b, r) = (i / BLOCK, i % BLOCK);
             let nb = if b == 0 { BLOCK } else { 9 };
             resp[b * BLOCK * 2 + if label(i) { 0 } else { nb } + r] = 1.0;
         }
-        let mix = m_step(&samples, &resp, 2, &[0.1, 0.2]).unwrap();
+        let reg = [0.1, 0.2, 0.3];
+        let mix = m_step(&samples, &resp, 2, &reg).unwrap();
         for (c, want_label) in [(0, true), (1, false)] {
-            let rows: Vec<&[f64]> = (0..n).filter(|&i| label(i) == want_label).map(|i| &pts[i * d..][..d]).collect();
+            let rows: Vec<&[f64]> = (0..n)
+                .filter(|&i| label(i) == want_label)
+                .map(|i| &pts[i * d..][..d])
+                .collect();
             let m = rows.len() as f64;
             assert!((mix.weights[c] - m / n as f64).abs() < 1e-14);
-            let mu: Vec<f64> = (0..d).map(|l| rows.iter().map(|x| x[l]).sum::<f64>() / m).collect();
+            let mu: Vec<f64> = (0..d)
+                .map(|l| rows.iter().map(|x| x[l]).sum::<f64>() / m)
+                .collect();
             for l in 0..d {
                 assert!((mix.mean(c)[l] - mu[l]).abs() < 1e-13);
                 for q in 0..d {
-                    let cov = rows.iter().map(|x| (x[l] - mu[l]) * (x[q] - mu[q])).sum::<f64>() / m
-                        + if l == q { [0.1, 0.2][l] } else { 0.0 };
+                    let cov = rows
+                        .iter()
+                        .map(|x| (x[l] - mu[l]) * (x[q] - mu[q]))
+                        .sum::<f64>()
+                        / m
+                        + if l == q { reg[l] } else { 0.0 };
                     assert!((mix.covariance(c)[l * d + q] - cov).abs() < 1e-13);
                 }
             }

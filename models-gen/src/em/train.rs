@@ -3,10 +3,11 @@
 
 use super::data::{RowFilter, Table, load, pick_names, pick_specs};
 use super::error::TrainError;
+use super::estep::log_likelihood;
 use super::fit::EmSettings;
 use super::grid::{Criterion, KResult, choose, fit_grid};
 use super::samples::Samples;
-use super::scaling::{log_jacobian, scaled_reg, standardise};
+use super::scaling::{log_jacobian, standardise};
 use gmlmpc_codegen::gmm_file::{DataSource, FORMAT, GmmFile, KnownEnvironment, Role};
 use std::path::PathBuf;
 
@@ -51,20 +52,30 @@ pub struct Trained {
 /// Checks the settings that EM cannot work with.
 fn check(spec: &TrainSpec) -> Result<(), TrainError> {
     let s = &spec.settings;
-    if !(s.reg_covar >= 0.0 && s.reg_covar.is_finite()) {
-        return Err(TrainError::Setting(format!("--reg-covar {} must be finite and ≥ 0", s.reg_covar)));
+    if s.reg_covar.is_nan() || s.reg_covar < 0.0 || s.reg_covar.is_infinite() {
+        return Err(TrainError::Setting(format!(
+            "--reg-covar {} must be finite and ≥ 0",
+            s.reg_covar
+        )));
     }
-    if !(s.tol >= 0.0 && s.tol.is_finite()) {
-        return Err(TrainError::Setting(format!("--tol {} must be finite and ≥ 0", s.tol)));
+    if s.tol.is_nan() || s.tol < 0.0 || s.tol.is_infinite() {
+        return Err(TrainError::Setting(format!(
+            "--tol {} must be finite and ≥ 0",
+            s.tol
+        )));
     }
     if s.max_iter == 0 || s.n_init == 0 {
-        return Err(TrainError::Setting("--max-iter and --n-init must be at least 1".into()));
+        return Err(TrainError::Setting(
+            "--max-iter and --n-init must be at least 1".into(),
+        ));
     }
     if spec.ks.is_empty() {
         return Err(TrainError::Setting("the K grid is empty".into()));
     }
     if spec.select == Criterion::Holdout && spec.holdout.is_none() {
-        return Err(TrainError::Setting("--select holdout needs --holdout FILE.csv".into()));
+        return Err(TrainError::Setting(
+            "--select holdout needs --holdout FILE.csv".into(),
+        ));
     }
     Ok(())
 }
@@ -90,14 +101,12 @@ pub fn train(
         .map(|h| load(h, &pick_names(&table.columns), spec.filter.as_ref()))
         .transpose()?
         .map(|h| Samples::new(&h.values, d, &scaling));
-    let reg = scaled_reg(spec.settings.reg_covar, &scaling);
     jobs(spec.ks.len() * spec.settings.n_init);
     let grid = fit_grid(
         &samples,
         &spec.ks,
-        &reg,
         &spec.settings,
-        log_jacobian(&scaling),
+        &scaling,
         holdout.as_ref(),
         done,
     )?;
@@ -130,6 +139,21 @@ pub fn train(
         },
     };
     Ok(Trained { file, grid, chosen })
+}
+
+impl Trained {
+    /// Mean per-sample log-likelihood (raw units) of the chosen mixture on the rows of `path`
+    /// passing `filter`, with the model's columns.
+    pub fn score_csv(
+        &self,
+        path: &std::path::Path,
+        filter: Option<&RowFilter>,
+    ) -> Result<f64, TrainError> {
+        let t = load(path, &pick_names(&self.file.columns), filter)?;
+        let samples = Samples::new(&t.values, t.dim(), &self.file.scaling);
+        let mix = &self.grid[self.chosen].fit.mixture;
+        Ok(log_likelihood(mix, &samples) / t.rows as f64 - log_jacobian(&self.file.scaling))
+    }
 }
 
 /// How many of the table's columns are inputs (the inputs spec resolved alone).

@@ -1,0 +1,3 @@
+//! The `models-gen` subcommands, one module each.
+
+pub mod train;

@@ -1,3 +1,4 @@
-//! The subcommands of the `models-gen` command line.
+//! The `models-gen` subcommands, one module each.
 
+pub mod train;
 pub mod verify_gmm;

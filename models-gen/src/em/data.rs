@@ -160,10 +160,10 @@ pub fn parse(
     let mut record = csv::StringRecord::new();
     while reader.read_record(&mut record).map_err(csv_err)? {
         let line = record.position().map_or(0, |p| p.line());
-        if let (Some(f), Some(c)) = (filter, filter_col) {
-            if !f.keeps(&record[c]) {
-                continue;
-            }
+        if let (Some(f), Some(c)) = (filter, filter_col)
+            && !f.keeps(&record[c])
+        {
+            continue;
         }
         for &j in &idx {
             let cell = &record[j];

@@ -10,7 +10,7 @@ pub fn cholesky(a: &[f64], d: usize) -> Option<Vec<f64>> {
         for p in 0..j {
             diag -= l[j * d + p] * l[j * d + p];
         }
-        if !(diag > 0.0) || !diag.is_finite() {
+        if diag.is_nan() || diag <= 0.0 || diag.is_infinite() {
             return None;
         }
         let ljj = diag.sqrt();

@@ -12,8 +12,9 @@ pub struct GmrParts<const DI: usize, const DO: usize, const K: usize> {
     pub input: GmmParts<DI, K>,
     /// μ_k,out.
     pub out_means: [[f64; DO]; K],
-    /// B_k = Σ_k,out,in L_k,inᵀ⁻¹ (the joint factor's lower-left block), row per output.
-    pub cross: [[[f64; DI]; DO]; K],
+    /// B_k = Σ_k,out,in L_k,inᵀ⁻¹ (the joint factor's lower-left block), by columns:
+    /// `cross[k][i][o]` = B_k,oi.
+    pub cross: [[[f64; DO]; DI]; K],
     /// C_k = Σ_k,out,out − Σ_k,out,in Σ_k,in,in⁻¹ Σ_k,in,out, row-major.
     pub cond_cov: [[[f64; DO]; DO]; K],
     /// Output offsets (raw units).
@@ -55,7 +56,7 @@ impl<const DO: usize, const K: usize> Conditional<DO, K> {
 pub struct Gmr<const DI: usize, const DO: usize, const K: usize> {
     input: Gmm<DI, K>,
     out_means: [[f64; DO]; K],
-    cross: [[[f64; DI]; DO]; K],
+    cross: [[[f64; DO]; DI]; K],
     cond_cov: [[[f64; DO]; DO]; K],
     out_offset: [f64; DO],
     out_scale: [f64; DO],
@@ -118,7 +119,7 @@ impl<const DI: usize, const DO: usize, const K: usize> Gmr<DI, DO, K> {
                 inv_scale: [0.0; DI],
             },
             out_means: [[0.0; DO]; K],
-            cross: [[[0.0; DI]; DO]; K],
+            cross: [[[0.0; DO]; DI]; K],
             cond_cov: [[[0.0; DO]; DO]; K],
             out_offset: [0.0; DO],
             out_scale: [0.0; DO],

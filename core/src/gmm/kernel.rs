@@ -315,8 +315,8 @@ pub fn log_sum_exp(values: &[f64]) -> f64 {
 /// input residual w that the weight's density already computed, so conditioning costs one
 /// triangular solve per component.
 ///
-/// Layout (scaled space, as [`MixtureRef`]): `out_means[k·p + o]` = μ_k,out,o; `cross[k·p·q +
-/// o·q + i]` = B_k,oi; `cond_cov[k·p·p + a·p + b]` = C_k,ab; raw outputs are
+/// Layout (scaled space, as [`MixtureRef`]): `out_means[k·p + o]` = μ_k,out,o; `cross[k·q·p +
+/// i·p + o]` = B_k,oi (B by columns, so B w is a sum of scaled columns); `cond_cov[k·p·p + a·p + b]` = C_k,ab; raw outputs are
 /// `out_offset + out_scale ⊙ y`, for q inputs and p outputs.
 #[derive(Clone, Copy, Debug)]
 pub struct RegressionRef<'a> {
@@ -438,19 +438,17 @@ impl<'a> RegressionRef<'a> {
                 *t = c.log_weight + c.log_density;
             }
             let at = c.index * p..(c.index + 1) * p;
-            let rows = c.index * p * q..(c.index + 1) * p * q;
+            let columns = c.index * p * q..(c.index + 1) * p * q;
             if let (Some(m), Some(mu), Some(b)) = (
                 comp_means.get_mut(at.clone()),
                 self.out_means.get(at),
-                self.cross.get(rows),
+                self.cross.get(columns),
             ) {
-                for ((mo, &muo), row) in m.iter_mut().zip(mu).zip(b.chunks_exact(q)) {
-                    *mo = muo
-                        + row
-                            .iter()
-                            .zip(c.whitened)
-                            .map(|(&bi, &wi)| bi * wi)
-                            .sum::<f64>();
+                copy(mu, m);
+                for (column, &wi) in b.chunks_exact(p).zip(c.whitened) {
+                    m.iter_mut()
+                        .zip(column)
+                        .for_each(|(mo, &bo)| *mo += bo * wi);
                 }
             }
         })?;

@@ -295,7 +295,7 @@ pub fn gmr_parts(r: &FactorisedGmr) -> String {
         "gmlmpc_core::gmm::GmrParts {{\n    input: {},\n    out_means: {},\n    cross: {},\n    cond_cov: {},\n    out_offset: {},\n    out_scale: {},\n}}",
         gmm_parts(&r.input),
         nested(&r.out_means, &[p]),
-        nested(&r.cross, &[p, q]),
+        nested(&r.cross, &[q, p]),
         nested(&r.cond_cov, &[p, p]),
         array(&r.out_offset),
         array(&r.out_scale),

@@ -88,7 +88,8 @@ pub struct FactorisedGmr {
     pub out_dim: usize,
     /// μ_k,out, `[K·p]`.
     pub out_means: Vec<f64>,
-    /// B_k = Σ_out,in L_inᵀ⁻¹ (lower-left block of the joint factor), `[K·p·q]`.
+    /// B_k = Σ_out,in L_inᵀ⁻¹ (lower-left block of the joint factor) by columns,
+    /// `cross[k·q·p + i·p + o]` = B_k,oi.
     pub cross: Vec<f64>,
     /// C_k = L_c L_cᵀ (the conditional covariance), `[K·p·p]` row-major.
     pub cond_cov: Vec<f64>,
@@ -273,8 +274,8 @@ impl MixtureSpec {
             let l = cholesky(&sub, n).map_err(|j| not_pd(c, j))?;
             input.push_component(mean, inputs, &l, n, log_scale_sum);
             out_means.extend(outputs.iter().map(|&o| mean[o]));
-            for o in 0..p {
-                cross.extend((0..q).map(|i| l[(q + o) * n + i]));
+            for i in 0..q {
+                cross.extend((0..p).map(|o| l[(q + o) * n + i]));
             }
             for a in 0..p {
                 for b in 0..p {

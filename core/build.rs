@@ -1,14 +1,24 @@
-//! Bakes every robot of `models/robots/*.urdf` into `static` `Model` tables (see `src/robots.rs`).
+//! Bakes every robot of `models/robots/*.urdf` into `static` `Model` tables (see `src/robots.rs`)
+//! and every trained mixture of `models/gmm/*.json` into the `static` bank of `gmm::baked`.
 //!
 //! - `GMLMPC_MODELS_DIR`: another models folder; its robots are read from `$GMLMPC_MODELS_DIR/robots/`.
 //! - `GMLMPC_REQUIRED_FRAMES`: comma-separated link names every robot must have (default `ee`,
 //!   the end effector the controller tracks; empty for none).
 //!
-//! A malformed URDF fails the build with one line naming the file, the element and the problem.
+//! A malformed URDF or model file fails the build with one line naming the file, the element
+//! (or field) and the problem.
 
 use std::path::PathBuf;
 
 fn main() {
+    bake_robots();
+    if let Err(e) = gmlmpc_codegen::gmm_bake::bake_for_cargo() {
+        println!("cargo::error={e}");
+    }
+}
+
+/// `models/robots/*.urdf` → `$OUT_DIR/robots.rs`.
+fn bake_robots() {
     println!("cargo::rerun-if-env-changed=GMLMPC_MODELS_DIR");
     println!("cargo::rerun-if-env-changed=GMLMPC_REQUIRED_FRAMES");
     let models = match std::env::var_os("GMLMPC_MODELS_DIR") {

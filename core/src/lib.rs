@@ -10,11 +10,15 @@
 #![no_std]
 #![forbid(unsafe_code)]
 
+// Lets generated code name this crate as `gmlmpc_core` from inside it too.
+extern crate self as gmlmpc_core;
+
 #[cfg(test)]
 extern crate std;
 
 pub mod algorithms;
 pub mod drive;
+pub mod gmm;
 pub mod multibody;
 pub mod robots;
 pub mod spatial;

@@ -12,6 +12,8 @@
 mod emit;
 mod error;
 pub mod geometry;
+pub mod gmm_bake;
+pub mod gmm_factor;
 pub mod gmm_file;
 mod robot;
 mod urdf;

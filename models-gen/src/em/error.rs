@@ -101,6 +101,18 @@ pub enum TrainError {
     /// A setting is out of range.
     #[error("invalid setting: {0}")]
     Setting(String),
+    /// A column's spread overflows (values near the f64 range).
+    #[error("column '{column}': the values are too large to standardise")]
+    Overflow {
+        /// The column.
+        column: String,
+    },
+    /// EM produced a non-finite parameter or likelihood (never written to a file).
+    #[error("K = {k}: EM produced a non-finite model; check the data's scale and --reg-covar")]
+    NonFiniteModel {
+        /// Number of components.
+        k: usize,
+    },
     /// A covariance lost positive definiteness in every restart (reg_covar too small?).
     #[error(
         "K = {k}: a component covariance is not positive definite in every restart; increase --reg-covar"

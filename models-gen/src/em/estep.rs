@@ -100,6 +100,12 @@ fn block(mix: &Mixture, zb: &[f64], rb: &mut [f64]) -> f64 {
     let mut total = 0.0;
     for i in 0..nb {
         let max = (0..mix.k).fold(f64::NEG_INFINITY, |m, k| m.max(rb[k * nb + i]));
+        if max == f64::NEG_INFINITY {
+            // Beyond every component's range: no information, and log p = −∞.
+            (0..mix.k).for_each(|k| rb[k * nb + i] = 1.0 / mix.k as f64);
+            total = f64::NEG_INFINITY;
+            continue;
+        }
         let s: f64 = (0..mix.k).map(|k| (rb[k * nb + i] - max).exp()).sum();
         let lse = max + s.ln();
         for k in 0..mix.k {

@@ -31,6 +31,11 @@ pub fn standardise(table: &Table) -> Result<Scaling, TrainError> {
         }
         let mean = col().sum::<f64>() / n as f64;
         let var = col().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n as f64;
+        if !var.is_finite() || var == 0.0 {
+            return Err(TrainError::Overflow {
+                column: table.columns[j].clone(),
+            });
+        }
         offset[j] = mean;
         scale[j] = var.sqrt();
     }
@@ -68,6 +73,15 @@ mod tests {
         assert_eq!(s.offset, [3.0, 20.0]);
         assert!((s.scale[0] - (8.0f64 / 3.0).sqrt()).abs() < 1e-15);
         assert!((s.scale[1] - 200.0f64.sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn overflowing_column_is_an_error() {
+        let e = standardise(&table(vec![1e300, -1e300, 1.0, 2.0], 2)).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "column 'c0': the values are too large to standardise"
+        );
     }
 
     #[test]

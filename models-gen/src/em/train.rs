@@ -113,6 +113,16 @@ pub fn train(
     let chosen = choose(&grid, spec.select)?;
     let r = &grid[chosen];
     let mix = &r.fit.mixture;
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    let ok = finite(&mix.weights)
+        && finite(&mix.means)
+        && finite(&mix.covariances)
+        && r.train_mean_loglik.is_finite()
+        && r.bic.is_finite()
+        && r.holdout_mean_loglik.is_none_or(f64::is_finite);
+    if !ok {
+        return Err(TrainError::NonFiniteModel { k: r.k });
+    }
     let file = GmmFile {
         format: FORMAT.to_owned(),
         task: spec.task.clone(),

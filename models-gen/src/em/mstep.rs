@@ -25,32 +25,33 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest
 }
 
-/// Lanes of [`dots2x2`] (one SSE2 register).
-const L: usize = 4;
+/// Columns per register tile of the covariance kernel.
+const W: usize = 8;
 
-/// `[a_p · b_q]` for `p, q ∈ {0, 1}`: four dot products sharing their loads, [`L`] lanes each.
-fn dots2x2(a: [&[f64]; 2], b: [&[f64]; 2]) -> [[f64; 2]; 2] {
-    let (a0, ra0) = a[0].as_chunks::<L>();
-    let (a1, ra1) = a[1].as_chunks::<L>();
-    let (b0, rb0) = b[0].as_chunks::<L>();
-    let (b1, rb1) = b[1].as_chunks::<L>();
-    let (mut s00, mut s01, mut s10, mut s11) = ([0.0; L], [0.0; L], [0.0; L], [0.0; L]);
-    for (((x0, x1), y0), y1) in a0.iter().zip(a1).zip(b0).zip(b1) {
-        for w in 0..L {
-            s00[w] += x0[w] * y0[w];
-            s01[w] += x0[w] * y1[w];
-            s10[w] += x1[w] * y0[w];
-            s11[w] += x1[w] * y1[w];
+/// Rows `j, j + 1` (the second clamped to `d − 1`) of `Σ_i rc_j[i] · ct[i][l0..l0 + W]`:
+/// `rc` feature-major (`rc[j·nb + i]`), `ct` sample-major with row stride `dp`. The samples are
+/// the reduction axis, each step a broadcast of `rc_j[i]` times a contiguous row of `ct`, so the
+/// accumulators stay in registers and no lanes are shuffled.
+fn cov_tile(
+    rc: &[f64],
+    ct: &[f64],
+    nb: usize,
+    dp: usize,
+    j: usize,
+    d: usize,
+    l0: usize,
+) -> [[f64; W]; 2] {
+    let r0 = &rc[j * nb..][..nb];
+    let r1 = &rc[(j + 1).min(d - 1) * nb..][..nb];
+    let (mut a0, mut a1) = ([0.0; W], [0.0; W]);
+    for ((x0, x1), row) in r0.iter().zip(r1).zip(ct.chunks_exact(dp)) {
+        let t = &row[l0..l0 + W];
+        for w in 0..W {
+            a0[w] += x0 * t[w];
+            a1[w] += x1 * t[w];
         }
     }
-    let fin = |s: [f64; L], x: &[f64], y: &[f64]| {
-        let rest: f64 = x.iter().zip(y).map(|(p, q)| p * q).sum();
-        s.iter().sum::<f64>() + rest
-    };
-    [
-        [fin(s00, ra0, rb0), fin(s01, ra0, rb1)],
-        [fin(s10, ra1, rb0), fin(s11, ra1, rb1)],
-    ]
+    [a0, a1]
 }
 
 /// Adds block partials in block order.
@@ -97,35 +98,35 @@ pub fn m_step(samples: &Samples, resp: &[f64], k: usize, reg: &[f64]) -> Option<
             means[c * d + l] = first[c * (1 + d) + 1 + l] / nk[c];
         }
     }
-    // Pass 2: Σ_i r_ik (z_i − μ_k)(z_i − μ_k)ᵀ, lower triangle, in 2 × 2 tiles (an odd last
-    // row or column is paired with itself; the upper entries a tile touches are not used).
+    // Pass 2: Σ_i r_ik (z_i − μ_k)(z_i − μ_k)ᵀ, lower triangle, in 2 × W tiles over the
+    // block's samples (see [`cov_tile`]); entries of a tile above the diagonal are not used.
+    let dp = d.div_ceil(W) * W;
     let second = blocks()
         .map(|(zb, rb)| {
             let nb = zb.len() / d;
             let mut p = vec![0.0; k * d * d];
-            let mut cen = vec![0.0; d * nb];
-            let mut rcen = vec![0.0; d * nb];
+            let mut ct = vec![0.0; nb * dp];
+            let mut rc = vec![0.0; d * nb];
             for c in 0..k {
                 let r = &rb[c * nb..][..nb];
                 for l in 0..d {
                     let m = means[c * d + l];
                     let zl = &zb[l * nb..][..nb];
-                    let cl = &mut cen[l * nb..][..nb];
-                    let rl = &mut rcen[l * nb..][..nb];
+                    let rl = &mut rc[l * nb..][..nb];
                     for i in 0..nb {
-                        cl[i] = zl[i] - m;
-                        rl[i] = r[i] * cl[i];
+                        let v = zl[i] - m;
+                        ct[i * dp + l] = v;
+                        rl[i] = r[i] * v;
                     }
                 }
                 let pc = &mut p[c * d * d..][..d * d];
-                let row = |j: usize| j.min(d - 1) * nb..j.min(d - 1) * nb + nb;
-                for j in (0..d).step_by(2) {
-                    let a = [&rcen[row(j)], &rcen[row(j + 1)]];
-                    for l in (0..=j).step_by(2) {
-                        let t = dots2x2(a, [&cen[row(l)], &cen[row(l + 1)]]);
-                        for (dj, tj) in t.iter().enumerate() {
-                            for (dl, v) in tj.iter().enumerate() {
-                                let (jj, ll) = (j + dj, l + dl);
+                for l0 in (0..d).step_by(W) {
+                    for j in (l0..d).step_by(2) {
+                        let t = cov_tile(&rc, &ct, nb, dp, j, d, l0);
+                        for (dj, row) in t.iter().enumerate() {
+                            let jj = j + dj;
+                            for (dl, v) in row.iter().enumerate() {
+                                let ll = l0 + dl;
                                 if jj < d && ll <= jj {
                                     pc[jj * d + ll] = *v;
                                 }

@@ -15,6 +15,7 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Fit a Gaussian mixture to CSV columns by EM and write a model file.
+    #[command(long_about = cli::train::ABOUT)]
     Train(cli::train::TrainArgs),
 }
 

@@ -11,15 +11,20 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-/// Fit a full-covariance Gaussian mixture by EM and write it as JSON (`gmlmpc-gmm/1`).
-///
-/// Features are standardised (mean 0, standard deviation 1) before fitting; the file stores
-/// that scaling and the mixture in the standardised space. `--reg-covar` keeps
-/// scikit-learn's meaning: it is added to every covariance diagonal in RAW units, in every
-/// M-step including the initial one (in the standardised space that is reg / s_j² on the
-/// j-th diagonal entry, exactly). Initialisation: k-means++ seeding and Lloyd iterations (on
-/// standardised or raw features, see --init), then one M-step from the hard assignments. Log-likelihoods and
-/// BIC are reported in raw units.
+/// The long help of `train` (semantics that a user must know).
+pub const ABOUT: &str =
+    "Fit a full-covariance Gaussian mixture by EM and write it as JSON (gmlmpc-gmm/1).
+
+Features are standardised (mean 0, standard deviation 1) before fitting; the file stores that \
+scaling and the mixture in the standardised space. --reg-covar keeps scikit-learn's meaning: \
+it is added to every covariance diagonal in RAW units, in every M-step including the initial \
+one (in the standardised space that is reg / s_j^2 on the j-th diagonal entry, exactly). \
+Initialisation: greedy k-means++ seeding and Lloyd iterations (on standardised or raw \
+features, see --init), then one M-step from the hard assignments. Of the --n-init restarts \
+per K the one with the best final lower bound is kept. Log-likelihoods and BIC are reported \
+in raw units. The same seed gives the same file for any number of threads.";
+
+/// Arguments of `models-gen train` (see [`ABOUT`]).
 #[derive(Args, Debug)]
 pub struct TrainArgs {
     /// Training data: CSV with a header; columns not selected are ignored.

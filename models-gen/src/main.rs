@@ -21,6 +21,7 @@ enum Command {
     /// Check a robot's dynamics against a reference fixture file.
     VerifyDynamics(cli::verify_dynamics::VerifyDynamics),
     /// Fit a Gaussian mixture to CSV columns by EM and write a model file.
+    #[command(long_about = cli::train::ABOUT)]
     Train(cli::train::TrainArgs),
     /// Check the mixture evaluator against evaluator fixtures (gmm-eval-fixture/1).
     VerifyGmm(cli::verify_gmm::VerifyGmm),

@@ -10,3 +10,5 @@
 #![forbid(unsafe_code)]
 
 pub mod multibody;
+pub mod ocp;
+pub mod solver;

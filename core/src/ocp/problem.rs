@@ -1,0 +1,123 @@
+//! `Problem`: a shooting problem of fixed horizon `H` — `H` running nodes, a terminal node and
+//! the initial state `x0` (Crocoddyl's `ShootingProblem`), with the models' scratch beside them.
+
+use nalgebra::SVector;
+
+use super::action::{ActionModel, TerminalModel};
+
+/// Why a problem is not well posed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ProblemError {
+    /// The initial state has a NaN or infinite entry.
+    NonFiniteInitialState,
+    /// A running node's control bounds have `lower > upper` or a NaN.
+    InvalidControlBounds {
+        /// The offending node.
+        node: usize,
+    },
+}
+
+impl core::fmt::Display for ProblemError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ProblemError::NonFiniteInitialState => {
+                f.write_str("the initial state has a non-finite entry")
+            }
+            ProblemError::InvalidControlBounds { node } => {
+                write!(
+                    f,
+                    "control bounds of node {node} have lower > upper or a NaN"
+                )
+            }
+        }
+    }
+}
+
+/// A shooting problem: `x0`, running nodes `0 … H−1` and a terminal node `H`.
+///
+/// Each node carries its own model, so references may vary along the horizon; the scratch
+/// of every model is created once here and reused by every solve.
+pub struct Problem<M, T, const NX: usize, const NU: usize, const H: usize>
+where
+    M: ActionModel<NX, NU>,
+    T: TerminalModel<NX>,
+{
+    x0: SVector<f64, NX>,
+    pub(crate) running: [M; H],
+    pub(crate) terminal: T,
+    pub(crate) running_data: [M::Data; H],
+    pub(crate) terminal_data: T::Data,
+}
+
+impl<M, T, const NX: usize, const NU: usize, const H: usize> Problem<M, T, NX, NU, H>
+where
+    M: ActionModel<NX, NU>,
+    T: TerminalModel<NX>,
+{
+    const NONEMPTY: () = assert!(H > 0, "a shooting problem needs at least one running node");
+
+    /// A problem from its initial state and nodes; checks `x0` and the control bounds.
+    pub fn new(x0: SVector<f64, NX>, running: [M; H], terminal: T) -> Result<Self, ProblemError> {
+        let () = Self::NONEMPTY;
+        let running_data = core::array::from_fn(|t| running[t].create_data());
+        let terminal_data = terminal.create_data();
+        let problem = Problem {
+            x0,
+            running,
+            terminal,
+            running_data,
+            terminal_data,
+        };
+        problem.validate()?;
+        Ok(problem)
+    }
+
+    /// Checks that `x0` is finite and that every node's control bounds are ordered.
+    pub fn validate(&self) -> Result<(), ProblemError> {
+        if !self.x0.iter().all(|v| v.is_finite()) {
+            return Err(ProblemError::NonFiniteInitialState);
+        }
+        for (node, m) in self.running.iter().enumerate() {
+            if let Some(b) = m.control_bounds()
+                && !b.is_valid()
+            {
+                return Err(ProblemError::InvalidControlBounds { node });
+            }
+        }
+        Ok(())
+    }
+
+    /// The initial state.
+    pub fn x0(&self) -> &SVector<f64, NX> {
+        &self.x0
+    }
+
+    /// Replaces the initial state (e.g. the measured state of the next control tick).
+    pub fn set_x0(&mut self, x0: SVector<f64, NX>) -> Result<(), ProblemError> {
+        if !x0.iter().all(|v| v.is_finite()) {
+            return Err(ProblemError::NonFiniteInitialState);
+        }
+        self.x0 = x0;
+        Ok(())
+    }
+
+    /// The running nodes.
+    pub fn running(&self) -> &[M; H] {
+        &self.running
+    }
+
+    /// The running nodes, to update references (e.g. a moving target) between solves.
+    pub fn running_mut(&mut self) -> &mut [M; H] {
+        &mut self.running
+    }
+
+    /// The terminal node.
+    pub fn terminal(&self) -> &T {
+        &self.terminal
+    }
+
+    /// The terminal node, to update its reference between solves.
+    pub fn terminal_mut(&mut self) -> &mut T {
+        &mut self.terminal
+    }
+}

@@ -9,6 +9,12 @@
 #![no_std]
 #![forbid(unsafe_code)]
 
+#[cfg(test)]
+extern crate std;
+
+pub mod algorithms;
 pub mod multibody;
 pub mod ocp;
+pub mod robots;
 pub mod solver;
+pub mod spatial;

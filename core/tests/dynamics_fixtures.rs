@@ -31,7 +31,13 @@ fn matrix(v: &Value) -> Rows {
     match v.as_array().expect("array") {
         a if a.first().is_some_and(Value::is_array) => a
             .iter()
-            .map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect())
+            .map(|r| {
+                r.as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|x| x.as_f64().unwrap())
+                    .collect()
+            })
             .collect(),
         a => a.iter().map(|x| vec![x.as_f64().unwrap()]).collect(),
     }
@@ -53,14 +59,20 @@ fn relative_error(ours: &Rows, reference: &Rows) -> f64 {
         for (x, y) in a.iter().zip(b) {
             scale = scale.max(y.abs());
             // NaN fails the comparison below.
-            diff = if (x - y).abs() > diff || x.is_nan() { (x - y).abs() } else { diff };
+            diff = if (x - y).abs() > diff || x.is_nan() {
+                (x - y).abs()
+            } else {
+                diff
+            };
         }
     }
     diff / scale
 }
 
 fn dyn_of<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Rows {
-    (0..R).map(|i| (0..C).map(|j| m[(i, j)]).collect()).collect()
+    (0..R)
+        .map(|i| (0..C).map(|j| m[(i, j)]).collect())
+        .collect()
 }
 
 fn check_robot(model: &Model<NV>, file: &str) {
@@ -114,15 +126,27 @@ fn check_robot(model: &Model<NV>, file: &str) {
             record(key, relative_error(&dyn_of(j), &matrix(&s[key])));
         }
         let t = rnea(model, &mut data, &q, &v, &a);
-        record("rnea_tau", relative_error(&dyn_of(t), &matrix(&s["rnea_tau"])));
+        record(
+            "rnea_tau",
+            relative_error(&dyn_of(t), &matrix(&s["rnea_tau"])),
+        );
         let m = crba(model, &mut data, &q);
-        record("mass_matrix", relative_error(&dyn_of(m), &matrix(&s["mass_matrix"])));
+        record(
+            "mass_matrix",
+            relative_error(&dyn_of(m), &matrix(&s["mass_matrix"])),
+        );
         let n = nonlinear_effects(model, &mut data, &q, &v);
         record("nle", relative_error(&dyn_of(n), &matrix(&s["nle"])));
         let g = generalized_gravity(model, &mut data, &q);
-        record("gravity", relative_error(&dyn_of(g), &matrix(&s["gravity"])));
+        record(
+            "gravity",
+            relative_error(&dyn_of(g), &matrix(&s["gravity"])),
+        );
         let ddq = aba(model, &mut data, &q, &v, &tau);
-        record("aba_ddq", relative_error(&dyn_of(ddq), &matrix(&s["aba_ddq"])));
+        record(
+            "aba_ddq",
+            relative_error(&dyn_of(ddq), &matrix(&s["aba_ddq"])),
+        );
         let minv = compute_minverse(model, &mut data, &q).unwrap();
         record("minv", relative_error(&dyn_of(minv), &matrix(&s["minv"])));
 
@@ -149,7 +173,10 @@ fn check_robot(model: &Model<NV>, file: &str) {
     }
     assert_eq!(worst.len(), 15, "every fixture quantity is checked");
     for (name, err) in &worst {
-        assert!(*err <= TOLERANCE, "{file}: {name}: relative error {err:.3e} > {TOLERANCE:e}");
+        assert!(
+            *err <= TOLERANCE,
+            "{file}: {name}: relative error {err:.3e} > {TOLERANCE:e}"
+        );
     }
 }
 

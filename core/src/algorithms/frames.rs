@@ -31,10 +31,9 @@ pub fn frame_placement<const NV: usize>(
 fn express(m: &Motion, omf: &Se3, rf: ReferenceFrame) -> Motion {
     match rf {
         ReferenceFrame::World => *m,
-        ReferenceFrame::LocalWorldAligned => Motion::new(
-            m.linear + m.angular.cross(&omf.translation),
-            m.angular,
-        ),
+        ReferenceFrame::LocalWorldAligned => {
+            Motion::new(m.linear + m.angular.cross(&omf.translation), m.angular)
+        }
         ReferenceFrame::Local => Motion::new(
             omf.rotation
                 .tr_mul(&(m.linear + m.angular.cross(&omf.translation))),

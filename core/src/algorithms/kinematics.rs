@@ -179,7 +179,10 @@ mod tests {
                         }
                     };
                     let got = joint_placement(&j, q);
-                    assert!((got.rotation - expected.rotation).amax() < 1e-14, "joint {n}");
+                    assert!(
+                        (got.rotation - expected.rotation).amax() < 1e-14,
+                        "joint {n}"
+                    );
                     assert!((got.translation - expected.translation).amax() < 1e-14);
                 }
             }

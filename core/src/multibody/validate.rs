@@ -59,22 +59,34 @@ impl fmt::Display for ModelError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ModelError::ParentOrder { joint } => {
-                write!(f, "joint {joint}: parent index must be smaller than the joint's")
+                write!(
+                    f,
+                    "joint {joint}: parent index must be smaller than the joint's"
+                )
             }
-            ModelError::AxisNotUnit { joint } => write!(f, "joint {joint}: axis is not a unit vector"),
-            ModelError::NonPositiveMass { joint } => write!(f, "joint {joint}: body mass is not positive"),
+            ModelError::AxisNotUnit { joint } => {
+                write!(f, "joint {joint}: axis is not a unit vector")
+            }
+            ModelError::NonPositiveMass { joint } => {
+                write!(f, "joint {joint}: body mass is not positive")
+            }
             ModelError::InertiaNotPositiveDefinite { joint } => write!(
                 f,
                 "joint {joint}: rotational inertia is not symmetric positive definite"
             ),
             ModelError::RotationNotOrthonormal { joint } => {
-                write!(f, "joint {joint}: placement rotation is not a proper rotation")
+                write!(
+                    f,
+                    "joint {joint}: placement rotation is not a proper rotation"
+                )
             }
             ModelError::InvalidLimits { joint } => write!(
                 f,
                 "joint {joint}: lower limit above upper, or negative velocity/effort limit"
             ),
-            ModelError::NonFinite { joint } => write!(f, "joint {joint}: a number is NaN or infinite"),
+            ModelError::NonFinite { joint } => {
+                write!(f, "joint {joint}: a number is NaN or infinite")
+            }
             ModelError::InvalidFrame { frame } => {
                 write!(f, "frame {frame}: unknown joint or bad placement")
             }

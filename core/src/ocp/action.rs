@@ -12,6 +12,8 @@ pub enum ModelError {
     NonFinite,
     /// A matrix the model factorises (e.g. a mass matrix) is not positive definite.
     NotPositiveDefinite,
+    /// The model refers to a frame its robot does not have.
+    UnknownFrame,
 }
 
 impl core::fmt::Display for ModelError {
@@ -21,6 +23,7 @@ impl core::fmt::Display for ModelError {
             ModelError::NotPositiveDefinite => {
                 f.write_str("a matrix of an action model is not positive definite")
             }
+            ModelError::UnknownFrame => f.write_str("an action model refers to an unknown frame"),
         }
     }
 }

@@ -1,12 +1,22 @@
 //! The optimal-control problem: action models (running and terminal nodes) and the shooting
-//! problem of fixed horizon that the solvers of [`crate::solver`] work on.
+//! problem of fixed horizon that the solvers of [`crate::solver`] work on; cost terms and the
+//! robot's forward-dynamics action model.
 
 mod action;
+mod cost;
+mod free_fwd;
 mod lq;
 mod problem;
 
 pub use action::{
     ActionDerivatives, ActionModel, ControlBounds, ModelError, TerminalDerivatives, TerminalModel,
 };
+pub use cost::{
+    ControlRegularisation, Cost, CostInput, FrameKinematics, FrameTranslation, StateRegularisation,
+};
+pub use free_fwd::{FreeFwdData, FreeFwdEuler, Integrator, TerminalCosts};
 pub use lq::{ActionModelLq, TerminalCostLq};
 pub use problem::{Problem, ProblemError};
+
+#[cfg(test)]
+mod reference_tests;

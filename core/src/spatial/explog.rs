@@ -24,11 +24,7 @@ fn antisymmetric_vee(r: &Matrix3<f64>) -> Vector3<f64> {
 fn rodrigues_coefficients(theta: f64) -> (f64, f64, f64) {
     let t2 = theta * theta;
     if theta < SMALL_ANGLE {
-        (
-            1.0 - t2 / 6.0,
-            0.5 - t2 / 24.0,
-            1.0 / 6.0 - t2 / 120.0,
-        )
+        (1.0 - t2 / 6.0, 0.5 - t2 / 24.0, 1.0 / 6.0 - t2 / 120.0)
     } else {
         let (s, c) = libm::sincos(theta);
         (s / theta, (1.0 - c) / t2, (theta - s) / (t2 * theta))

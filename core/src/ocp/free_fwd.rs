@@ -1,0 +1,276 @@
+//! The robot's action model: free forward dynamics `a = ABA(q, v, τ)` with full actuation
+//! (`u = τ`), integrated by (semi-implicit or explicit) Euler, with costs evaluated at the
+//! start of the interval and scaled by `dt` (Crocoddyl's
+//! `IntegratedActionModelEuler(DifferentialActionModelFreeFwdDynamics)`); derivatives from
+//! the analytical ABA derivatives (Carpentier & Mansard, RSS 2018).
+
+use nalgebra::{SMatrix, SVector};
+
+use super::action::{
+    ActionDerivatives, ActionModel, ControlBounds, ModelError, TerminalDerivatives, TerminalModel,
+};
+use super::cost::{Cost, CostInput, FrameKinematics};
+use crate::algorithms::{
+    Error, ReferenceFrame, aba, aba_derivatives, forward_kinematics, frame_jacobian,
+    frame_placement,
+};
+use crate::multibody::{Data, Model};
+
+/// The time-stepping scheme.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Integrator {
+    /// `v⁺ = v + dt·a`, `q⁺ = q + dt·v⁺` (Crocoddyl's `IntegratedActionModelEuler`).
+    SemiImplicitEuler,
+    /// `q⁺ = q + dt·v`, `v⁺ = v + dt·a`.
+    ExplicitEuler,
+}
+
+/// Scratch of a node: the multibody data and the end-effector kinematics.
+pub struct FreeFwdData<const NV: usize> {
+    /// Multibody workspace.
+    pub multibody: Data<NV>,
+    /// End-effector placement and Jacobian.
+    pub frame: FrameKinematics<NV>,
+}
+
+impl From<Error> for ModelError {
+    fn from(e: Error) -> Self {
+        match e {
+            Error::NotPositiveDefinite => ModelError::NotPositiveDefinite,
+            Error::UnknownFrame => ModelError::UnknownFrame,
+        }
+    }
+}
+
+fn split<const NV: usize, const NX: usize>(
+    x: &SVector<f64, NX>,
+) -> (SVector<f64, NV>, SVector<f64, NV>) {
+    (
+        x.fixed_rows::<NV>(0).into_owned(),
+        x.fixed_rows::<NV>(NV).into_owned(),
+    )
+}
+
+fn finite<const R: usize>(x: &SVector<f64, R>) -> Result<(), ModelError> {
+    if x.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(ModelError::NonFinite)
+    }
+}
+
+/// Placement of the frame into `frame` (after a kinematic pass in `data`).
+fn update_frame<const NV: usize>(
+    model: &Model<NV>,
+    data: &mut FreeFwdData<NV>,
+    frame_id: usize,
+) -> Result<(), ModelError> {
+    let omf = frame_placement(model, &data.multibody, frame_id)?;
+    data.frame.translation = omf.translation;
+    data.frame.rotation = omf.rotation;
+    Ok(())
+}
+
+/// A running node: forward dynamics of `model`, Euler step `dt`, costs `C` (times `dt`) on
+/// frame `frame_id`, optional torque bounds. `NX = 2·NV`, `NU = NV`.
+#[derive(Clone, Copy, Debug)]
+pub struct FreeFwdEuler<'m, C, const NV: usize, const NX: usize, const NU: usize> {
+    /// The robot.
+    pub model: &'m Model<NV>,
+    /// Index of the end-effector frame (`model.frame_index("ee")`).
+    pub frame_id: usize,
+    /// Time step (s).
+    pub dt: f64,
+    /// Time-stepping scheme.
+    pub integrator: Integrator,
+    /// Stage costs.
+    pub costs: C,
+    /// Torque bounds (used by BoxFDDP).
+    pub bounds: Option<ControlBounds<NU>>,
+}
+
+impl<C, const NV: usize, const NX: usize, const NU: usize> ActionModel<NX, NU>
+    for FreeFwdEuler<'_, C, NV, NX, NU>
+where
+    C: Cost<NV, NX, NU>,
+{
+    type Data = FreeFwdData<NV>;
+
+    fn create_data(&self) -> Self::Data {
+        const { assert!(NX == 2 * NV && NU == NV, "x = (q, v) and u = τ") };
+        FreeFwdData {
+            multibody: Data::new(),
+            frame: FrameKinematics::zeros(),
+        }
+    }
+
+    fn calc(
+        &self,
+        data: &mut Self::Data,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+    ) -> Result<(SVector<f64, NX>, f64), ModelError> {
+        finite(x)?;
+        finite(u)?;
+        let (q, v) = split::<NV, NX>(x);
+        let tau = SVector::<f64, NV>::from_fn(|i, _| u[i]);
+        let a = *aba(self.model, &mut data.multibody, &q, &v, &tau);
+        finite(&a)?;
+        update_frame(self.model, data, self.frame_id)?;
+        let cost = self.dt
+            * self.costs.value(&CostInput {
+                x,
+                u,
+                frame: &data.frame,
+            });
+        let dt = self.dt;
+        let (q_next, v_next) = match self.integrator {
+            Integrator::SemiImplicitEuler => {
+                let v_next = v + a * dt;
+                (q + v_next * dt, v_next)
+            }
+            Integrator::ExplicitEuler => (q + v * dt, v + a * dt),
+        };
+        let x_next =
+            SVector::<f64, NX>::from_fn(|i, _| if i < NV { q_next[i] } else { v_next[i - NV] });
+        if !cost.is_finite() {
+            return Err(ModelError::NonFinite);
+        }
+        Ok((x_next, cost))
+    }
+
+    fn calc_diff(
+        &self,
+        data: &mut Self::Data,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+        out: &mut ActionDerivatives<NX, NU>,
+    ) -> Result<(), ModelError> {
+        let (q, v) = split::<NV, NX>(x);
+        let tau = SVector::<f64, NV>::from_fn(|i, _| u[i]);
+        aba_derivatives(self.model, &mut data.multibody, &q, &v, &tau)?;
+        let mb = &data.multibody;
+        let (da_dq, da_dv, da_du) = (mb.ddq_dq, mb.ddq_dv, mb.minv);
+        data.frame.jacobian = *frame_jacobian(
+            self.model,
+            &mut data.multibody,
+            &q,
+            self.frame_id,
+            ReferenceFrame::LocalWorldAligned,
+        )?;
+        update_frame(self.model, data, self.frame_id)?;
+        let dt = self.dt;
+        let id = SMatrix::<f64, NV, NV>::identity();
+        // ∂v⁺/∂(q, v, u) and ∂q⁺/∂(q, v, u).
+        let (dvq, dvv, dvu) = (da_dq * dt, id + da_dv * dt, da_du * dt);
+        let (dqq, dqv, dqu) = match self.integrator {
+            Integrator::SemiImplicitEuler => (id + dvq * dt, dvv * dt, dvu * dt),
+            Integrator::ExplicitEuler => (id, id * dt, SMatrix::zeros()),
+        };
+        out.fx.fixed_view_mut::<NV, NV>(0, 0).copy_from(&dqq);
+        out.fx.fixed_view_mut::<NV, NV>(0, NV).copy_from(&dqv);
+        out.fx.fixed_view_mut::<NV, NV>(NV, 0).copy_from(&dvq);
+        out.fx.fixed_view_mut::<NV, NV>(NV, NV).copy_from(&dvv);
+        for i in 0..NV {
+            for j in 0..NU {
+                out.fu[(i, j)] = dqu[(i, j)];
+                out.fu[(NV + i, j)] = dvu[(i, j)];
+            }
+        }
+        out.lx.fill(0.0);
+        out.lu.fill(0.0);
+        out.lxx.fill(0.0);
+        out.lxu.fill(0.0);
+        out.luu.fill(0.0);
+        self.costs.add_derivatives(
+            &CostInput {
+                x,
+                u,
+                frame: &data.frame,
+            },
+            out,
+        );
+        out.lx *= dt;
+        out.lu *= dt;
+        out.lxx *= dt;
+        out.lxu *= dt;
+        out.luu *= dt;
+        Ok(())
+    }
+
+    fn control_bounds(&self) -> Option<ControlBounds<NU>> {
+        self.bounds
+    }
+}
+
+/// The terminal node: costs `C` (not scaled by `dt`) on frame `frame_id`.
+#[derive(Clone, Copy, Debug)]
+pub struct TerminalCosts<'m, C, const NV: usize, const NX: usize> {
+    /// The robot.
+    pub model: &'m Model<NV>,
+    /// Index of the end-effector frame.
+    pub frame_id: usize,
+    /// Terminal costs (terms with `NU = 0`).
+    pub costs: C,
+}
+
+impl<C, const NV: usize, const NX: usize> TerminalModel<NX> for TerminalCosts<'_, C, NV, NX>
+where
+    C: Cost<NV, NX, 0>,
+{
+    type Data = FreeFwdData<NV>;
+
+    fn create_data(&self) -> Self::Data {
+        const { assert!(NX == 2 * NV, "x = (q, v)") };
+        FreeFwdData {
+            multibody: Data::new(),
+            frame: FrameKinematics::zeros(),
+        }
+    }
+
+    fn calc(&self, data: &mut Self::Data, x: &SVector<f64, NX>) -> Result<f64, ModelError> {
+        finite(x)?;
+        let (q, _) = split::<NV, NX>(x);
+        forward_kinematics(self.model, &mut data.multibody, &q);
+        update_frame(self.model, data, self.frame_id)?;
+        let cost = self.costs.value(&CostInput {
+            x,
+            u: &SVector::<f64, 0>::zeros(),
+            frame: &data.frame,
+        });
+        if cost.is_finite() {
+            Ok(cost)
+        } else {
+            Err(ModelError::NonFinite)
+        }
+    }
+
+    fn calc_diff(
+        &self,
+        data: &mut Self::Data,
+        x: &SVector<f64, NX>,
+        out: &mut TerminalDerivatives<NX>,
+    ) -> Result<(), ModelError> {
+        let (q, _) = split::<NV, NX>(x);
+        data.frame.jacobian = *frame_jacobian(
+            self.model,
+            &mut data.multibody,
+            &q,
+            self.frame_id,
+            ReferenceFrame::LocalWorldAligned,
+        )?;
+        update_frame(self.model, data, self.frame_id)?;
+        let mut d = ActionDerivatives::<NX, 0>::zeros();
+        self.costs.add_derivatives(
+            &CostInput {
+                x,
+                u: &SVector::<f64, 0>::zeros(),
+                frame: &data.frame,
+            },
+            &mut d,
+        );
+        out.lx = d.lx;
+        out.lxx = d.lxx;
+        Ok(())
+    }
+}

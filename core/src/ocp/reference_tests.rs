@@ -1,0 +1,249 @@
+//! The reference problem of `tests/fixtures/ocp/` (Crocoddyl 3.2.1 on mobile_iiwa14): built
+//! from its JSON, solved cold, compared with Crocoddyl's results.
+
+extern crate std;
+
+use std::boxed::Box;
+use std::string::String;
+use std::vec::Vec;
+
+use nalgebra::{SVector, Vector3};
+use serde_json::Value;
+
+use super::*;
+use crate::multibody::Model;
+use crate::robots::MOBILE_IIWA14;
+use crate::solver::{
+    BoxFddpVariant, FddpVariant, IterationInfo, NoClock, Solver, Stats, Trajectory, Variant,
+};
+
+const NV: usize = 10;
+const NX: usize = 20;
+const NU: usize = 10;
+
+type RunningCosts = (
+    StateRegularisation<NX>,
+    ControlRegularisation<NU>,
+    FrameTranslation,
+);
+type TerminalCostTerms = (StateRegularisation<NX>, FrameTranslation);
+type Running = FreeFwdEuler<'static, RunningCosts, NV, NX, NU>;
+type Terminal = TerminalCosts<'static, TerminalCostTerms, NV, NX>;
+
+fn fixture(name: &str) -> Value {
+    let path = String::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../tests/fixtures/ocp/"
+    )) + name;
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn vector<const N: usize>(v: &Value) -> SVector<f64, N> {
+    let a = v.as_array().unwrap();
+    assert_eq!(a.len(), N);
+    SVector::from_fn(|i, _| a[i].as_f64().unwrap())
+}
+
+fn cost<'a>(list: &'a Value, name: &str) -> &'a Value {
+    list.as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == name)
+        .unwrap()
+}
+
+fn problem<const H: usize>(tight: bool) -> Box<Problem<Running, Terminal, NX, NU, H>> {
+    let p = fixture("mobile_iiwa14_ocp.json");
+    let model: &'static Model<NV> = &MOBILE_IIWA14;
+    let frame_id = model.frame_index(p["ee_frame"].as_str().unwrap()).unwrap();
+    let x0: SVector<f64, NX> = vector(&p["x0"]);
+    let x_ref: SVector<f64, NX> = vector(&p["x_ref"]);
+    let u_ref: SVector<f64, NU> = vector(&p["u_ref"]);
+    let target: Vector3<f64> = vector(&p["target"]);
+    let bounds = if tight {
+        &p["tight_variant"]
+    } else {
+        &p["control_bounds"]
+    };
+    let bounds = ControlBounds {
+        lower: vector(&bounds["u_lb"]),
+        upper: vector(&bounds["u_ub"]),
+    };
+    let (run, term) = (&p["costs"]["running"], &p["costs"]["terminal"]);
+    let state = |list: &Value| {
+        let c = cost(list, "state_reg");
+        StateRegularisation {
+            weight: c["weight"].as_f64().unwrap(),
+            reference: x_ref,
+            activation: vector(&c["activation_weights"]),
+        }
+    };
+    let translation = |list: &Value| FrameTranslation {
+        weight: cost(list, "ee_translation")["weight"].as_f64().unwrap(),
+        target,
+    };
+    let running = FreeFwdEuler {
+        model,
+        frame_id,
+        dt: p["dt"].as_f64().unwrap(),
+        integrator: Integrator::SemiImplicitEuler,
+        costs: (
+            state(run),
+            ControlRegularisation {
+                weight: cost(run, "control_reg")["weight"].as_f64().unwrap(),
+                reference: u_ref,
+            },
+            translation(run),
+        ),
+        bounds: Some(bounds),
+    };
+    let terminal = TerminalCosts {
+        model,
+        frame_id,
+        costs: (state(term), translation(term)),
+    };
+    Box::new(Problem::new(x0, [running; H], terminal).unwrap())
+}
+
+/// Cold solve from the problem's initial guess, with the iteration history.
+fn solve<V: Variant, const H: usize>(
+    tight: bool,
+    th_stop: Option<f64>,
+) -> (Stats, Vec<IterationInfo>, Box<Solver<V, NX, NU, H>>) {
+    let mut p = problem::<H>(tight);
+    let u_ref = p.running()[0].costs.1.reference;
+    let mut solver: Box<Solver<V, NX, NU, H>> = Box::new(Solver::new());
+    solver.settings.max_iter = 200;
+    if let Some(t) = th_stop {
+        solver.settings.th_stop = t;
+    }
+    solver.set_trajectory(&Trajectory::constant(*p.x0(), u_ref));
+    let mut history = Vec::new();
+    let stats = solver
+        .solve_with(&mut p, false, &NoClock, &mut |i: &IterationInfo| {
+            history.push(*i)
+        })
+        .unwrap();
+    (stats, history, solver)
+}
+
+/// Final cost within `rel` of Crocoddyl's, converged, and (if `iterations`) the iteration
+/// count within ±25 %.
+fn check(stats: &Stats, key: &str, rel: f64, iterations: bool) {
+    let r = fixture("crocoddyl_results.json");
+    let r = &r["cold"][key];
+    let cost = r["cost"].as_f64().unwrap();
+    let expected = r["iterations"].as_u64().unwrap() as f64;
+    let it = stats.iterations as f64;
+    std::eprintln!(
+        "{key}: cost {} vs {cost}, iterations {it} vs {expected}",
+        stats.cost
+    );
+    assert!(stats.converged(), "{key}: {stats:?}");
+    assert!(
+        (stats.cost - cost).abs() / cost < rel,
+        "{key}: cost {} vs {cost}",
+        stats.cost
+    );
+    assert!(
+        !iterations || (it - expected).abs() <= 0.25 * expected,
+        "{key}: {it} vs {expected} iterations"
+    );
+}
+
+/// Runs `f` on a thread with a stack large enough for the problems built here.
+fn big_stack(f: impl FnOnce() + Send + 'static) {
+    std::thread::Builder::new()
+        .stack_size(256 << 20)
+        .spawn(f)
+        .unwrap()
+        .join()
+        .unwrap();
+}
+
+#[test]
+fn fddp_t50_reproduces_crocoddyl() {
+    big_stack(|| {
+        let (stats, history, _) = solve::<FddpVariant, 50>(false, None);
+        assert!(
+            (stats.initial_cost - 108.9375).abs() < 1e-9,
+            "{}",
+            stats.initial_cost
+        );
+        assert!(
+            (history[0].stop - 106.84260095991787).abs() < 1e-6,
+            "{:?}",
+            history[0]
+        );
+        assert_eq!(history[0].step, 1.0);
+        assert!(
+            (history[0].cost - 11.442206020090202).abs() < 1e-6,
+            "{:?}",
+            history[0]
+        );
+        check(&stats, "FDDP_T50", 1e-9, true);
+        // The second direction matches Crocoddyl's to 1e-13; the cost after its full step
+        // differs by 4e-6 relative (6.7813039 vs 6.7813310), and the iterates re-converge.
+        assert!(
+            (history[1].stop - 8.916848657256448).abs() < 1e-9,
+            "{:?}",
+            history[1]
+        );
+        assert!(
+            (history[1].cost - 6.78133098969911).abs() < 1e-5 * 6.8,
+            "{:?}",
+            history[1]
+        );
+    });
+}
+
+#[test]
+fn box_fddp_t50_reproduces_crocoddyl() {
+    big_stack(|| {
+        let (stats, history, _) = solve::<BoxFddpVariant, 50>(false, None);
+        // Identical to Crocoddyl's iterates (to ~1e-12) for the first 14 iterations.
+        let r = fixture("crocoddyl_results.json");
+        for (ours, theirs) in history
+            .iter()
+            .zip(r["cold"]["BoxFDDP_T50"]["history"].as_array().unwrap())
+            .take(14)
+        {
+            let cost = theirs["cost"].as_f64().unwrap();
+            assert!(
+                (ours.cost - cost).abs() < 1e-9 * cost,
+                "{ours:?} vs {theirs}"
+            );
+            assert_eq!(ours.step, theirs["step_length"].as_f64().unwrap());
+        }
+        // The loose default th_stop (5e-5) stops a little before the optimum, at a point that
+        // depends on round-off after iteration 14: 1.2e-5 relative above it here, 1.7e-6 there.
+        check(&stats, "BoxFDDP_T50", 2e-5, true);
+    });
+}
+
+#[test]
+fn box_fddp_tight_bounds_reproduce_crocoddyl() {
+    big_stack(|| {
+        let p = problem::<50>(true);
+        let b = p.running()[0].bounds.unwrap();
+        let (stats, _, solver) = solve::<BoxFddpVariant, 50>(true, None);
+        check(&stats, "BoxFDDP_tight_T50", 2e-5, true);
+        assert!(solver.trajectory().us.iter().all(|u| b.contains(u)));
+        let (stats, _, solver) = solve::<BoxFddpVariant, 50>(true, Some(1e-9));
+        check(&stats, "BoxFDDP_tight_T50_thstop1e-9", 1e-6, false);
+        let traj = solver.trajectory();
+        assert!(traj.us.iter().all(|u| b.contains(u)));
+        let saturated = traj.us.iter().filter(|u| u[0] == b.upper[0]).count();
+        assert!(saturated > 0, "base_x should saturate");
+    });
+}
+
+#[test]
+fn fddp_other_horizons_reproduce_crocoddyl() {
+    big_stack(|| {
+        let (stats, _, _) = solve::<FddpVariant, 25>(false, None);
+        check(&stats, "FDDP_T25", 1e-9, true);
+        let (stats, _, _) = solve::<FddpVariant, 100>(false, None);
+        check(&stats, "FDDP_T100", 1e-9, true);
+    });
+}

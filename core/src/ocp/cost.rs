@@ -176,3 +176,62 @@ impl<const NV: usize, const NX: usize, const NU: usize> Cost<NV, NX, NU> for Fra
         }
     }
 }
+
+/// State bounds as a quadratic barrier (Crocoddyl's `ActivationModelQuadraticBarrier` on
+/// `ResidualModelState` with a zero reference):
+/// `weight · ½ Σ_j w_j (max(x_j − ub_j, 0)² + max(lb_j − x_j, 0)²)`, zero inside the box;
+/// `β ∈ (0, 1]` shrinks the box about its centre, as Crocoddyl's `ActivationBounds` does.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StateBounds<const NX: usize> {
+    /// Term weight.
+    pub weight: f64,
+    /// Lower bounds.
+    pub lower: SVector<f64, NX>,
+    /// Upper bounds.
+    pub upper: SVector<f64, NX>,
+    /// Per-entry activation weights `w_j`.
+    pub activation: SVector<f64, NX>,
+    /// Fraction `β` of the box that is penalty-free.
+    pub beta: f64,
+}
+
+impl<const NX: usize> StateBounds<NX> {
+    /// Signed violation of each entry (positive above, negative below, zero inside).
+    fn violation(&self, x: &SVector<f64, NX>) -> SVector<f64, NX> {
+        SVector::from_fn(|j, _| {
+            let (mid, half) = (
+                0.5 * (self.lower[j] + self.upper[j]),
+                0.5 * self.beta * (self.upper[j] - self.lower[j]),
+            );
+            let (lb, ub) = (mid - half, mid + half);
+            if x[j] > ub {
+                x[j] - ub
+            } else if x[j] < lb {
+                x[j] - lb
+            } else {
+                0.0
+            }
+        })
+    }
+}
+
+impl<const NV: usize, const NX: usize, const NU: usize> Cost<NV, NX, NU> for StateBounds<NX> {
+    fn value(&self, input: &CostInput<'_, NV, NX, NU>) -> f64 {
+        let r = self.violation(input.x);
+        0.5 * self.weight * r.component_mul(&r).dot(&self.activation)
+    }
+
+    fn add_derivatives(
+        &self,
+        input: &CostInput<'_, NV, NX, NU>,
+        out: &mut ActionDerivatives<NX, NU>,
+    ) {
+        let r = self.violation(input.x);
+        for j in 0..NX {
+            if r[j] != 0.0 {
+                out.lx[j] += self.weight * self.activation[j] * r[j];
+                out.lxx[(j, j)] += self.weight * self.activation[j];
+            }
+        }
+    }
+}

@@ -12,11 +12,14 @@ pub use action::{
     ActionDerivatives, ActionModel, ControlBounds, ModelError, TerminalDerivatives, TerminalModel,
 };
 pub use cost::{
-    ControlRegularisation, Cost, CostInput, FrameKinematics, FrameTranslation, StateRegularisation,
+    ControlRegularisation, Cost, CostInput, FrameKinematics, FrameTranslation, StateBounds,
+    StateRegularisation,
 };
 pub use free_fwd::{FreeFwdData, FreeFwdEuler, Integrator, TerminalCosts};
 pub use lq::{ActionModelLq, TerminalCostLq};
 pub use problem::{Problem, ProblemError};
 
+#[cfg(test)]
+mod fd_tests;
 #[cfg(test)]
 mod reference_tests;

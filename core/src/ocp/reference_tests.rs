@@ -105,11 +105,17 @@ fn problem<const H: usize>(tight: bool) -> Box<Problem<Running, Terminal, NX, NU
     Box::new(Problem::new(x0, [running; H], terminal).unwrap())
 }
 
+/// What a cold solve returned.
+struct Outcome<const H: usize> {
+    stats: Stats,
+    history: Vec<IterationInfo>,
+    trajectory: Trajectory<NX, NU, H>,
+    /// `‖p_ee(x_H) − p*‖`.
+    ee_error: f64,
+}
+
 /// Cold solve from the problem's initial guess, with the iteration history.
-fn solve<V: Variant, const H: usize>(
-    tight: bool,
-    th_stop: Option<f64>,
-) -> (Stats, Vec<IterationInfo>, Box<Solver<V, NX, NU, H>>) {
+fn solve<V: Variant, const H: usize>(tight: bool, th_stop: Option<f64>) -> Outcome<H> {
     let mut p = problem::<H>(tight);
     let u_ref = p.running()[0].costs.1.reference;
     let mut solver: Box<Solver<V, NX, NU, H>> = Box::new(Solver::new());
@@ -124,20 +130,33 @@ fn solve<V: Variant, const H: usize>(
             history.push(*i)
         })
         .unwrap();
-    (stats, history, solver)
+    let trajectory = *solver.trajectory();
+    let t = p.terminal();
+    let mut data = Box::new(t.create_data());
+    t.calc(&mut data, &trajectory.x_terminal).unwrap();
+    let ee_error = (data.frame.translation - t.costs.1.target).norm();
+    Outcome {
+        stats,
+        history,
+        trajectory,
+        ee_error,
+    }
 }
 
-/// Final cost within `rel` of Crocoddyl's, converged, and (if `iterations`) the iteration
-/// count within ±25 %.
-fn check(stats: &Stats, key: &str, rel: f64, iterations: bool) {
+/// Final cost within `rel` of Crocoddyl's, end-effector error within 1e-4 m, converged, and
+/// (if `iterations`) the iteration count within ±25 %.
+fn check<const H: usize>(o: &Outcome<H>, key: &str, rel: f64, iterations: bool) {
     let r = fixture("crocoddyl_results.json");
     let r = &r["cold"][key];
     let cost = r["cost"].as_f64().unwrap();
+    let ee = r["final_ee_error_m"].as_f64().unwrap();
     let expected = r["iterations"].as_u64().unwrap() as f64;
+    let stats = &o.stats;
     let it = stats.iterations as f64;
     std::eprintln!(
-        "{key}: cost {} vs {cost}, iterations {it} vs {expected}",
-        stats.cost
+        "{key}: cost {} vs {cost}, iterations {it} vs {expected}, ee error {} vs {ee}",
+        stats.cost,
+        o.ee_error
     );
     assert!(stats.converged(), "{key}: {stats:?}");
     assert!(
@@ -146,9 +165,33 @@ fn check(stats: &Stats, key: &str, rel: f64, iterations: bool) {
         stats.cost
     );
     assert!(
+        (o.ee_error - ee).abs() < 1e-4,
+        "{key}: ee error {} vs {ee}",
+        o.ee_error
+    );
+    assert!(
         !iterations || (it - expected).abs() <= 0.25 * expected,
         "{key}: {it} vs {expected} iterations"
     );
+}
+
+/// The T = 50 trajectories agree with Crocoddyl's entry-wise to `tol` relative to each
+/// trajectory's largest entry (states and controls separately).
+fn check_trajectory(o: &Outcome<50>, key: &str, tol: f64) {
+    let r = fixture("crocoddyl_results.json");
+    let (xs, us) = (&r["cold"][key]["xs"], &r["cold"][key]["us"]);
+    let theirs_x: Vec<SVector<f64, NX>> = (0..=50).map(|t| vector(&xs[t])).collect();
+    let theirs_u: Vec<SVector<f64, NU>> = (0..50).map(|t| vector(&us[t])).collect();
+    let x_scale = theirs_x.iter().map(|x| x.amax()).fold(0.0, f64::max);
+    let u_scale = theirs_u.iter().map(|u| u.amax()).fold(0.0, f64::max);
+    for t in 0..=50 {
+        let e = (o.trajectory.state(t).unwrap() - theirs_x[t]).amax();
+        assert!(e <= tol * x_scale, "{key}: x[{t}] off by {e:e}");
+    }
+    for t in 0..50 {
+        let e = (o.trajectory.us[t] - theirs_u[t]).amax();
+        assert!(e <= tol * u_scale, "{key}: u[{t}] off by {e:e}");
+    }
 }
 
 /// Runs `f` on a thread with a stack large enough for the problems built here.
@@ -164,35 +207,36 @@ fn big_stack(f: impl FnOnce() + Send + 'static) {
 #[test]
 fn fddp_t50_reproduces_crocoddyl() {
     big_stack(|| {
-        let (stats, history, _) = solve::<FddpVariant, 50>(false, None);
+        let o = solve::<FddpVariant, 50>(false, None);
         assert!(
-            (stats.initial_cost - 108.9375).abs() < 1e-9,
+            (o.stats.initial_cost - 108.9375).abs() < 1e-9,
             "{}",
-            stats.initial_cost
+            o.stats.initial_cost
         );
         assert!(
-            (history[0].stop - 106.84260095991787).abs() < 1e-6,
+            (o.history[0].stop - 106.84260095991787).abs() < 1e-6,
             "{:?}",
-            history[0]
+            o.history[0]
         );
-        assert_eq!(history[0].step, 1.0);
+        assert_eq!(o.history[0].step, 1.0);
         assert!(
-            (history[0].cost - 11.442206020090202).abs() < 1e-6,
+            (o.history[0].cost - 11.442206020090202).abs() < 1e-6,
             "{:?}",
-            history[0]
+            o.history[0]
         );
-        check(&stats, "FDDP_T50", 1e-9, true);
+        check(&o, "FDDP_T50", 1e-9, true);
+        check_trajectory(&o, "FDDP_T50", 1e-6);
         // The second direction matches Crocoddyl's to 1e-13; the cost after its full step
         // differs by 4e-6 relative (6.7813039 vs 6.7813310), and the iterates re-converge.
         assert!(
-            (history[1].stop - 8.916848657256448).abs() < 1e-9,
+            (o.history[1].stop - 8.916848657256448).abs() < 1e-9,
             "{:?}",
-            history[1]
+            o.history[1]
         );
         assert!(
-            (history[1].cost - 6.78133098969911).abs() < 1e-5 * 6.8,
+            (o.history[1].cost - 6.78133098969911).abs() < 1e-5 * 6.8,
             "{:?}",
-            history[1]
+            o.history[1]
         );
     });
 }
@@ -200,14 +244,12 @@ fn fddp_t50_reproduces_crocoddyl() {
 #[test]
 fn box_fddp_t50_reproduces_crocoddyl() {
     big_stack(|| {
-        let (stats, history, _) = solve::<BoxFddpVariant, 50>(false, None);
-        // Identical to Crocoddyl's iterates (to ~1e-12) for the first 14 iterations.
+        let o = solve::<BoxFddpVariant, 50>(false, None);
+        // Identical to Crocoddyl's iterates (to ~1e-12), every one of them.
         let r = fixture("crocoddyl_results.json");
-        for (ours, theirs) in history
-            .iter()
-            .zip(r["cold"]["BoxFDDP_T50"]["history"].as_array().unwrap())
-            .take(14)
-        {
+        let theirs = r["cold"]["BoxFDDP_T50"]["history"].as_array().unwrap();
+        assert_eq!(o.history.len(), theirs.len());
+        for (ours, theirs) in o.history.iter().zip(theirs) {
             let cost = theirs["cost"].as_f64().unwrap();
             assert!(
                 (ours.cost - cost).abs() < 1e-9 * cost,
@@ -215,9 +257,11 @@ fn box_fddp_t50_reproduces_crocoddyl() {
             );
             assert_eq!(ours.step, theirs["step_length"].as_f64().unwrap());
         }
-        // The loose default th_stop (5e-5) stops a little before the optimum, at a point that
-        // depends on round-off after iteration 14: 1.2e-5 relative above it here, 1.7e-6 there.
-        check(&stats, "BoxFDDP_T50", 2e-5, true);
+        check(&o, "BoxFDDP_T50", 1e-9, true);
+        check_trajectory(&o, "BoxFDDP_T50", 1e-6);
+        let o = solve::<BoxFddpVariant, 50>(false, Some(1e-9));
+        // Converges to the same optimum, but in 58 iterations where Crocoddyl needs 21.
+        check(&o, "BoxFDDP_T50_thstop1e-9", 1e-8, false);
     });
 }
 
@@ -226,12 +270,12 @@ fn box_fddp_tight_bounds_reproduce_crocoddyl() {
     big_stack(|| {
         let p = problem::<50>(true);
         let b = p.running()[0].bounds.unwrap();
-        let (stats, _, solver) = solve::<BoxFddpVariant, 50>(true, None);
-        check(&stats, "BoxFDDP_tight_T50", 2e-5, true);
-        assert!(solver.trajectory().us.iter().all(|u| b.contains(u)));
-        let (stats, _, solver) = solve::<BoxFddpVariant, 50>(true, Some(1e-9));
-        check(&stats, "BoxFDDP_tight_T50_thstop1e-9", 1e-6, false);
-        let traj = solver.trajectory();
+        let o = solve::<BoxFddpVariant, 50>(true, None);
+        check(&o, "BoxFDDP_tight_T50", 1e-7, true);
+        assert!(o.trajectory.us.iter().all(|u| b.contains(u)));
+        let o = solve::<BoxFddpVariant, 50>(true, Some(1e-9));
+        check(&o, "BoxFDDP_tight_T50_thstop1e-9", 1e-7, true);
+        let traj = o.trajectory;
         assert!(traj.us.iter().all(|u| b.contains(u)));
         let saturated = traj.us.iter().filter(|u| u[0] == b.upper[0]).count();
         assert!(saturated > 0, "base_x should saturate");
@@ -239,11 +283,20 @@ fn box_fddp_tight_bounds_reproduce_crocoddyl() {
 }
 
 #[test]
-fn fddp_other_horizons_reproduce_crocoddyl() {
+fn other_horizons_reproduce_crocoddyl() {
     big_stack(|| {
-        let (stats, _, _) = solve::<FddpVariant, 25>(false, None);
-        check(&stats, "FDDP_T25", 1e-9, true);
-        let (stats, _, _) = solve::<FddpVariant, 100>(false, None);
-        check(&stats, "FDDP_T100", 1e-9, true);
+        let o = solve::<FddpVariant, 25>(false, None);
+        check(&o, "FDDP_T25", 1e-9, true);
+        let o = solve::<FddpVariant, 100>(false, None);
+        check(&o, "FDDP_T100", 1e-9, true);
+        // BoxFDDP at its loose default th_stop (5e-5): the last accepted step may differ.
+        let o = solve::<BoxFddpVariant, 25>(false, None);
+        check(&o, "BoxFDDP_T25", 1e-5, true);
+        let o = solve::<BoxFddpVariant, 100>(false, None);
+        check(&o, "BoxFDDP_T100", 1e-5, true);
+        let o = solve::<BoxFddpVariant, 25>(true, None);
+        check(&o, "BoxFDDP_tight_T25", 1e-5, true);
+        let o = solve::<BoxFddpVariant, 100>(true, None);
+        check(&o, "BoxFDDP_tight_T100", 1e-5, true);
     });
 }

@@ -30,8 +30,11 @@ pub type BoxFddp<const NX: usize, const NU: usize, const H: usize> =
 /// rows of clamped controls vanish) and `Qu` zeroed on the clamped entries, so the stopping
 /// test ignores directions the bounds block.
 ///
-/// The QP starts from the previous `k`, as Crocoddyl does (its variable is `−k`; the start is
-/// clamped into the box, and only the convergence path depends on it).
+/// The QP starts from `−k` of the previous backward pass, i.e. from its own previous solution
+/// `du*` (clamped into the box). Crocoddyl's source passes `k` itself, but on the reference
+/// problem it is the start from `−k` that reproduces Crocoddyl 3.2.1's BoxFDDP iterates to the
+/// last digit (17 iterations, identical cost); the start from `k` follows them for 14
+/// iterations and then crawls with tiny steps when a tight `th_stop` is asked for.
 pub(super) fn box_gains<const NX: usize, const NU: usize>(
     settings: &BoxQpSettings,
     bounds: &ControlBounds<NU>,
@@ -43,7 +46,7 @@ pub(super) fn box_gains<const NX: usize, const NU: usize>(
 ) -> Result<(SVector<f64, NU>, SMatrix<f64, NU, NX>), NotPositiveDefinite> {
     let lb = bounds.lower - u;
     let ub = bounds.upper - u;
-    let sol = box_qp(settings, quu, qu, &lb, &ub, k_previous)?;
+    let sol = box_qp(settings, quu, qu, &lb, &ub, &(-k_previous))?;
     let gain = sol.solve_free(&qxu.transpose());
     for j in 0..NU {
         if !sol.free[j] {

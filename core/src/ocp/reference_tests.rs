@@ -300,3 +300,38 @@ fn other_horizons_reproduce_crocoddyl() {
         check(&o, "BoxFDDP_tight_T100", 1e-5, true);
     });
 }
+
+#[test]
+fn warm_started_receding_horizon_solves_stay_feasible_and_cheap() {
+    big_stack(|| {
+        // Cold solve, then a few MPC ticks: apply u_0, shift, re-solve with 1 and 3 iterations.
+        let mut p = problem::<50>(false);
+        let u_ref = p.running()[0].costs.1.reference;
+        let mut solver: Box<Solver<FddpVariant, NX, NU, 50>> = Box::new(Solver::new());
+        solver.settings.max_iter = 200;
+        solver.set_trajectory(&Trajectory::constant(*p.x0(), u_ref));
+        let cold = solver.solve(&mut p, false).unwrap();
+        assert!(cold.converged());
+        let node = p.running()[0];
+        let mut data = Box::new(node.create_data());
+        for (tick, iterations) in [1usize, 3, 1, 3, 1].into_iter().enumerate() {
+            let traj = *solver.trajectory();
+            let (x1, _) = node.calc(&mut data, p.x0(), &traj.us[0]).unwrap();
+            p.set_x0(x1).unwrap();
+            solver.shift();
+            solver.settings.max_iter = iterations;
+            let stats = solver.solve(&mut p, false).unwrap();
+            assert_eq!(stats.iterations, iterations, "tick {tick}");
+            // The shifted guess is nearly optimal: the gaps (at the repeated last node) close
+            // and the expected decrease left is tiny next to the cold start's.
+            assert!(
+                stats.feasible && stats.gap_norm < 1e-12,
+                "tick {tick}: {stats:?}"
+            );
+            assert!(
+                stats.stop < 1e-3 * cold.initial_cost,
+                "tick {tick}: {stats:?}"
+            );
+        }
+    });
+}

@@ -7,6 +7,7 @@ mod cost;
 mod free_fwd;
 mod lq;
 mod problem;
+mod reaching;
 
 pub use action::{
     ActionDerivatives, ActionModel, ControlBounds, ModelError, TerminalDerivatives, TerminalModel,
@@ -18,6 +19,7 @@ pub use cost::{
 pub use free_fwd::{FreeFwdData, FreeFwdEuler, Integrator, TerminalCosts};
 pub use lq::{ActionModelLq, TerminalCostLq};
 pub use problem::{Problem, ProblemError};
+pub use reaching::{Reaching, ReachingCosts, ReachingTerminalCosts};
 
 #[cfg(test)]
 mod fd_tests;

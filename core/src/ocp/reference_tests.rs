@@ -21,14 +21,8 @@ const NV: usize = 10;
 const NX: usize = 20;
 const NU: usize = 10;
 
-type RunningCosts = (
-    StateRegularisation<NX>,
-    ControlRegularisation<NU>,
-    FrameTranslation,
-);
-type TerminalCostTerms = (StateRegularisation<NX>, FrameTranslation);
-type Running = FreeFwdEuler<'static, RunningCosts, NV, NX, NU>;
-type Terminal = TerminalCosts<'static, TerminalCostTerms, NV, NX>;
+type Running = FreeFwdEuler<'static, ReachingCosts<NX, NU>, NV, NX, NU>;
+type Terminal = TerminalCosts<'static, ReachingTerminalCosts<NX>, NV, NX>;
 
 fn fixture(name: &str) -> Value {
     let path = String::from(concat!(
@@ -70,38 +64,28 @@ fn problem<const H: usize>(tight: bool) -> Box<Problem<Running, Terminal, NX, NU
         upper: vector(&bounds["u_ub"]),
     };
     let (run, term) = (&p["costs"]["running"], &p["costs"]["terminal"]);
-    let state = |list: &Value| {
-        let c = cost(list, "state_reg");
-        StateRegularisation {
-            weight: c["weight"].as_f64().unwrap(),
-            reference: x_ref,
-            activation: vector(&c["activation_weights"]),
-        }
-    };
-    let translation = |list: &Value| FrameTranslation {
-        weight: cost(list, "ee_translation")["weight"].as_f64().unwrap(),
-        target,
-    };
-    let running = FreeFwdEuler {
-        model,
-        frame_id,
+    let weight = |list: &Value, name: &str| cost(list, name)["weight"].as_f64().unwrap();
+    let task = Reaching {
         dt: p["dt"].as_f64().unwrap(),
-        integrator: Integrator::SemiImplicitEuler,
-        costs: (
-            state(run),
-            ControlRegularisation {
-                weight: cost(run, "control_reg")["weight"].as_f64().unwrap(),
-                reference: u_ref,
-            },
-            translation(run),
-        ),
-        bounds: Some(bounds),
+        x_ref,
+        state_activation: vector(&cost(run, "state_reg")["activation_weights"]),
+        state_weight: weight(run, "state_reg"),
+        u_ref,
+        control_weight: weight(run, "control_reg"),
+        target,
+        ee_weight: weight(run, "ee_translation"),
+        terminal_state_weight: weight(term, "state_reg"),
+        terminal_ee_weight: weight(term, "ee_translation"),
+        bounds,
     };
-    let terminal = TerminalCosts {
-        model,
-        frame_id,
-        costs: (state(term), translation(term)),
-    };
+    assert_eq!(
+        vector::<NX>(&cost(term, "state_reg")["activation_weights"]),
+        task.state_activation
+    );
+    let (running, terminal) = (
+        task.running(model, frame_id),
+        task.terminal(model, frame_id),
+    );
     Box::new(Problem::new(x0, [running; H], terminal).unwrap())
 }
 

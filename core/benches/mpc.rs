@@ -90,11 +90,11 @@ fn bench_horizon<V: Variant, const H: usize>(c: &mut Criterion, solver_name: &st
     let x0 = *p.x0();
     let u_ref = p.running()[0].costs.1.reference;
     let guess = Trajectory::constant(x0, u_ref);
-    let mut solver: Box<Solver<V, NX, NU, H>> = Box::new(Solver::new());
+    let mut solver: Box<Solver<V, NX, NU, H>> = Box::default();
     solver.settings.max_iter = 200;
     let clock = StdClock(Instant::now());
-    let mut cold = |solver: &mut Solver<V, NX, NU, H>,
-                    p: &mut Problem<Running, Terminal, NX, NU, H>| {
+    let cold = |solver: &mut Solver<V, NX, NU, H>,
+                p: &mut Problem<Running, Terminal, NX, NU, H>| {
         p.set_x0(x0).unwrap();
         solver.settings.max_iter = 200;
         solver.set_trajectory(&guess);

@@ -79,7 +79,7 @@ fn rollout(p: &LqProblem) -> Trajectory<NX, NU, H> {
 fn bench_iteration<V: Variant>(c: &mut Criterion, name: &str, bounds: Option<ControlBounds<NU>>) {
     let mut p = problem(bounds);
     let guess = rollout(&p);
-    let mut solver: Box<Solver<V, NX, NU, H>> = Box::new(Solver::new());
+    let mut solver: Box<Solver<V, NX, NU, H>> = Box::default();
     solver.settings.max_iter = 1;
     let clock = StdClock(Instant::now());
     let run = |solver: &mut Solver<V, NX, NU, H>, p: &mut LqProblem| -> PhaseTimes {

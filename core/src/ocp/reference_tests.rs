@@ -102,7 +102,7 @@ struct Outcome<const H: usize> {
 fn solve<V: Variant, const H: usize>(tight: bool, th_stop: Option<f64>) -> Outcome<H> {
     let mut p = problem::<H>(tight);
     let u_ref = p.running()[0].costs.1.reference;
-    let mut solver: Box<Solver<V, NX, NU, H>> = Box::new(Solver::new());
+    let mut solver: Box<Solver<V, NX, NU, H>> = Box::default();
     solver.settings.max_iter = 200;
     if let Some(t) = th_stop {
         solver.settings.th_stop = t;
@@ -291,7 +291,7 @@ fn warm_started_receding_horizon_solves_stay_feasible_and_cheap() {
         // Cold solve, then a few MPC ticks: apply u_0, shift, re-solve with 1 and 3 iterations.
         let mut p = problem::<50>(false);
         let u_ref = p.running()[0].costs.1.reference;
-        let mut solver: Box<Solver<FddpVariant, NX, NU, 50>> = Box::new(Solver::new());
+        let mut solver: Box<Solver<FddpVariant, NX, NU, 50>> = Box::default();
         solver.settings.max_iter = 200;
         solver.set_trajectory(&Trajectory::constant(*p.x0(), u_ref));
         let cold = solver.solve(&mut p, false).unwrap();

@@ -50,8 +50,8 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
                 (&self.vx_terminal, &self.vxx_terminal)
             };
             let d = &self.deriv[t];
-            let fxt_vxx = d.fx.transpose() * vxx_next;
-            let fut_vxx = d.fu.transpose() * vxx_next;
+            let fxt_vxx = d.fx.tr_mul(vxx_next);
+            let fut_vxx = d.fu.tr_mul(vxx_next);
             let qx = d.lx + d.fx.tr_mul(vx_next);
             let qxx = d.lxx + fxt_vxx * d.fx;
             let mut qu = d.lu + d.fu.tr_mul(vx_next);

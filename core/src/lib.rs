@@ -20,5 +20,7 @@ pub mod algorithms;
 pub mod drive;
 pub mod gmm;
 pub mod multibody;
+pub mod ocp;
 pub mod robots;
+pub mod solver;
 pub mod spatial;

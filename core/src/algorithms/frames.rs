@@ -23,7 +23,7 @@ pub fn frame_placement<const NV: usize>(
     frame_id: usize,
 ) -> Result<Se3, Error> {
     let f = frame_of(model, frame_id)?;
-    Ok(&data.omi[f.joint] * &Se3::from_placement(&f.placement))
+    Ok(data.omi[f.joint] * Se3::from_placement(&f.placement))
 }
 
 /// Expresses a world-frame spatial motion `m` of the frame's body at the frame.
@@ -52,7 +52,7 @@ pub fn frame_velocity<const NV: usize>(
     rf: ReferenceFrame,
 ) -> Result<Motion, Error> {
     let f = frame_of(model, frame_id)?;
-    let omf = &data.omi[f.joint] * &Se3::from_placement(&f.placement);
+    let omf = data.omi[f.joint] * Se3::from_placement(&f.placement);
     Ok(express(&data.ov[f.joint], &omf, rf))
 }
 
@@ -67,7 +67,7 @@ pub fn frame_classical_acceleration<const NV: usize>(
     rf: ReferenceFrame,
 ) -> Result<Motion, Error> {
     let f = frame_of(model, frame_id)?;
-    let omf = &data.omi[f.joint] * &Se3::from_placement(&f.placement);
+    let omf = data.omi[f.joint] * Se3::from_placement(&f.placement);
     let v = express(&data.ov[f.joint], &omf, rf);
     let mut a = express(&data.oa[f.joint], &omf, rf);
     a.linear += v.angular.cross(&v.linear);

@@ -1,0 +1,3 @@
+//! The subcommands of `gmlmpc-sim`.
+
+pub mod ocp;

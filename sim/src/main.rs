@@ -1,0 +1,28 @@
+//! `gmlmpc-sim`: the simulated experiments of gmL-MPC, one subcommand each.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod cli;
+
+/// Simulated experiments of gmL-MPC.
+#[derive(Parser, Debug)]
+#[command(version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Solve the reaching optimal-control problem of a file for a URDF robot (cold, and
+    /// optionally as a warm-started MPC over the file's moving target).
+    Ocp(cli::ocp::Ocp),
+}
+
+fn main() -> ExitCode {
+    match Cli::parse().command {
+        Command::Ocp(cmd) => cmd.run(),
+    }
+}

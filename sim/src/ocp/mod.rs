@@ -1,0 +1,9 @@
+//! The reaching optimal-control problem from a file, for a robot loaded at run time: the
+//! problem file ([`problem_file`]) and its cold and receding-horizon solves ([`solve`]), as the
+//! `gmlmpc-sim ocp` command runs them.
+
+pub mod problem_file;
+pub mod solve;
+
+pub use problem_file::{MovingTarget, ProblemFile, ProblemFileError};
+pub use solve::{HORIZONS, MpcReport, MpcRun, Options, Report, RunError, SolverKind, run};

@@ -42,9 +42,9 @@ pub struct Ocp {
     #[arg(long, default_value_t = COLD_MAX_ITER)]
     max_iter: usize,
     /// Also run N warm-started receding-horizon solves (1 and 3 iterations each) over the
-    /// file's moving target.
-    #[arg(long, value_name = "N")]
-    mpc: Option<usize>,
+    /// file's moving target (`--mpc` alone: the file's `mpc.steps`).
+    #[arg(long, value_name = "N", num_args = 0..=1)]
+    mpc: Option<Option<usize>>,
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
@@ -121,7 +121,7 @@ impl Ocp {
             bounds,
             th_stop: self.th_stop,
             max_iter: self.max_iter,
-            mpc_steps: self.mpc,
+            mpc_steps: self.mpc.map(|n| n.unwrap_or(file.mpc.steps)),
         };
         run(&model, frame_id, &file, &options).map_err(|e| match e {
             RunError::Option(m) => input(m),

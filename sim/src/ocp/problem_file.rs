@@ -308,7 +308,10 @@ fn terms<'a, const K: usize>(
             ),
         ));
     }
-    let mut out = [&list[0]; K];
+    let Some(first) = list.first() else {
+        return Err(field_error(field, "no cost terms"));
+    };
+    let mut out = [first; K];
     for (k, name) in names.iter().enumerate() {
         let found: Vec<&RawCost> = list.iter().filter(|c| c.name == *name).collect();
         match found.as_slice() {
@@ -549,6 +552,10 @@ mod tests {
                 .starts_with("p.json: costs.running: unknown cost term \"effort\"")
         );
         assert!(edit(&|v| v["dt"] = "fast".into()).contains("dt: expected a number"));
+        assert_eq!(
+            edit(&|v| v["costs"]["terminal"] = serde_json::json!([])),
+            "p.json: costs.terminal: no cost terms"
+        );
         assert!(error("{").starts_with("p.json: EOF while parsing"));
     }
 

@@ -220,3 +220,27 @@ fn bad_inputs_are_one_line_errors() {
         "{e}"
     );
 }
+
+#[test]
+fn mpc_alone_runs_the_file_steps() {
+    let r = report(&["--horizon", "10", "--mpc"]);
+    assert_eq!(r["mpc"]["steps"], 200);
+}
+
+#[test]
+fn another_robot_with_ten_joints_solves() {
+    let panda = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../models/robots/mobile_panda.urdf"
+    );
+    let out = ocp(&problem(), panda, &["--horizon", "25", "--json"]);
+    assert!(out.status.success(), "{out:?}");
+    let r: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(r["converged"], true, "{r}");
+    // Not the iiwa's problem: another arm, another optimum.
+    let iiwa = crocoddyl("FDDP_T25")["cost"].as_f64().unwrap();
+    assert!(
+        (r["cost"].as_f64().unwrap() - iiwa).abs() > 1e-3 * iiwa,
+        "{r}"
+    );
+}

@@ -13,6 +13,7 @@
 extern crate std;
 
 pub mod algorithms;
+pub mod contact;
 pub mod multibody;
 pub mod ocp;
 pub mod robots;

@@ -1,0 +1,176 @@
+//! The spring–mass–damper environment of eq. (3) and the PD acceleration surrogate of
+//! eq. (4), as functions of the end-effector [`FrameState`] and [`FrameErrors`], with their
+//! derivatives with respect to `(q, v)`.
+
+use nalgebra::{Matrix3, SMatrix, Vector3, Vector6};
+
+use super::task_error::{FrameErrors, FrameReference, FrameState};
+use super::{Error, finite};
+
+/// The diagonal gains of eq. (4), `ẍ_ee = ẍ_d + K_D ė + K_P e` (all entries > 0).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PdGains {
+    /// Diagonal of `K_P` (1/s²).
+    pub kp: Vector6<f64>,
+    /// Diagonal of `K_D` (1/s).
+    pub kd: Vector6<f64>,
+}
+
+impl PdGains {
+    /// Gains with the given diagonals; [`Error::InvalidParameter`] unless every entry is
+    /// finite and positive.
+    pub fn new(kp: Vector6<f64>, kd: Vector6<f64>) -> Result<Self, Error> {
+        if kp
+            .iter()
+            .chain(kd.iter())
+            .all(|g| g.is_finite() && *g > 0.0)
+        {
+            Ok(PdGains { kp, kd })
+        } else {
+            Err(Error::InvalidParameter)
+        }
+    }
+
+    /// The surrogate end-effector acceleration of eq. (4).
+    pub fn acceleration<const NV: usize>(
+        &self,
+        reference: &FrameReference,
+        errors: &FrameErrors<NV>,
+    ) -> Vector6<f64> {
+        reference.acceleration.to_vector()
+            + self.kd.component_mul(&errors.twist)
+            + self.kp.component_mul(&errors.pose)
+    }
+}
+
+/// The contacted environment of eq. (3): diagonal `H_env`, `B_env`, `K_env` and the static
+/// wrench `λ_s = [f_s; (R r_s) × f_s]`.
+///
+/// The paper estimates only the linear part `f_s` and computes the angular part from the
+/// forward kinematics: here it is the moment about the end-effector origin of `f_s` applied
+/// at the environment's reference point `r_s` (e.g. a payload's centre of mass, the handle's
+/// grasp point), fixed in the end-effector frame, so it turns with the end effector. For a
+/// payload of mass `m` with centre of mass at `r_s`, `f_s = −m g` makes `λ_s` exactly the
+/// wrench that holds it at rest.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SmdEnvironment {
+    /// Diagonal of `H_env`: `[m, m, m, I_xx, I_yy, I_zz]` (kg, kg·m²), ≥ 0.
+    pub inertia: Vector6<f64>,
+    /// Diagonal of `B_env` (N·s/m on the linear, N·m·s/rad on the angular entries), ≥ 0.
+    pub damping: Vector6<f64>,
+    /// Diagonal of `K_env` (N/m, N·m/rad), ≥ 0.
+    pub stiffness: Vector6<f64>,
+    /// Linear part `f_s` of the static wrench, world axes (N).
+    pub static_force: Vector3<f64>,
+    /// Point of application `r_s` of `f_s` relative to the end-effector origin, in
+    /// end-effector axes (m).
+    pub static_offset: Vector3<f64>,
+}
+
+impl SmdEnvironment {
+    /// No environment: `λ_c = 0` (standard MPC).
+    pub const NONE: SmdEnvironment = SmdEnvironment {
+        inertia: Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        damping: Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        stiffness: Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        static_force: Vector3::new(0.0, 0.0, 0.0),
+        static_offset: Vector3::new(0.0, 0.0, 0.0),
+    };
+
+    /// The paper's parameters `a = [m, I, f_s]` and `b`, `κ` (section II-B): `H_env =
+    /// diag(m, m, m, I_xx, I_yy, I_zz)`, `B_env = b·I₆`, `K_env = κ·I₆`, static force `f_s`
+    /// at `r_s`. [`Error::InvalidParameter`] for a negative or non-finite entry.
+    pub fn new(
+        mass: f64,
+        inertia: Vector3<f64>,
+        damping: f64,
+        stiffness: f64,
+        static_force: Vector3<f64>,
+        static_offset: Vector3<f64>,
+    ) -> Result<Self, Error> {
+        let env = SmdEnvironment {
+            inertia: Vector6::new(mass, mass, mass, inertia.x, inertia.y, inertia.z),
+            damping: Vector6::repeat(damping),
+            stiffness: Vector6::repeat(stiffness),
+            static_force,
+            static_offset,
+        };
+        env.validate()?;
+        Ok(env)
+    }
+
+    /// `Ok` if `H_env`, `B_env`, `K_env` are finite and non-negative and `f_s`, `r_s` finite.
+    pub fn validate(&self) -> Result<(), Error> {
+        let mut diag = self
+            .inertia
+            .iter()
+            .chain(self.damping.iter())
+            .chain(self.stiffness.iter());
+        let mut vectors = self.static_force.iter().chain(self.static_offset.iter());
+        if diag.all(|x| x.is_finite() && *x >= 0.0) && vectors.all(|x| x.is_finite()) {
+            Ok(())
+        } else {
+            Err(Error::InvalidParameter)
+        }
+    }
+
+    /// The static wrench `λ_s = [f_s; (R r_s) × f_s]` at end-effector rotation `R`.
+    pub fn static_wrench(&self, rotation: &Matrix3<f64>) -> Vector6<f64> {
+        let f = self.static_force;
+        let n = (rotation * self.static_offset).cross(&f);
+        Vector6::new(f.x, f.y, f.z, n.x, n.y, n.z)
+    }
+
+    /// The wrench of eq. (3) that the robot applies on the environment,
+    /// `λ_c = H_env ẍ_ee + B_env ν + K_env e + λ_s`, with `ẍ_ee` from eq. (4) and `ν` the
+    /// end-effector twist, LOCAL_WORLD_ALIGNED.
+    pub fn wrench<const NV: usize>(
+        &self,
+        gains: &PdGains,
+        state: &FrameState<NV>,
+        errors: &FrameErrors<NV>,
+        reference: &FrameReference,
+    ) -> Result<Vector6<f64>, Error> {
+        let lambda = self
+            .inertia
+            .component_mul(&gains.acceleration(reference, errors))
+            + self.damping.component_mul(&state.twist.to_vector())
+            + self.stiffness.component_mul(&errors.pose)
+            + self.static_wrench(&state.placement.rotation);
+        finite(&lambda)?;
+        Ok(lambda)
+    }
+
+    /// `(∂λ_c/∂q, ∂λ_c/∂v)`:
+    /// `∂λ/∂q = H (K_D ∂ė/∂q + K_P ∂e/∂q) + B ∂ν/∂q + K ∂e/∂q + [0; (J_ω,j × R r_s) × f_s]_j`,
+    /// `∂λ/∂v = H K_D ∂ė/∂v + B J`.
+    pub fn wrench_derivatives<const NV: usize>(
+        &self,
+        gains: &PdGains,
+        state: &FrameState<NV>,
+        errors: &FrameErrors<NV>,
+    ) -> Result<(SMatrix<f64, 6, NV>, SMatrix<f64, 6, NV>), Error> {
+        let hkd = self.inertia.component_mul(&gains.kd);
+        let hkp = self.inertia.component_mul(&gains.kp);
+        let mut dq = SMatrix::<f64, 6, NV>::zeros();
+        let mut dv = SMatrix::<f64, 6, NV>::zeros();
+        let r = state.placement.rotation * self.static_offset;
+        for j in 0..NV {
+            for i in 0..6 {
+                dq[(i, j)] = hkd[i] * errors.twist_dq[(i, j)]
+                    + hkp[i] * errors.pose_dq[(i, j)]
+                    + self.damping[i] * state.twist_dq[(i, j)]
+                    + self.stiffness[i] * errors.pose_dq[(i, j)];
+                dv[(i, j)] =
+                    hkd[i] * errors.twist_dv[(i, j)] + self.damping[i] * state.jacobian[(i, j)];
+            }
+            let w = state.jacobian.fixed_view::<3, 1>(3, j).into_owned();
+            let dn = w.cross(&r).cross(&self.static_force);
+            let mut col = dq.fixed_view_mut::<3, 1>(3, j);
+            col += dn;
+        }
+        finite(&dq)?;
+        finite(&dv)?;
+        Ok((dq, dv))
+    }
+}

@@ -58,6 +58,32 @@ fn world_wrench(placement: &Se3, lambda: &Vector6<f64>) -> Force {
 /// `aba_fext(q, v, τ, fext)`; for derivatives, `aba_derivatives_fext(q, v, τ, fext)` and then
 /// [`add_forward_dynamics_derivatives`](Self::add_forward_dynamics_derivatives). `∂q̈/∂τ = M⁻¹`
 /// is unchanged (the wrench depends on the state only).
+///
+/// ```
+/// # use gmlmpc_core::algorithms::{aba_derivatives_fext, aba_fext, forward_kinematics, frame_placement};
+/// # use gmlmpc_core::contact::{EeContact, FrameReference, PdGains, SmdEnvironment};
+/// # use gmlmpc_core::multibody::Data;
+/// # use gmlmpc_core::robots::MOBILE_IIWA14;
+/// # use nalgebra::{SVector, Vector3, Vector6};
+/// // A 12 kg payload at the flange, held against gravity (f_s = −m g).
+/// let environment = SmdEnvironment::new(
+///     12.0, Vector3::repeat(0.02), 0.0, 0.0, Vector3::new(0.0, 0.0, 12.0 * 9.81), Vector3::zeros(),
+/// )?;
+/// let gains = PdGains::new(Vector6::repeat(100.0), Vector6::repeat(20.0))?;
+/// let ee = MOBILE_IIWA14.frame_index("ee").unwrap();
+/// let contact = EeContact { model: &MOBILE_IIWA14, frame_id: ee, environment, gains };
+/// let mut data = Box::new(Data::new());
+/// let (q, v, tau) = (SVector::zeros(), SVector::zeros(), SVector::zeros());
+/// forward_kinematics(&MOBILE_IIWA14, &mut data, &q);
+/// let reference = FrameReference::at_rest(frame_placement(&MOBILE_IIWA14, &data, ee)?);
+/// let (lambda, fext) = contact.calc(&mut data, &q, &v, &reference)?;
+/// let a = *aba_fext(&MOBILE_IIWA14, &mut data, &q, &v, &tau, &fext);
+/// aba_derivatives_fext(&MOBILE_IIWA14, &mut data, &q, &v, &tau, &fext)?;
+/// contact.add_forward_dynamics_derivatives(&mut data, &reference)?;
+/// // data.ddq_dq, data.ddq_dv: total derivatives of q̈; data.minv: ∂q̈/∂τ.
+/// # assert!(lambda[2] > 0.0 && a.iter().all(|x| x.is_finite()));
+/// # Ok::<(), gmlmpc_core::contact::Error>(())
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct EeContact<'m, const NV: usize> {
     /// The robot.

@@ -17,8 +17,11 @@ extern crate self as gmlmpc_core;
 extern crate std;
 
 pub mod algorithms;
+pub mod contact;
 pub mod drive;
 pub mod gmm;
 pub mod multibody;
+pub mod ocp;
 pub mod robots;
+pub mod solver;
 pub mod spatial;

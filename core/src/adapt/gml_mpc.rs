@@ -1,0 +1,582 @@
+//! gmL-MPC (section II-C/D): the hierarchical estimator.
+//!
+//! Each tick, for every known task j:
+//!
+//! 1. **Score (eq. 6).** `ln p(e_x | GMM_B,j)` enters a [`LoglikWindow<N>`]; the score is the
+//!    window's mean log-likelihood `(1/N) Σ ln p(e_x,k | GMM_B,j)` (the paper's
+//!    `log(exp(mean log))` is that mean). A sample of −∞ (a density that underflows, or a point
+//!    so far out that the Mahalanobis distance overflows) makes the score −∞ until it has left
+//!    the window, N samples later.
+//! 2. **Selection (eq. 6's argmax with a convergence rule).** The most likely task j* is
+//!    *selected* once, for [`Selection::consecutive`] ticks in a row, it has a full window and
+//!    leads the runner-up by at least [`Selection::margin`] (nats of mean log-likelihood; a
+//!    runner-up at −∞ is an infinite lead). A selected task stays selected until another task
+//!    passes the same test, so one noisy tick cannot flip it. When **every** task scores −∞,
+//!    nothing explains the errors: the selection is dropped and the estimator is back to
+//!    standard MPC (λ_c = 0, â = 0).
+//! 3. **Damping and stiffness (eq. 7).** `b̂ = Σ w_i b_i`, `κ̂ = Σ w_i κ_i` over the tasks whose
+//!    score is not −∞, with `w_i = exp(S_i − max S) / Σ_k exp(S_k − max S)`: the paper's
+//!    "normalized log-exp-log likelihood" read as the softmax of the scores S_i, i.e. the
+//!    likelihoods exp(S_i) normalised to sum to 1 (normalising the log-scores themselves would
+//!    give weights of either sign). Subtracting the maximum keeps it finite.
+//! 4. **Mass, inertia, static force (eq. 8).** `â` follows `E[a | e_x]` of the selected task's
+//!    GMM_A by the first-order update of [`Update`]. A non-finite or out-of-bounds prediction is
+//!    rejected and counted, and `â` kept.
+//!
+//! Before a task is selected the estimate is standard MPC's (λ_c = 0); the weights are reported
+//! all along.
+
+use nalgebra::Vector3;
+
+use super::single_gmm::gmr_target;
+use super::{
+    Bounds, Error, Estimate, Estimator, MAX_TASKS, Observation, ParamMap, Params, Standard, Status,
+    Update, check_inputs, estimate_of,
+};
+use crate::gmm::baked::{self, KnownEnvironment, TaskModels};
+use crate::gmm::{GmmError, LoglikWindow, Mixture, Regression};
+
+/// A known task's models: GMM_A for eq. (8), GMM_B for eq. (6), the known b and κ for eq. (7).
+pub trait TaskModel<const EX: usize, const DA: usize> {
+    /// GMM_A, the regression `E[a | e_x]`.
+    fn gmm_a(&self) -> &dyn Regression<EX, DA>;
+    /// GMM_B, the density of e_x.
+    fn gmm_b(&self) -> &dyn Mixture<EX>;
+    /// The task's damping and stiffness.
+    fn known(&self) -> KnownEnvironment;
+}
+
+impl TaskModel<{ baked::EX_DIM }, { baked::A_DIM }> for TaskModels {
+    fn gmm_a(&self) -> &dyn Regression<{ baked::EX_DIM }, { baked::A_DIM }> {
+        self.gmm_a
+    }
+    fn gmm_b(&self) -> &dyn Mixture<{ baked::EX_DIM }> {
+        self.gmm_b
+    }
+    fn known(&self) -> KnownEnvironment {
+        self.known
+    }
+}
+
+/// A task's models by reference (mixtures built at run time or in tests).
+#[derive(Clone, Copy)]
+pub struct Task<'a, const EX: usize, const DA: usize> {
+    /// GMM_A (eq. 8).
+    pub gmm_a: &'a dyn Regression<EX, DA>,
+    /// GMM_B (eq. 6).
+    pub gmm_b: &'a dyn Mixture<EX>,
+    /// Known b and κ (eq. 7).
+    pub known: KnownEnvironment,
+}
+
+impl<const EX: usize, const DA: usize> TaskModel<EX, DA> for Task<'_, EX, DA> {
+    fn gmm_a(&self) -> &dyn Regression<EX, DA> {
+        self.gmm_a
+    }
+    fn gmm_b(&self) -> &dyn Mixture<EX> {
+        self.gmm_b
+    }
+    fn known(&self) -> KnownEnvironment {
+        self.known
+    }
+}
+
+/// The convergence rule of the task selection (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Selection {
+    /// Consecutive ticks a task must lead before it is selected (≥ 1).
+    pub consecutive: u32,
+    /// Lead over the runner-up's score required on each of those ticks (nats, ≥ 0).
+    pub margin: f64,
+}
+
+/// Configuration of a [`GmlMpc`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GmlMpcConfig<const DA: usize> {
+    /// Where m, I and f_s sit in GMM_A's outputs ([`ParamMap::A`] for the baked models); a
+    /// mapped b or κ is overridden by eq. (7).
+    pub map: ParamMap<DA>,
+    /// Physical bounds of every estimate.
+    pub bounds: Bounds,
+    /// The eq. (8) update.
+    pub update: Update,
+    /// The convergence rule.
+    pub selection: Selection,
+    /// Where f_s acts, end-effector axes (m).
+    pub static_offset: Vector3<f64>,
+}
+
+/// The gmL-MPC estimator over a bank of `M` task models with eq. (6) windows of N samples.
+#[derive(Clone)]
+pub struct GmlMpc<'a, M, const EX: usize, const DA: usize, const N: usize> {
+    tasks: &'a [M],
+    config: GmlMpcConfig<DA>,
+    windows: [LoglikWindow<N>; MAX_TASKS],
+    /// Ticks until the last −∞ sample leaves task j's window (0: none inside).
+    neg_inf_left: [usize; MAX_TASKS],
+    selected: Option<usize>,
+    candidate: Option<usize>,
+    streak: u32,
+    weights: [f64; MAX_TASKS],
+    params: Params,
+    rejected: u32,
+}
+
+impl<'a, M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize>
+    GmlMpc<'a, M, EX, DA, N>
+{
+    /// An estimator over `tasks` (e.g. `baked::TASKS`); [`Error::TaskCount`] for none or more
+    /// than [`MAX_TASKS`], [`Error::InvalidConfig`] for an invalid configuration or a known b
+    /// or κ outside the bounds.
+    pub fn new(tasks: &'a [M], config: GmlMpcConfig<DA>) -> Result<Self, Error> {
+        if tasks.is_empty() || tasks.len() > MAX_TASKS {
+            return Err(Error::TaskCount);
+        }
+        config.map.validate()?;
+        config.bounds.validate()?;
+        config.update.validate()?;
+        let s = config.selection;
+        let b = config.bounds;
+        let known_ok = tasks.iter().all(|t| {
+            let k = t.known();
+            (0.0..=b.damping_max).contains(&k.damping)
+                && (0.0..=b.stiffness_max).contains(&k.stiffness)
+        });
+        let valid = s.consecutive > 0
+            && s.margin.is_finite()
+            && s.margin >= 0.0
+            && known_ok
+            && config.static_offset.iter().all(|v| v.is_finite());
+        if !valid {
+            return Err(Error::InvalidConfig);
+        }
+        Ok(GmlMpc {
+            tasks,
+            config,
+            windows: core::array::from_fn(|_| LoglikWindow::new()),
+            neg_inf_left: [0; MAX_TASKS],
+            selected: None,
+            candidate: None,
+            streak: 0,
+            weights: [0.0; MAX_TASKS],
+            params: Params::ZERO,
+            rejected: 0,
+        })
+    }
+
+    /// The eq. (6) score of every task (−∞ past the bank's end, for a −∞ sample in the window,
+    /// and before the first sample).
+    pub fn scores(&self) -> [f64; MAX_TASKS] {
+        core::array::from_fn(|j| {
+            if j >= self.tasks.len() || self.neg_inf_left[j] > 0 {
+                f64::NEG_INFINITY
+            } else {
+                self.windows[j].mean().unwrap_or(f64::NEG_INFINITY)
+            }
+        })
+    }
+
+    /// Pushes this tick's log-likelihoods (computed before any state changes).
+    fn push_logliks(&mut self, logliks: &[f64; MAX_TASKS]) {
+        for (j, &ll) in logliks.iter().enumerate().take(self.tasks.len()) {
+            // `push` refuses exactly the non-finite values, which mark the window as −∞.
+            if self.windows[j].push(ll).is_ok() {
+                self.neg_inf_left[j] = self.neg_inf_left[j].saturating_sub(1);
+            } else {
+                self.neg_inf_left[j] = N;
+            }
+        }
+    }
+
+    /// The convergence rule on this tick's scores.
+    fn select(&mut self, scores: &[f64; MAX_TASKS]) {
+        let (mut best, mut best_s, mut second) = (0, f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for (j, &s) in scores.iter().enumerate() {
+            if s > best_s {
+                (best, best_s, second) = (j, s, best_s);
+            } else if s > second {
+                second = s;
+            }
+        }
+        let sel = self.config.selection;
+        let leads = self.windows[best].is_full() && best_s - second >= sel.margin;
+        if !leads || self.selected == Some(best) {
+            (self.candidate, self.streak) = (None, 0);
+            return;
+        }
+        if self.candidate == Some(best) {
+            self.streak = self.streak.saturating_add(1);
+        } else {
+            (self.candidate, self.streak) = (Some(best), 1);
+        }
+        if self.streak >= sel.consecutive {
+            self.selected = Some(best);
+            (self.candidate, self.streak) = (None, 0);
+        }
+    }
+
+    fn status(&self) -> Status {
+        Status {
+            task: self.selected,
+            weights: self.weights,
+            rejected: self.rejected,
+        }
+    }
+}
+
+/// The eq. (7) weights: softmax of the finite scores, 0 for −∞ (all 0 when every score is).
+fn softmax(scores: &[f64; MAX_TASKS]) -> [f64; MAX_TASKS] {
+    let max = scores.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if max == f64::NEG_INFINITY {
+        return [0.0; MAX_TASKS];
+    }
+    let e = scores.map(|s| libm::exp(s - max));
+    let sum: f64 = e.iter().sum();
+    e.map(|v| v / sum)
+}
+
+impl<M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize> Estimator<EX>
+    for GmlMpc<'_, M, EX, DA, N>
+{
+    fn update(&mut self, observation: &Observation<EX>, dt: f64) -> Result<Estimate, Error> {
+        check_inputs(observation, dt)?;
+        let e_x = &observation.e_x;
+        let mut logliks = [f64::NEG_INFINITY; MAX_TASKS];
+        for (ll, task) in logliks.iter_mut().zip(self.tasks) {
+            *ll = match task.gmm_b().log_density(e_x) {
+                Ok(v) => v,
+                Err(GmmError::Overflow) => f64::NEG_INFINITY,
+                Err(e) => return Err(Error::Gmm(e)),
+            };
+        }
+        self.push_logliks(&logliks);
+        let scores = self.scores();
+        self.weights = softmax(&scores);
+        if scores.iter().all(|s| *s == f64::NEG_INFINITY) {
+            // Nothing explains the errors: standard MPC.
+            (self.selected, self.candidate, self.streak) = (None, None, 0);
+            self.params = Params::ZERO;
+            return Ok(self.estimate());
+        }
+        self.select(&scores);
+        let Some(j) = self.selected else {
+            return Ok(self.estimate());
+        };
+        let (mut b, mut k) = (0.0, 0.0);
+        for (w, task) in self.weights.iter().zip(self.tasks) {
+            let known = task.known();
+            b += w * known.damping;
+            k += w * known.stiffness;
+        }
+        let cfg = &self.config;
+        let target = match self.tasks.get(j) {
+            Some(t) => gmr_target(t.gmm_a(), &cfg.map, &cfg.bounds, e_x, &self.params)?,
+            None => None,
+        };
+        let mut next = match target {
+            Some(target) => cfg.update.step(&self.params, &target, dt),
+            None => {
+                self.rejected = self.rejected.saturating_add(1);
+                self.params
+            }
+        };
+        // A convex combination of known values inside the bounds; clipped against rounding.
+        next.damping = b.clamp(0.0, cfg.bounds.damping_max);
+        next.stiffness = k.clamp(0.0, cfg.bounds.stiffness_max);
+        self.params = next;
+        Ok(self.estimate())
+    }
+
+    fn estimate(&self) -> Estimate {
+        match self.selected {
+            Some(_) => estimate_of(&self.params, &self.config.static_offset, self.status()),
+            None => Estimate {
+                status: self.status(),
+                ..Standard::ESTIMATE
+            },
+        }
+    }
+
+    fn reset(&mut self) {
+        self.windows.iter_mut().for_each(LoglikWindow::clear);
+        self.neg_inf_left = [0; MAX_TASKS];
+        (self.selected, self.candidate, self.streak) = (None, None, 0);
+        self.weights = [0.0; MAX_TASKS];
+        self.params = Params::ZERO;
+        self.rejected = 0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::adapt::EeMotion;
+    use crate::adapt::test_mixtures::{Bank, KNOWN, config, gaussian, regression};
+
+    fn at(e_x: [f64; 2]) -> Observation<2> {
+        Observation {
+            e_x,
+            ee: EeMotion::ZERO,
+        }
+    }
+
+    /// ln N(x; μ, 0.25 I) in 2-D.
+    fn ln_gauss(x: [f64; 2], mu: [f64; 2]) -> f64 {
+        let d2 = (x[0] - mu[0]).powi(2) + (x[1] - mu[1]).powi(2);
+        -(2.0 * core::f64::consts::PI).ln() - 2.0 * 0.5_f64.ln() - d2 / (2.0 * 0.25)
+    }
+
+    /// A recorded run: errors near task 1's mean with a deterministic wobble.
+    fn near(mu: [f64; 2], k: usize) -> [f64; 2] {
+        let t = k as f64;
+        [
+            mu[0] + 0.1 * libm::sin(0.7 * t),
+            mu[1] + 0.1 * libm::cos(1.3 * t),
+        ]
+    }
+
+    #[test]
+    fn selects_the_right_task_after_the_window_and_the_streak() {
+        let bank = Bank::new();
+        let tasks = bank.tasks();
+        let mut est = GmlMpc::<_, 2, 7, 5>::new(&tasks, config()).unwrap();
+        let mut selected_at = None;
+        for k in 0..20 {
+            let e = est.update(&at(near([-1.0, 0.0], k)), 0.01).unwrap();
+            if e.status.task.is_some() && selected_at.is_none() {
+                selected_at = Some(k);
+            }
+            if e.status.task.is_none() {
+                // Standard MPC until then.
+                assert_eq!(e.environment, crate::contact::SmdEnvironment::NONE);
+            }
+        }
+        // Window full at tick 4 (0-based), then 3 consecutive leading ticks: ticks 4, 5, 6.
+        assert_eq!(selected_at, Some(6));
+        let e = Estimator::<2>::estimate(&est);
+        assert_eq!(e.status.task, Some(1));
+        // Task 0 scores ≈ −8 nats lower: its weight is ~e^−8 of task 1's.
+        assert!(e.status.weights[1] > 0.999 && e.status.weights[0] < 1e-3);
+        assert!(e.status.weights[2..].iter().all(|w| *w == 0.0));
+    }
+
+    #[test]
+    fn does_not_flip_on_a_brief_excursion_but_follows_a_sustained_change() {
+        let bank = Bank::new();
+        let tasks = bank.tasks();
+        let mut est = GmlMpc::<_, 2, 7, 4>::new(&tasks, config()).unwrap();
+        for k in 0..20 {
+            est.update(&at(near([1.0, 0.0], k)), 0.01).unwrap();
+        }
+        assert_eq!(Estimator::<2>::estimate(&est).status.task, Some(0));
+        // Three ticks at task 1's mean move the window's mean but do not last 3 leading ticks
+        // (the window of 4 holds task 0's samples too).
+        for k in 0..3 {
+            est.update(&at(near([-1.0, 0.0], k)), 0.01).unwrap();
+        }
+        for k in 0..3 {
+            let e = est.update(&at(near([1.0, 0.0], k)), 0.01).unwrap();
+            assert_eq!(e.status.task, Some(0));
+        }
+        // A sustained change switches.
+        let mut task = None;
+        for k in 0..20 {
+            task = est
+                .update(&at(near([-1.0, 0.0], k)), 0.01)
+                .unwrap()
+                .status
+                .task;
+        }
+        assert_eq!(task, Some(1));
+    }
+
+    #[test]
+    fn damping_and_stiffness_follow_eq_7() {
+        let bank = Bank::new();
+        let tasks = bank.tasks();
+        let mut cfg = config();
+        cfg.selection = Selection {
+            consecutive: 1,
+            margin: 0.0,
+        };
+        let mut est = GmlMpc::<_, 2, 7, 3>::new(&tasks, cfg).unwrap();
+        // Three samples slightly on task 1's side of the middle.
+        let xs = [[-0.2, 0.1], [-0.1, -0.1], [-0.3, 0.0]];
+        let mut e = None;
+        for x in xs {
+            e = Some(est.update(&at(x), 0.01).unwrap());
+        }
+        let e = e.unwrap();
+        assert_eq!(e.status.task, Some(1));
+        // Hand computation: S_j = mean ln N(x_k; μ_j, 0.25 I), w = softmax(S).
+        let s: [f64; 2] = [[1.0, 0.0], [-1.0, 0.0]]
+            .map(|mu| xs.iter().map(|x| ln_gauss(*x, mu)).sum::<f64>() / 3.0);
+        let scores = est.scores();
+        assert!((scores[0] - s[0]).abs() < 1e-12 && (scores[1] - s[1]).abs() < 1e-12);
+        // S_1 − S_0 = (2/0.25)·mean(−x_0) ·… = 2·(2·0.2)/0.25·… : the closed form of the two
+        // Gaussians: S_1 − S_0 = mean(|x−μ_0|² − |x−μ_1|²)/(2σ²) = mean(−4 x_0)/0.5 = 1.6.
+        assert!((s[1] - s[0] - 1.6).abs() < 1e-12);
+        let w1 = 1.0 / (1.0 + (-1.6_f64).exp());
+        let w = [1.0 - w1, w1];
+        assert!((e.status.weights[0] - w[0]).abs() < 1e-12);
+        assert!((e.status.weights[1] - w[1]).abs() < 1e-12);
+        let b = w[0] * KNOWN[0].damping + w[1] * KNOWN[1].damping;
+        let k = w[0] * KNOWN[0].stiffness + w[1] * KNOWN[1].stiffness;
+        assert!((e.params.damping - b).abs() < 1e-12 && (e.params.stiffness - k).abs() < 1e-12);
+        assert!((b - 2.0 * 0.832_018).abs() < 1e-5, "{b}");
+        assert_eq!(
+            e.environment.damping,
+            nalgebra::Vector6::repeat(e.params.damping)
+        );
+        assert_eq!(
+            e.environment.stiffness,
+            nalgebra::Vector6::repeat(e.params.stiffness)
+        );
+    }
+
+    #[test]
+    fn mass_and_static_force_integrate_toward_the_gmr_mean() {
+        let bank = Bank::new();
+        let tasks = bank.tasks();
+        let mut est = GmlMpc::<_, 2, 7, 2>::new(&tasks, config()).unwrap();
+        let x = [1.2, 0.0];
+        let dt = 0.01;
+        // Ticks 0..=1 fill the window, ticks 1, 2, 3 lead: selected at tick 3.
+        let mut masses = [0.0; 4];
+        for m in &mut masses {
+            *m = est.update(&at(x), dt).unwrap().params.mass;
+        }
+        // E[m | e_x] = 3 + 2·0.2 = 3.4; first step from 0 with α = dt/τ = 0.2.
+        assert_eq!(masses[..3], [0.0; 3]);
+        assert!((masses[3] - 0.2 * 3.4).abs() < 1e-12, "{masses:?}");
+        let second = est.update(&at(x), dt).unwrap().params.mass;
+        assert!((second - (0.68 + 0.2 * (3.4 - 0.68))).abs() < 1e-12);
+        for _ in 0..300 {
+            est.update(&at(x), dt).unwrap();
+        }
+        let e = Estimator::<2>::estimate(&est);
+        assert!((e.params.mass - 3.4).abs() < 1e-9);
+        assert!((e.params.static_force[2] - 9.81 * 3.4).abs() < 1e-8);
+        assert!((e.environment.inertia[0] - 3.4).abs() < 1e-9);
+        assert!((e.environment.static_force.z - 9.81 * 3.4).abs() < 1e-8);
+    }
+
+    #[test]
+    fn every_model_at_minus_infinity_falls_back_to_standard() {
+        let bank = Bank::new();
+        let tasks = bank.tasks();
+        let mut est = GmlMpc::<_, 2, 7, 3>::new(&tasks, config()).unwrap();
+        for k in 0..10 {
+            est.update(&at(near([1.0, 0.0], k)), 0.01).unwrap();
+        }
+        assert_eq!(Estimator::<2>::estimate(&est).status.task, Some(0));
+        // So far out that every Mahalanobis distance overflows: every score −∞.
+        let e = est.update(&at([1.0e200, -1.0e200]), 0.01).unwrap();
+        assert_eq!(e.status.task, None);
+        assert_eq!(e.status.weights, [0.0; MAX_TASKS]);
+        assert_eq!(e.params, Params::ZERO);
+        assert_eq!(e.environment, crate::contact::SmdEnvironment::NONE);
+        assert!(est.scores().iter().all(|s| *s == f64::NEG_INFINITY));
+        // The −∞ sample keeps the scores at −∞ until it has left the window (3 samples).
+        for k in 0..2 {
+            let e = est.update(&at(near([1.0, 0.0], k)), 0.01).unwrap();
+            assert_eq!(e.status.task, None);
+            assert_eq!(e.status.weights[0], 0.0);
+        }
+        let e = est.update(&at(near([1.0, 0.0], 2)), 0.01).unwrap();
+        assert!(e.status.weights[0] > 0.99);
+    }
+
+    /// A mixture that scores −∞ everywhere, as an explicit underflow.
+    struct Nowhere;
+
+    impl Mixture<2> for Nowhere {
+        fn components(&self) -> usize {
+            1
+        }
+        fn log_density(&self, _: &[f64; 2]) -> Result<f64, GmmError> {
+            Ok(f64::NEG_INFINITY)
+        }
+    }
+
+    #[test]
+    fn an_explicit_minus_infinity_is_excluded_from_eq_7_and_all_of_them_fall_back() {
+        let bank = Bank::new();
+        let mut tasks = bank.tasks();
+        tasks[1].gmm_b = &Nowhere;
+        let mut est = GmlMpc::<_, 2, 7, 2>::new(&tasks, config()).unwrap();
+        // Near task 1's data, but task 1 scores −∞: only task 0 counts, with weight 1.
+        let mut e = None;
+        for k in 0..6 {
+            e = Some(est.update(&at(near([-1.0, 0.0], k)), 0.01).unwrap());
+        }
+        let e = e.unwrap();
+        assert_eq!(e.status.task, Some(0));
+        assert_eq!(e.status.weights[..2], [1.0, 0.0]);
+        assert_eq!((e.params.damping, e.params.stiffness), (0.0, 0.0));
+        tasks[0].gmm_b = &Nowhere;
+        let mut est = GmlMpc::<_, 2, 7, 2>::new(&tasks, config()).unwrap();
+        for k in 0..6 {
+            let e = est.update(&at(near([1.0, 0.0], k)), 0.01).unwrap();
+            assert_eq!(e.status.task, None);
+            assert_eq!(e.environment, crate::contact::SmdEnvironment::NONE);
+        }
+    }
+
+    #[test]
+    fn absurd_predictions_are_rejected_counted_and_never_used() {
+        let b = [gaussian([0.0, 0.0], 1.0)];
+        // GMM_A predicting 500 kg.
+        let a = [regression::<7>([500.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])];
+        let tasks = [Task {
+            gmm_a: &a[0],
+            gmm_b: &b[0],
+            known: KNOWN[1],
+        }];
+        let mut est = GmlMpc::<_, 2, 7, 2>::new(&tasks, config()).unwrap();
+        let mut e = None;
+        for _ in 0..6 {
+            e = Some(est.update(&at([0.1, 0.0]), 0.01).unwrap());
+        }
+        let e = e.unwrap();
+        // Selected at tick 3 (window of 2, three leading ticks), rejected on ticks 3, 4, 5.
+        assert_eq!(e.status.task, Some(0));
+        assert_eq!(e.status.rejected, 3);
+        assert_eq!(e.params.mass, 0.0);
+        // Eq. (7) still applies: the only task's b and κ.
+        assert_eq!((e.params.damping, e.params.stiffness), (2.0, 9.0));
+        Estimator::<2>::reset(&mut est);
+        assert_eq!(Estimator::<2>::estimate(&est).status, Status::NONE);
+    }
+
+    #[test]
+    fn nan_is_an_error_and_changes_nothing() {
+        let bank = Bank::new();
+        let tasks = bank.tasks();
+        let mut est = GmlMpc::<_, 2, 7, 3>::new(&tasks, config()).unwrap();
+        est.update(&at([1.0, 0.0]), 0.01).unwrap();
+        let before = est.scores();
+        assert_eq!(
+            est.update(&at([f64::NAN, 0.0]), 0.01).err(),
+            Some(Error::NonFinite)
+        );
+        assert_eq!(est.scores(), before);
+    }
+
+    #[test]
+    fn bad_configurations_are_refused() {
+        let bank = Bank::new();
+        let tasks = bank.tasks();
+        let none: [Task<'_, 2, 7>; 0] = [];
+        assert_eq!(
+            GmlMpc::<_, 2, 7, 3>::new(&none, config()).err(),
+            Some(Error::TaskCount)
+        );
+        let mut cfg = config();
+        cfg.selection.consecutive = 0;
+        assert!(GmlMpc::<_, 2, 7, 3>::new(&tasks, cfg).is_err());
+        let mut cfg = config();
+        cfg.bounds.damping_max = 1.0; // task 1's b = 2 is outside
+        assert!(GmlMpc::<_, 2, 7, 3>::new(&tasks, cfg).is_err());
+    }
+}

@@ -11,7 +11,9 @@
 //!    *selected* once, for [`Selection::consecutive`] ticks in a row, it has a full window and
 //!    leads the runner-up by at least [`Selection::margin`] (nats of mean log-likelihood; a
 //!    runner-up at −∞ is an infinite lead). A selected task stays selected until another task
-//!    passes the same test, so one noisy tick cannot flip it. When **every** task scores −∞,
+//!    passes the same test, so one noisy tick cannot flip it (while the selected task itself
+//!    scores −∞ its GMM_A usually cannot predict either, and `â` is held). When **every** task
+//!    scores −∞,
 //!    nothing explains the errors: the selection is dropped and the estimator is back to
 //!    standard MPC (λ_c = 0, â = 0).
 //! 3. **Damping and stiffness (eq. 7).** `b̂ = Σ w_i b_i`, `κ̂ = Σ w_i κ_i` over the tasks whose
@@ -270,7 +272,7 @@ impl<M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize> Est
         }
         let cfg = &self.config;
         let target = match self.tasks.get(j) {
-            Some(t) => gmr_target(t.gmm_a(), &cfg.map, &cfg.bounds, e_x, &self.params)?,
+            Some(t) => gmr_target(t.gmm_a(), &cfg.map, &cfg.bounds, e_x, &self.params),
             None => None,
         };
         let mut next = match target {
@@ -547,6 +549,25 @@ mod tests {
         assert_eq!((e.params.damping, e.params.stiffness), (2.0, 9.0));
         Estimator::<2>::reset(&mut est);
         assert_eq!(Estimator::<2>::estimate(&est).status, Status::NONE);
+    }
+
+    #[test]
+    fn the_baked_bank_plugs_in() {
+        // Whatever A_DIM the build baked: a map that reads nothing is valid for any.
+        let c = config();
+        let cfg = GmlMpcConfig {
+            map: ParamMap::<{ baked::A_DIM }>::NONE,
+            bounds: c.bounds,
+            update: c.update,
+            selection: c.selection,
+            static_offset: c.static_offset,
+        };
+        let est = GmlMpc::<_, { baked::EX_DIM }, { baked::A_DIM }, 50>::new(baked::TASKS, cfg);
+        if baked::TASKS.is_empty() {
+            assert_eq!(est.err(), Some(Error::TaskCount));
+        } else {
+            assert!(est.is_ok());
+        }
     }
 
     #[test]

@@ -216,6 +216,15 @@ impl ParamMap<9> {
 }
 
 impl<const DO: usize> ParamMap<DO> {
+    /// Reads nothing: every parameter stays where it is.
+    pub const NONE: ParamMap<DO> = ParamMap {
+        mass: None,
+        inertia: [None; 3],
+        damping: None,
+        stiffness: None,
+        static_force: [None; 3],
+    };
+
     /// [`Error::InvalidConfig`] when an index is out of range or used twice.
     pub fn validate(&self) -> Result<(), Error> {
         let idx = self.indices();

@@ -9,7 +9,7 @@ use super::{
     Bounds, Error, Estimate, Estimator, Observation, ParamMap, Params, Status, Update,
     check_inputs, estimate_of,
 };
-use crate::gmm::{GmmError, Regression};
+use crate::gmm::Regression;
 
 /// The lgmmMPC estimator over a `DO`-output regression (e.g. `baked::SINGLE` with
 /// [`ParamMap::A`], or a mixture predicting b and κ too with [`ParamMap::ALL`]); parameters the
@@ -53,24 +53,20 @@ impl<'a, const EX: usize, const DO: usize> SingleGmm<'a, EX, DO> {
     }
 }
 
-/// The GMR target of `regression` at `e_x` read through `map` over `base`: `Ok(None)` when the
-/// prediction is non-finite, out of `bounds`, or the point is too far for the mixture
-/// ([`GmmError::Overflow`]) — a rejected prediction.
+/// The GMR target of `regression` at `e_x` read through `map` over `base`; `None` — a rejected
+/// prediction — when it is non-finite or out of `bounds`, or when the regression cannot predict
+/// there (typically [`GmmError::Overflow`](crate::gmm::GmmError::Overflow), a point too far
+/// from its data; the observation itself was checked finite before).
 pub(super) fn gmr_target<const EX: usize, const DO: usize>(
     regression: &dyn Regression<EX, DO>,
     map: &ParamMap<DO>,
     bounds: &Bounds,
     e_x: &[f64; EX],
     base: &Params,
-) -> Result<Option<Params>, Error> {
-    match regression.predict(e_x) {
-        Ok(p) => {
-            let target = map.read(&p.mean, base);
-            Ok(bounds.contains(&target).then_some(target))
-        }
-        Err(GmmError::Overflow) => Ok(None),
-        Err(e) => Err(Error::Gmm(e)),
-    }
+) -> Option<Params> {
+    let prediction = regression.predict(e_x).ok()?;
+    let target = map.read(&prediction.mean, base);
+    bounds.contains(&target).then_some(target)
 }
 
 impl<const EX: usize, const DO: usize> Estimator<EX> for SingleGmm<'_, EX, DO> {
@@ -82,7 +78,7 @@ impl<const EX: usize, const DO: usize> Estimator<EX> for SingleGmm<'_, EX, DO> {
             &self.bounds,
             &observation.e_x,
             &self.params,
-        )? {
+        ) {
             Some(target) => self.params = self.update.step(&self.params, &target, dt),
             None => self.rejected = self.rejected.saturating_add(1),
         }
@@ -147,6 +143,21 @@ mod tests {
         assert_eq!(e.status.rejected, 2);
         assert_eq!(e.params, p);
         assert_eq!(e.status.task, None);
+    }
+
+    #[test]
+    fn the_baked_single_mixture_plugs_in() {
+        if let Some(single) = crate::gmm::baked::SINGLE {
+            let map = ParamMap::<{ crate::gmm::baked::A_DIM }>::NONE;
+            let est = SingleGmm::new(
+                single,
+                map,
+                Bounds::DEFAULT,
+                Update { tau: 0.1 },
+                Vector3::zeros(),
+            );
+            assert!(est.is_ok());
+        }
     }
 
     #[test]

@@ -1,5 +1,8 @@
 //! The run-time mixture evaluator on fixture (i) (d = 31 = 24 + 7, K = 4): one log-likelihood
-//! and one GMR prediction (24 → 7), beside the machine's rate on the solve's inner loop.
+//! and one GMR prediction (24 → 7), beside the machine's rate on the solve's inner loop; and one
+//! tick of the gmL-MPC estimator over 10 tasks (the paper's carry, push and eight door
+//! variants) built from the same mixture: 10 GMM_B log-likelihoods (the 24-D marginal) and one
+//! GMR prediction.
 //!
 //! Arithmetic lower bound: K forward triangular solves of size d cost K·d² flops (d²/2 multiply
 //! and subtract pairs each). `machine/axpy_1024` runs the solve's inner loop, y −= l·w, over 1024
@@ -7,6 +10,11 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use gmlmpc_codegen::gmm_factor::MixtureSpec;
+use gmlmpc_core::adapt::{
+    Bounds, EeMotion, Estimator, GmlMpc, GmlMpcConfig, Observation, ParamMap, Selection, Task,
+    Update,
+};
+use gmlmpc_core::gmm::baked::KnownEnvironment;
 use gmlmpc_core::gmm::kernel::{MixtureRef, RegressionRef};
 use gmlmpc_core::gmm::{Gmm, Gmr};
 use serde_json::Value;
@@ -99,6 +107,57 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function("gmm/gmr_predict_24_to_7_k4", |b| {
         b.iter(|| gmr.predict(black_box(&x_in)))
+    });
+
+    let marginal = spec.marginal(&(0..24).collect::<Vec<_>>()).unwrap();
+    let gmm_b = Box::new(
+        Gmm::<24, 4>::from_mixture_ref(
+            &MixtureRef::new(
+                marginal.dim,
+                &marginal.log_weights,
+                &marginal.log_norms,
+                &marginal.means,
+                &marginal.chol_columns,
+                &marginal.inv_diag,
+                &marginal.offset,
+                &marginal.inv_scale,
+            )
+            .unwrap(),
+        )
+        .unwrap(),
+    );
+    let tasks: Vec<Task<'_, 24, 7>> = (0..10)
+        .map(|j| Task {
+            gmm_a: &*gmr,
+            gmm_b: &*gmm_b,
+            known: KnownEnvironment {
+                damping: j as f64,
+                stiffness: 2.0 * j as f64,
+            },
+        })
+        .collect();
+    let config = GmlMpcConfig {
+        map: ParamMap::A,
+        bounds: Bounds::DEFAULT,
+        update: Update { tau: 0.1 },
+        selection: Selection {
+            consecutive: 1,
+            margin: 0.0,
+        },
+        static_offset: Default::default(),
+    };
+    let mut est = Box::new(GmlMpc::<_, 24, 7, 50>::new(&tasks, config).unwrap());
+    let obs = Observation {
+        e_x: x_in,
+        ee: EeMotion::ZERO,
+    };
+    for _ in 0..60 {
+        est.update(&obs, 1.0 / 150.0).unwrap();
+    }
+    // Equal scores, margin 0: the first task is selected and its GMR runs every tick.
+    assert_eq!(est.estimate().status.task, Some(0));
+    c.bench_function("adapt/gml_mpc_update_10_tasks_24d_k4", |b| {
+        b.iter(|| est.update(black_box(&obs), 1.0 / 150.0))
     });
 
     let l: Vec<f64> = (0..1024).map(|i| 1.0 + 1e-3 * i as f64).collect();

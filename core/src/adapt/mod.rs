@@ -14,6 +14,29 @@
 //! configured [`Bounds`]: a non-finite or out-of-bounds prediction is rejected, counted in
 //! [`Status::rejected`], and the previous estimate kept. Bad input (a NaN, a non-positive time
 //! step) is an `Err` and leaves the estimator unchanged.
+//!
+//! ```
+//! use gmlmpc_core::adapt::{
+//!     AdaptiveControl, AdaptiveGains, Bounds, EeMotion, Estimator, Observation, Params,
+//! };
+//! use nalgebra::{Vector3, Vector6};
+//!
+//! let gains = AdaptiveGains {
+//!     gamma: Params::from_values([1.0, 0.1, 0.1, 0.1, 1.0, 10.0, 50.0, 50.0, 50.0]),
+//!     lambda: Vector6::repeat(5.0),
+//! };
+//! let mut acmpc = AdaptiveControl::new(gains, Bounds::DEFAULT, Vector3::zeros())?;
+//! // Each tick: the task errors, the end-effector motion, the controller period.
+//! let sagging = EeMotion {
+//!     pose_error: Vector6::new(0.0, 0.0, 0.01, 0.0, 0.0, 0.0),
+//!     ..EeMotion::ZERO
+//! };
+//! let observation = Observation { e_x: [0.0, 0.01], ee: sagging };
+//! let estimate = acmpc.update(&observation, 1.0 / 150.0)?;
+//! assert!(estimate.environment.static_force.z > 0.0); // lifts what pulls it down
+//! assert_eq!(estimate.status.task, None);
+//! # Ok::<(), gmlmpc_core::adapt::Error>(())
+//! ```
 
 mod adaptive_control;
 mod gml_mpc;

@@ -23,5 +23,3 @@ pub use reaching::{Reaching, ReachingCosts, ReachingTerminalCosts};
 
 #[cfg(test)]
 mod fd_tests;
-#[cfg(test)]
-mod reference_tests;

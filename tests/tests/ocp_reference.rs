@@ -1,21 +1,22 @@
 //! The reference problem of `tests/fixtures/ocp/` (Crocoddyl 3.2.1 on mobile_iiwa14): built
-//! from its JSON, solved cold, compared with Crocoddyl's results.
+//! from its JSON by `gmlmpc-sim`'s problem-file loader, solved cold by `gmlmpc-core`'s solvers,
+//! compared with Crocoddyl's results.
 
-extern crate std;
+use std::path::Path;
 
-use std::boxed::Box;
-use std::string::String;
-use std::vec::Vec;
-
-use nalgebra::{SVector, Vector3};
+use nalgebra::SVector;
 use serde_json::Value;
 
-use super::*;
-use crate::multibody::Model;
-use crate::robots::MOBILE_IIWA14;
-use crate::solver::{
+use gmlmpc_core::multibody::Model;
+use gmlmpc_core::ocp::{
+    ActionModel, FreeFwdEuler, Problem, Reaching, ReachingCosts, ReachingTerminalCosts,
+    TerminalCosts, TerminalModel,
+};
+use gmlmpc_core::robots::MOBILE_IIWA14;
+use gmlmpc_core::solver::{
     BoxFddpVariant, FddpVariant, IterationInfo, NoClock, Solver, Stats, Trajectory, Variant,
 };
+use gmlmpc_sim::ocp::ProblemFile;
 
 const NV: usize = 10;
 const NX: usize = 20;
@@ -38,55 +39,24 @@ fn vector<const N: usize>(v: &Value) -> SVector<f64, N> {
     SVector::from_fn(|i, _| a[i].as_f64().unwrap())
 }
 
-fn cost<'a>(list: &'a Value, name: &str) -> &'a Value {
-    list.as_array()
-        .unwrap()
-        .iter()
-        .find(|c| c["name"] == name)
-        .unwrap()
-}
-
+/// The reference problem at horizon `H`, built from the problem file by `gmlmpc-sim`'s loader.
 fn problem<const H: usize>(tight: bool) -> Box<Problem<Running, Terminal, NX, NU, H>> {
-    let p = fixture("mobile_iiwa14_ocp.json");
-    let model: &'static Model<NV> = &MOBILE_IIWA14;
-    let frame_id = model.frame_index(p["ee_frame"].as_str().unwrap()).unwrap();
-    let x0: SVector<f64, NX> = vector(&p["x0"]);
-    let x_ref: SVector<f64, NX> = vector(&p["x_ref"]);
-    let u_ref: SVector<f64, NU> = vector(&p["u_ref"]);
-    let target: Vector3<f64> = vector(&p["target"]);
-    let bounds = if tight {
-        &p["tight_variant"]
-    } else {
-        &p["control_bounds"]
-    };
-    let bounds = ControlBounds {
-        lower: vector(&bounds["u_lb"]),
-        upper: vector(&bounds["u_ub"]),
-    };
-    let (run, term) = (&p["costs"]["running"], &p["costs"]["terminal"]);
-    let weight = |list: &Value, name: &str| cost(list, name)["weight"].as_f64().unwrap();
-    let task = Reaching {
-        dt: p["dt"].as_f64().unwrap(),
-        x_ref,
-        state_activation: vector(&cost(run, "state_reg")["activation_weights"]),
-        state_weight: weight(run, "state_reg"),
-        u_ref,
-        control_weight: weight(run, "control_reg"),
-        target,
-        ee_weight: weight(run, "ee_translation"),
-        terminal_state_weight: weight(term, "state_reg"),
-        terminal_ee_weight: weight(term, "ee_translation"),
-        bounds,
-    };
-    assert_eq!(
-        vector::<NX>(&cost(term, "state_reg")["activation_weights"]),
-        task.state_activation
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../tests/fixtures/ocp/mobile_iiwa14_ocp.json"
     );
+    let file = ProblemFile::load(Path::new(path)).unwrap();
+    let model: &'static Model<NV> = &MOBILE_IIWA14;
+    let frame_id = model.frame_index(&file.ee_frame).unwrap();
+    let task = Reaching {
+        bounds: file.bounds(tight.then_some("tight")).unwrap(),
+        ..file.task
+    };
     let (running, terminal) = (
         task.running(model, frame_id),
         task.terminal(model, frame_id),
     );
-    Box::new(Problem::new(x0, [running; H], terminal).unwrap())
+    Box::new(Problem::new(file.x0, [running; H], terminal).unwrap())
 }
 
 /// What a cold solve returned.

@@ -28,7 +28,7 @@ pub fn frame_placement<const NV: usize>(
 
 /// Expresses a world-frame spatial motion `m` of the frame's body at the frame.
 #[inline(always)]
-fn express(m: &Motion, omf: &Se3, rf: ReferenceFrame) -> Motion {
+pub(super) fn express(m: &Motion, omf: &Se3, rf: ReferenceFrame) -> Motion {
     match rf {
         ReferenceFrame::World => *m,
         ReferenceFrame::LocalWorldAligned => {

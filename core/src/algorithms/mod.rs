@@ -10,6 +10,7 @@
 mod aba;
 mod aba_derivatives;
 mod crba;
+mod frame_velocity_derivatives;
 mod frames;
 mod jacobian;
 mod kinematics;
@@ -23,6 +24,7 @@ pub(crate) mod test_model;
 pub use aba::{aba, aba_fext};
 pub use aba_derivatives::{aba_derivatives, aba_derivatives_fext};
 pub use crba::crba;
+pub use frame_velocity_derivatives::frame_velocity_derivatives;
 pub use frames::{frame_classical_acceleration, frame_placement, frame_velocity};
 pub use jacobian::frame_jacobian;
 pub use kinematics::{forward_kinematics, forward_kinematics_acc, joint_placement};

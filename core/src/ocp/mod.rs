@@ -4,6 +4,7 @@
 
 mod action;
 mod cost;
+mod frame_costs;
 mod free_fwd;
 mod lq;
 mod problem;
@@ -16,6 +17,7 @@ pub use cost::{
     ControlRegularisation, Cost, CostInput, FrameKinematics, FrameTranslation, StateBounds,
     StateRegularisation,
 };
+pub use frame_costs::{FramePlacement, FrameVelocity};
 pub use free_fwd::{FreeFwdData, FreeFwdEuler, Integrator, TerminalCosts};
 pub use lq::{ActionModelLq, TerminalCostLq};
 pub use problem::{Problem, ProblemError};

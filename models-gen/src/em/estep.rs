@@ -5,8 +5,11 @@
 //! `log N(z; μ, Σ) = log det U − ½ d log 2π − ½ ‖Uᵀ (z − μ)‖²` with `U = L⁻ᵀ`, evaluated a block
 //! of samples at a time with the samples in the inner loop (see [`super::samples`]).
 
+use super::kernel::{R, W_MAX, madd};
 use super::mixture::Mixture;
 use super::samples::{BLOCK, Samples};
+use multiversion::multiversion;
+use multiversion::target::match_target;
 use rayon::prelude::*;
 
 const LN_2PI: f64 = 1.837_877_066_409_345_5;
@@ -31,58 +34,67 @@ pub fn log_likelihood(mix: &Mixture, samples: &Samples) -> f64 {
     e_step(mix, samples, &mut resp)
 }
 
-/// Samples per register tile of the Mahalanobis kernel.
-const W: usize = 8;
-
 /// `‖Uᵀ c_i‖²` for the `W` samples of `c` (feature-major, row stride `stride`) starting at
-/// `i0`: `y_j = Σ_{l ≤ j} U_lj c_l`, two rows `j` at a time sharing the loads of `c_l`, the
-/// accumulators in registers.
-fn maha_tile(u: &[f64], d: usize, c: &[f64], stride: usize, i0: usize) -> [f64; W] {
-    let lane = |l: usize| -> &[f64] { &c[l * stride + i0..][..W] };
+/// `i0`: `y_j = Σ_{l ≤ j} U_lj c_l`, [`R`] rows `j` at a time sharing the loads of `c_l`, the
+/// accumulators in registers. `up` is `U` with its columns padded to `dq` (a multiple of `R`)
+/// by zeros, so whole tiles need no bounds on `j` (`U_lj = 0` for `l > j` does the rest).
+#[inline(always)]
+fn maha_tile<const W: usize, const FMA: bool>(
+    up: &[f64],
+    dq: usize,
+    d: usize,
+    c: &[f64],
+    stride: usize,
+    i0: usize,
+) -> [f64; W] {
     let mut m = [0.0; W];
-    let mut j = 0;
-    while j + 1 < d {
-        let (mut a0, mut a1) = ([0.0; W], [0.0; W]);
-        for l in 0..=j {
-            let (u0, u1) = (u[l * d + j], u[l * d + j + 1]);
-            let cl = lane(l);
-            for w in 0..W {
-                a0[w] += u0 * cl[w];
-                a1[w] += u1 * cl[w];
+    for j in (0..dq).step_by(R) {
+        let mut a = [[0.0; W]; R];
+        for l in 0..(j + R).min(d) {
+            let cl = &c[l * stride + i0..][..W];
+            let ul = &up[l * dq + j..][..R];
+            for r in 0..R {
+                for w in 0..W {
+                    a[r][w] = madd::<FMA>(ul[r], cl[w], a[r][w]);
+                }
             }
         }
-        let (u1, cl) = (u[(j + 1) * d + j + 1], lane(j + 1));
-        for w in 0..W {
-            a1[w] += u1 * cl[w];
-            m[w] += a0[w] * a0[w] + a1[w] * a1[w];
-        }
-        j += 2;
-    }
-    if j < d {
-        let mut a0 = [0.0; W];
-        for l in 0..=j {
-            let (u0, cl) = (u[l * d + j], lane(l));
+        for ar in &a {
             for w in 0..W {
-                a0[w] += u0 * cl[w];
+                m[w] = madd::<FMA>(ar[w], ar[w], m[w]);
             }
-        }
-        for w in 0..W {
-            m[w] += a0[w] * a0[w];
         }
     }
     m
 }
 
-/// One block: component log-densities into `rb`, then normalised in place.
+/// One block: component log-densities into `rb`, then normalised in place; returns the
+/// block's `Σ_i log p(z_i)`. Compiled per instruction set ([`super::kernel`]).
+#[multiversion(targets("x86_64+avx512f+avx512vl+fma", "x86_64+avx2+fma"))]
 fn block(mix: &Mixture, zb: &[f64], rb: &mut [f64]) -> f64 {
+    match_target! {
+        "x86_64+avx512f+fma" => block_with::<16, true>(mix, zb, rb),
+        "x86_64+fma" => block_with::<8, true>(mix, zb, rb),
+        _ => block_with::<4, false>(mix, zb, rb),
+    }
+}
+
+/// [`block`] with `W` lanes per tile.
+#[inline(always)]
+fn block_with<const W: usize, const FMA: bool>(mix: &Mixture, zb: &[f64], rb: &mut [f64]) -> f64 {
     let d = mix.d;
     let nb = zb.len() / d;
     // Centred samples, padded with zeros to whole tiles.
-    let stride = nb.div_ceil(W) * W;
+    let stride = nb.div_ceil(W_MAX) * W_MAX;
     let mut c = vec![0.0; d * stride];
+    let dq = d.div_ceil(R) * R;
+    let mut up = vec![0.0; d * dq];
     for k in 0..mix.k {
         let mu = mix.mean(k);
         let u = &mix.prec_chol[k * d * d..][..d * d];
+        for (upr, ur) in up.chunks_exact_mut(dq).zip(u.chunks_exact(d)) {
+            upr[..d].copy_from_slice(ur);
+        }
         for l in 0..d {
             for (ci, zi) in c[l * stride..][..nb].iter_mut().zip(&zb[l * nb..][..nb]) {
                 *ci = zi - mu[l];
@@ -91,7 +103,7 @@ fn block(mix: &Mixture, zb: &[f64], rb: &mut [f64]) -> f64 {
         let cst = mix.weights[k].ln() + mix.log_det_prec_chol[k] - 0.5 * d as f64 * LN_2PI;
         let r = &mut rb[k * nb..][..nb];
         for i0 in (0..nb).step_by(W) {
-            let m = maha_tile(u, d, &c, stride, i0);
+            let m = maha_tile::<W, FMA>(&up, dq, d, &c, stride, i0);
             for (ri, mi) in r[i0..].iter_mut().zip(m) {
                 *ri = cst - 0.5 * mi;
             }

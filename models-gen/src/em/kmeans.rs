@@ -4,6 +4,7 @@
 //! become one-hot responsibilities for the initial M-step.
 
 use super::samples::{BLOCK, Samples};
+use multiversion::multiversion;
 use rand_core::RngCore;
 
 /// Cap on Lloyd rounds after seeding.
@@ -14,7 +15,9 @@ fn uniform(rng: &mut impl RngCore) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
-/// `out[i] = Σ_l w_l (z_il − p_l)²` for every sample, in sample order.
+/// `out[i] = Σ_l w_l (z_il − p_l)²` for every sample, in sample order (compiled per
+/// instruction set, see [`super::kernel`]).
+#[multiversion(targets("x86_64+avx512f+avx512vl+fma", "x86_64+avx2+fma"))]
 fn dist2_to(samples: &Samples, w: &[f64], p: &[f64], out: &mut [f64]) {
     let d = samples.d;
     for (b, zb) in samples.blocks().enumerate() {

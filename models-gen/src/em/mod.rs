@@ -20,6 +20,7 @@ pub mod error;
 pub mod estep;
 pub mod fit;
 pub mod grid;
+pub mod kernel;
 pub mod kmeans;
 pub mod linalg;
 pub mod mixture;

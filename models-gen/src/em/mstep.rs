@@ -7,11 +7,16 @@
 //! accumulated from centred values; partial sums are taken per block in parallel and added in
 //! block order (deterministic for any thread count).
 
+use super::kernel::{R, W_MAX, madd};
 use super::mixture::Mixture;
 use super::samples::{BLOCK, Samples};
+use multiversion::multiversion;
+use multiversion::target::match_target;
 use rayon::prelude::*;
 
-/// `Σ_i a_i b_i`, in four independent lanes (vectorises; fixed order).
+/// `Σ_i a_i b_i`, in four independent lanes (vectorises; fixed order; compiled per
+/// instruction set).
+#[multiversion(targets("x86_64+avx512f+avx512vl+fma", "x86_64+avx2+fma"))]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     let (ca, ra) = a.as_chunks::<4>();
     let (cb, rb) = b.as_chunks::<4>();
@@ -25,33 +30,99 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest
 }
 
-/// Columns per register tile of the covariance kernel.
-const W: usize = 8;
-
-/// Rows `j, j + 1` (the second clamped to `d − 1`) of `Σ_i rc_j[i] · ct[i][l0..l0 + W]`:
-/// `rc` feature-major (`rc[j·nb + i]`), `ct` sample-major with row stride `dp`. The samples are
-/// the reduction axis, each step a broadcast of `rc_j[i]` times a contiguous row of `ct`, so the
-/// accumulators stay in registers and no lanes are shuffled.
-fn cov_tile(
+/// Rows `j..j + R` × columns `l0..l0 + W` of `Σ_i rc_i[j..] ⊗ ct_i[l0..]`: `rc` (row stride
+/// `dq`) and `ct` (row stride `dp`) sample-major. The samples are the reduction axis, each
+/// step [`R`] broadcasts of `rc_i` times a contiguous row of `ct`, so the accumulators stay in
+/// registers and no lanes are shuffled.
+#[inline(always)]
+fn cov_tile<const W: usize, const FMA: bool>(
     rc: &[f64],
+    dq: usize,
     ct: &[f64],
-    nb: usize,
     dp: usize,
     j: usize,
-    d: usize,
     l0: usize,
-) -> [[f64; W]; 2] {
-    let r0 = &rc[j * nb..][..nb];
-    let r1 = &rc[(j + 1).min(d - 1) * nb..][..nb];
-    let (mut a0, mut a1) = ([0.0; W], [0.0; W]);
-    for ((x0, x1), row) in r0.iter().zip(r1).zip(ct.chunks_exact(dp)) {
-        let t = &row[l0..l0 + W];
-        for w in 0..W {
-            a0[w] += x0 * t[w];
-            a1[w] += x1 * t[w];
+) -> [[f64; W]; R] {
+    let mut a = [[0.0; W]; R];
+    for (rrow, crow) in rc.chunks_exact(dq).zip(ct.chunks_exact(dp)) {
+        let x = &rrow[j..][..R];
+        let t = &crow[l0..][..W];
+        for r in 0..R {
+            for w in 0..W {
+                a[r][w] = madd::<FMA>(x[r], t[w], a[r][w]);
+            }
         }
     }
-    [a0, a1]
+    a
+}
+
+/// One block's `Σ_i r_ik (z_i − μ_k)(z_i − μ_k)ᵀ` for every component (lower triangles, the
+/// rest zero), `[k][d][d]`. Compiled per instruction set ([`super::kernel`]).
+#[multiversion(targets("x86_64+avx512f+avx512vl+fma", "x86_64+avx2+fma"))]
+fn block_scatter(zb: &[f64], rb: &[f64], means: &[f64], d: usize, k: usize) -> Vec<f64> {
+    match_target! {
+        "x86_64+avx512f+fma" => block_scatter_with::<16, true>(zb, rb, means, d, k),
+        "x86_64+fma" => block_scatter_with::<8, true>(zb, rb, means, d, k),
+        _ => block_scatter_with::<4, false>(zb, rb, means, d, k),
+    }
+}
+
+/// [`block_scatter`] with `W` lanes per tile: `R × W` tiles covering the lower triangle;
+/// entries of a tile above the diagonal are not used.
+#[inline(always)]
+fn block_scatter_with<const W: usize, const FMA: bool>(
+    zb: &[f64],
+    rb: &[f64],
+    means: &[f64],
+    d: usize,
+    k: usize,
+) -> Vec<f64> {
+    let nb = zb.len() / d;
+    let dp = d.div_ceil(W_MAX) * W_MAX;
+    let dq = d.div_ceil(R) * R;
+    let mut p = vec![0.0; k * d * d];
+    // The block sample-major (transposed once, not per component), then per component the
+    // centred values and the responsibility-weighted ones, zero-padded.
+    let mut zt = vec![0.0; nb * dp];
+    for l in 0..d {
+        for (i, z) in zb[l * nb..][..nb].iter().enumerate() {
+            zt[i * dp + l] = *z;
+        }
+    }
+    let mut ct = vec![0.0; nb * dp];
+    let mut rc = vec![0.0; nb * dq];
+    for c in 0..k {
+        let r = &rb[c * nb..][..nb];
+        let mu = &means[c * d..][..d];
+        for (((ctr, rcr), ztr), ri) in ct
+            .chunks_exact_mut(dp)
+            .zip(rc.chunks_exact_mut(dq))
+            .zip(zt.chunks_exact(dp))
+            .zip(r)
+        {
+            for l in 0..d {
+                let v = ztr[l] - mu[l];
+                ctr[l] = v;
+                rcr[l] = ri * v;
+            }
+        }
+        let pc = &mut p[c * d * d..][..d * d];
+        for j in (0..d).step_by(R) {
+            for l0 in (0..(j + R).min(d)).step_by(W) {
+                let t = cov_tile::<W, FMA>(&rc, dq, &ct, dp, j, l0);
+                for (dj, row) in t.iter().enumerate() {
+                    let jj = j + dj;
+                    for (dl, v) in row.iter().enumerate() {
+                        let ll = l0 + dl;
+                        if jj < d && ll <= jj {
+                            pc[jj * d + ll] = *v;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    p
 }
 
 /// Adds block partials in block order.
@@ -98,45 +169,9 @@ pub fn m_step(samples: &Samples, resp: &[f64], k: usize, reg: &[f64]) -> Option<
             means[c * d + l] = first[c * (1 + d) + 1 + l] / nk[c];
         }
     }
-    // Pass 2: Σ_i r_ik (z_i − μ_k)(z_i − μ_k)ᵀ, lower triangle, in 2 × W tiles over the
-    // block's samples (see [`cov_tile`]); entries of a tile above the diagonal are not used.
-    let dp = d.div_ceil(W) * W;
+    // Pass 2: Σ_i r_ik (z_i − μ_k)(z_i − μ_k)ᵀ, lower triangle ([`block_scatter`]).
     let second = blocks()
-        .map(|(zb, rb)| {
-            let nb = zb.len() / d;
-            let mut p = vec![0.0; k * d * d];
-            let mut ct = vec![0.0; nb * dp];
-            let mut rc = vec![0.0; d * nb];
-            for c in 0..k {
-                let r = &rb[c * nb..][..nb];
-                for l in 0..d {
-                    let m = means[c * d + l];
-                    let zl = &zb[l * nb..][..nb];
-                    let rl = &mut rc[l * nb..][..nb];
-                    for i in 0..nb {
-                        let v = zl[i] - m;
-                        ct[i * dp + l] = v;
-                        rl[i] = r[i] * v;
-                    }
-                }
-                let pc = &mut p[c * d * d..][..d * d];
-                for l0 in (0..d).step_by(W) {
-                    for j in (l0..d).step_by(2) {
-                        let t = cov_tile(&rc, &ct, nb, dp, j, d, l0);
-                        for (dj, row) in t.iter().enumerate() {
-                            let jj = j + dj;
-                            for (dl, v) in row.iter().enumerate() {
-                                let ll = l0 + dl;
-                                if jj < d && ll <= jj {
-                                    pc[jj * d + ll] = *v;
-                                }
-                            }
-                        }
-                    }
-                }
-            }
-            p
-        })
+        .map(|(zb, rb)| block_scatter(zb, rb, &means, d, k))
         .collect();
     let second = sum_partials(second, k * d * d);
     let mut covariances = vec![0.0; k * d * d];

@@ -4,6 +4,7 @@
 use nalgebra::{SMatrix, SVector};
 
 use super::box_fddp::box_gains;
+use super::dense;
 use super::fddp::{Solver, Variant};
 use crate::ocp::{ActionModel, Problem, TerminalModel};
 
@@ -33,9 +34,7 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
         T: TerminalModel<NX>,
     {
         let preg = self.preg;
-        let reg_x = SMatrix::<f64, NX, NX>::identity() * preg;
-        let reg_u = SMatrix::<f64, NU, NU>::identity() * preg;
-        self.vxx_terminal = self.deriv_terminal.lxx + reg_x;
+        self.vxx_terminal = self.deriv_terminal.lxx + SMatrix::<f64, NX, NX>::identity() * preg;
         self.vx_terminal = self.deriv_terminal.lx;
         if !self.is_feasible {
             self.vx_terminal += self.vxx_terminal * self.f_terminal;
@@ -43,6 +42,17 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
         if !is_finite(&self.vx_terminal) || !is_finite(&self.vxx_terminal) {
             return Err(BackwardFailure);
         }
+        // Workspace of one node, overwritten at every node.
+        let mut fx_t = SMatrix::<f64, NX, NX>::zeros();
+        let mut fu_t = SMatrix::<f64, NU, NX>::zeros();
+        let mut vxx_fx = SMatrix::<f64, NX, NX>::zeros();
+        let mut vxx_fu = SMatrix::<f64, NX, NU>::zeros();
+        let mut qxx = SMatrix::<f64, NX, NX>::zeros();
+        let mut qxu = SMatrix::<f64, NX, NU>::zeros();
+        let mut quu = SMatrix::<f64, NU, NU>::zeros();
+        let mut qx;
+        let mut qu;
+        let mut vxx = SMatrix::<f64, NX, NX>::zeros();
         for t in (0..H).rev() {
             let (vx_next, vxx_next) = if t + 1 < H {
                 (&self.vx[t + 1], &self.vxx[t + 1])
@@ -50,59 +60,90 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
                 (&self.vx_terminal, &self.vxx_terminal)
             };
             let d = &self.deriv[t];
-            let fxt_vxx = d.fx.tr_mul(vxx_next);
-            let fut_vxx = d.fu.tr_mul(vxx_next);
-            let qx = d.lx + d.fx.tr_mul(vx_next);
-            let qxx = d.lxx + fxt_vxx * d.fx;
-            let mut qu = d.lu + d.fu.tr_mul(vx_next);
-            let quu = d.luu + fut_vxx * d.fu + reg_u;
-            let qxu = d.lxu + fxt_vxx * d.fu;
+            // Qxx = Lxx + Fxᵀ (Vxx' Fx) etc., every product in column-axpy form.
+            d.fx.transpose_to(&mut fx_t);
+            d.fu.transpose_to(&mut fu_t);
+            dense::mul_to(vxx_next, &d.fx, &mut vxx_fx);
+            dense::mul_to(vxx_next, &d.fu, &mut vxx_fu);
+            qx = d.lx;
+            dense::mul_vec_add(&mut qx, 1.0, &fx_t, vx_next);
+            qu = d.lu;
+            dense::mul_vec_add(&mut qu, 1.0, &fu_t, vx_next);
+            dense::mul_add_to(&d.lxx, &fx_t, &vxx_fx, &mut qxx);
+            dense::mul_add_to(&d.luu, &fu_t, &vxx_fu, &mut quu);
+            for i in 0..NU {
+                quu[(i, i)] += preg;
+            }
+            dense::mul_add_to(&d.lxu, &fx_t, &vxx_fu, &mut qxu);
             let bounds = if V::BOXED && self.is_feasible {
                 problem.running[t].control_bounds()
             } else {
                 None
             };
-            let (k, gain) = match bounds {
-                Some(b) => box_gains(
-                    &self.settings.qp,
-                    &b,
-                    &self.traj.us[t],
-                    &quu,
-                    &qxu,
-                    &mut qu,
-                    &self.k[t],
-                )
-                .map_err(|_| BackwardFailure)?,
-                None => ddp_gains(&quu, &qxu, &qu).ok_or(BackwardFailure)?,
-            };
-            let mut vx = qx - gain.tr_mul(&qu);
-            let vxx = qxx - qxu * gain;
-            let vxx = (vxx + vxx.transpose()) * 0.5 + reg_x;
+            let (k, gain) = (&mut self.k[t], &mut self.gain[t]);
+            match bounds {
+                Some(b) => {
+                    (*k, *gain) = box_gains(
+                        &self.settings.qp,
+                        &b,
+                        &self.traj.us[t],
+                        &quu,
+                        &qxu,
+                        &mut qu,
+                        k,
+                    )
+                    .map_err(|_| BackwardFailure)?;
+                }
+                None => ddp_gains(&quu, &qxu, &qu, k, gain).ok_or(BackwardFailure)?,
+            }
+            // Vx = Qx − Kᵀ Qu, Vxx = sym(Qxx − Qxu K) + preg·I.
+            let vx = &mut self.vx[t];
+            *vx = qx;
+            for (i, gi) in gain.column_iter().enumerate() {
+                vx[i] -= gi.dot(&qu);
+            }
+            dense::mul_to(&qxu, gain, &mut vxx);
+            for j in 0..NX {
+                for i in 0..j {
+                    let v = 0.5 * ((qxx[(i, j)] - vxx[(i, j)]) + (qxx[(j, i)] - vxx[(j, i)]));
+                    vxx[(i, j)] = v;
+                    vxx[(j, i)] = v;
+                }
+                vxx[(j, j)] = qxx[(j, j)] - vxx[(j, j)] + preg;
+            }
             if !self.is_feasible {
                 // The gradient at the end of the previous interval, x̄_t + f_t.
-                vx += vxx * self.fs[t];
+                dense::mul_vec_add(vx, 1.0, &vxx, &self.fs[t]);
             }
-            if !is_finite(&vx) || !is_finite(&vxx) {
+            if !is_finite(vx) || !is_finite(&vxx) {
                 return Err(BackwardFailure);
             }
-            self.vx[t] = vx;
             self.vxx[t] = vxx;
-            self.quuk[t] = quu * k;
+            self.quuk[t] = quu * *k;
             self.qu[t] = qu;
-            self.k[t] = k;
-            self.gain[t] = gain;
         }
         Ok(())
     }
 }
 
-/// Unconstrained gains `k = Quu⁻¹ Qu`, `K = Quu⁻¹ Qux` by Cholesky; `None` if `Quu` is not
-/// positive definite.
+/// Unconstrained gains `k = Quu⁻¹ Qu`, `K = Quu⁻¹ Qux` by Cholesky into `k`, `gain`;
+/// `None` if `Quu` is not positive definite.
 fn ddp_gains<const NX: usize, const NU: usize>(
     quu: &SMatrix<f64, NU, NU>,
     qxu: &SMatrix<f64, NX, NU>,
     qu: &SVector<f64, NU>,
-) -> Option<(SVector<f64, NU>, SMatrix<f64, NU, NX>)> {
-    let llt = quu.cholesky()?;
-    Some((llt.solve(qu), llt.solve(&qxu.transpose())))
+    k: &mut SVector<f64, NU>,
+    gain: &mut SMatrix<f64, NU, NX>,
+) -> Option<()> {
+    let mut llt = *quu;
+    if !dense::cholesky_in_place(&mut llt) {
+        return None;
+    }
+    *k = *qu;
+    dense::cholesky_solve_vec(&llt, k);
+    // Kᵀ = Qxu Quu⁻¹, solved on whole columns, then transposed into K.
+    let mut kt = *qxu;
+    dense::cholesky_solve_right(&llt, &mut kt);
+    kt.transpose_to(gain);
+    Some(())
 }

@@ -39,6 +39,7 @@
 mod backward;
 mod box_fddp;
 mod box_qp;
+mod dense;
 mod fddp;
 mod trajectory;
 

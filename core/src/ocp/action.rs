@@ -143,6 +143,16 @@ pub trait ActionModel<const NX: usize, const NU: usize> {
         out: &mut ActionDerivatives<NX, NU>,
     ) -> Result<(), ModelError>;
 
+    /// `Some(dt)` if the Jacobians of [`ActionModel::calc_diff`] always have the structure of
+    /// a semi-implicit Euler step of `x = (q, v)` with step `dt` (`NX` even, `n = NX/2`):
+    /// `Fx = [[I, 0], [0, 0]] + [dt·I; I] Fx[n.., :]` and `Fu = [dt·I; I] Fu[n.., :]`, i.e.
+    /// the position rows are the identity on `q` plus `dt` times the velocity rows. The
+    /// backward pass then forms `Fxᵀ Vxx Fx` etc. through the velocity rows (half the work).
+    /// The default, `None`, makes it use the dense Jacobians.
+    fn semi_implicit_euler_step(&self) -> Option<f64> {
+        None
+    }
+
     /// Control bounds of this node, if any (used by BoxFDDP only).
     fn control_bounds(&self) -> Option<ControlBounds<NU>> {
         None

@@ -198,6 +198,11 @@ where
         Ok(())
     }
 
+    fn semi_implicit_euler_step(&self) -> Option<f64> {
+        // `∂q⁺/∂(q, v, u) = [I, 0, 0] + dt·∂v⁺/∂(q, v, u)`, formed exactly so in `calc_diff`.
+        (self.integrator == Integrator::SemiImplicitEuler).then_some(self.dt)
+    }
+
     fn control_bounds(&self) -> Option<ControlBounds<NU>> {
         self.bounds
     }

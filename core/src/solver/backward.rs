@@ -6,6 +6,7 @@ use nalgebra::{SMatrix, SVector};
 use super::box_fddp::box_gains;
 use super::dense;
 use super::fddp::{Solver, Variant};
+use super::q_function::QFunction;
 use crate::ocp::{ActionModel, Problem, TerminalModel};
 
 /// The backward pass failed at the current regularisation.
@@ -43,15 +44,7 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
             return Err(BackwardFailure);
         }
         // Workspace of one node, overwritten at every node.
-        let mut fx_t = SMatrix::<f64, NX, NX>::zeros();
-        let mut fu_t = SMatrix::<f64, NU, NX>::zeros();
-        let mut vxx_fx = SMatrix::<f64, NX, NX>::zeros();
-        let mut vxx_fu = SMatrix::<f64, NX, NU>::zeros();
-        let mut qxx = SMatrix::<f64, NX, NX>::zeros();
-        let mut qxu = SMatrix::<f64, NX, NU>::zeros();
-        let mut quu = SMatrix::<f64, NU, NU>::zeros();
-        let mut qx;
-        let mut qu;
+        let mut q = QFunction::<NX, NU>::new();
         let mut vxx = SMatrix::<f64, NX, NX>::zeros();
         for t in (0..H).rev() {
             let (vx_next, vxx_next) = if t + 1 < H {
@@ -60,21 +53,13 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
                 (&self.vx_terminal, &self.vxx_terminal)
             };
             let d = &self.deriv[t];
-            // Qxx = Lxx + Fxᵀ (Vxx' Fx) etc., every product in column-axpy form.
-            d.fx.transpose_to(&mut fx_t);
-            d.fu.transpose_to(&mut fu_t);
-            dense::mul_to(vxx_next, &d.fx, &mut vxx_fx);
-            dense::mul_to(vxx_next, &d.fu, &mut vxx_fu);
-            qx = d.lx;
-            dense::mul_vec_add(&mut qx, 1.0, &fx_t, vx_next);
-            qu = d.lu;
-            dense::mul_vec_add(&mut qu, 1.0, &fu_t, vx_next);
-            dense::mul_add_to(&d.lxx, &fx_t, &vxx_fx, &mut qxx);
-            dense::mul_add_to(&d.luu, &fu_t, &vxx_fu, &mut quu);
-            for i in 0..NU {
-                quu[(i, i)] += preg;
+            match problem.running[t].semi_implicit_euler_step() {
+                Some(dt) => q.semi_implicit_euler(d, vx_next, vxx_next, dt),
+                None => q.dense(d, vx_next, vxx_next),
             }
-            dense::mul_add_to(&d.lxu, &fx_t, &vxx_fu, &mut qxu);
+            for i in 0..NU {
+                q.quu[(i, i)] += preg;
+            }
             let bounds = if V::BOXED && self.is_feasible {
                 problem.running[t].control_bounds()
             } else {
@@ -87,29 +72,29 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
                         &self.settings.qp,
                         &b,
                         &self.traj.us[t],
-                        &quu,
-                        &qxu,
-                        &mut qu,
+                        &q.quu,
+                        &q.qxu,
+                        &mut q.qu,
                         k,
                     )
                     .map_err(|_| BackwardFailure)?;
                 }
-                None => ddp_gains(&quu, &qxu, &qu, k, gain).ok_or(BackwardFailure)?,
+                None => ddp_gains(&q.quu, &q.qxu, &q.qu, k, gain).ok_or(BackwardFailure)?,
             }
             // Vx = Qx − Kᵀ Qu, Vxx = sym(Qxx − Qxu K) + preg·I.
             let vx = &mut self.vx[t];
-            *vx = qx;
+            *vx = q.qx;
             for (i, gi) in gain.column_iter().enumerate() {
-                vx[i] -= gi.dot(&qu);
+                vx[i] -= gi.dot(&q.qu);
             }
-            dense::mul_to(&qxu, gain, &mut vxx);
+            dense::mul_to(&q.qxu, gain, &mut vxx);
             for j in 0..NX {
                 for i in 0..j {
-                    let v = 0.5 * ((qxx[(i, j)] - vxx[(i, j)]) + (qxx[(j, i)] - vxx[(j, i)]));
+                    let v = 0.5 * ((q.qxx[(i, j)] - vxx[(i, j)]) + (q.qxx[(j, i)] - vxx[(j, i)]));
                     vxx[(i, j)] = v;
                     vxx[(j, i)] = v;
                 }
-                vxx[(j, j)] = qxx[(j, j)] - vxx[(j, j)] + preg;
+                vxx[(j, j)] = q.qxx[(j, j)] - vxx[(j, j)] + preg;
             }
             if !self.is_feasible {
                 // The gradient at the end of the previous interval, x̄_t + f_t.
@@ -119,8 +104,8 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
                 return Err(BackwardFailure);
             }
             self.vxx[t] = vxx;
-            self.quuk[t] = quu * *k;
-            self.qu[t] = qu;
+            self.quuk[t] = q.quu * *k;
+            self.qu[t] = q.qu;
         }
         Ok(())
     }

@@ -41,6 +41,7 @@ mod box_fddp;
 mod box_qp;
 mod dense;
 mod fddp;
+mod q_function;
 mod trajectory;
 
 pub use box_fddp::{BoxFddp, BoxFddpVariant};

@@ -59,6 +59,15 @@ fn finite<const R: usize>(x: &SVector<f64, R>) -> Result<(), ModelError> {
     }
 }
 
+/// `m *= s`, on the column arrays (so it vectorises).
+fn scale<const R: usize, const C: usize>(m: &mut SMatrix<f64, R, C>, s: f64) {
+    for col in m.data.0.iter_mut() {
+        for v in col.iter_mut() {
+            *v *= s;
+        }
+    }
+}
+
 /// Placement of the frame into `frame` (after a kinematic pass in `data`).
 fn update_frame<const NV: usize>(
     model: &Model<NV>,
@@ -149,8 +158,6 @@ where
         let (q, v) = split::<NV, NX>(x);
         let tau = SVector::<f64, NV>::from_fn(|i, _| u[i]);
         aba_derivatives(self.model, &mut data.multibody, &q, &v, &tau)?;
-        let mb = &data.multibody;
-        let (da_dq, da_dv, da_du) = (mb.ddq_dq, mb.ddq_dv, mb.minv);
         data.frame.jacobian = *frame_jacobian(
             self.model,
             &mut data.multibody,
@@ -159,29 +166,40 @@ where
             ReferenceFrame::LocalWorldAligned,
         )?;
         update_frame(self.model, data, self.frame_id)?;
+        let mb = &data.multibody;
         let dt = self.dt;
-        let id = SMatrix::<f64, NV, NV>::identity();
-        // ∂v⁺/∂(q, v, u) and ∂q⁺/∂(q, v, u).
-        let (dvq, dvv, dvu) = (da_dq * dt, id + da_dv * dt, da_du * dt);
-        let (dqq, dqv, dqu) = match self.integrator {
-            Integrator::SemiImplicitEuler => (id + dvq * dt, dvv * dt, dvu * dt),
-            Integrator::ExplicitEuler => (id, id * dt, SMatrix::zeros()),
-        };
-        out.fx.fixed_view_mut::<NV, NV>(0, 0).copy_from(&dqq);
-        out.fx.fixed_view_mut::<NV, NV>(0, NV).copy_from(&dqv);
-        out.fx.fixed_view_mut::<NV, NV>(NV, 0).copy_from(&dvq);
-        out.fx.fixed_view_mut::<NV, NV>(NV, NV).copy_from(&dvv);
-        for i in 0..NV {
-            for j in 0..NU {
-                out.fu[(i, j)] = dqu[(i, j)];
-                out.fu[(NV + i, j)] = dvu[(i, j)];
+        // ∂v⁺/∂(q, v, u) = (dt·∂a/∂q, I + dt·∂a/∂v, dt·M⁻¹); ∂q⁺ = [I, 0, 0] + dt·∂v⁺
+        // (semi-implicit) or [I, dt·I, 0] (explicit); written column by column.
+        let semi_implicit = self.integrator == Integrator::SemiImplicitEuler;
+        let (fx, fu) = (&mut out.fx.data.0, &mut out.fu.data.0);
+        for j in 0..NV {
+            let (dq, dv, du) = (
+                &mb.ddq_dq.data.0[j],
+                &mb.ddq_dv.data.0[j],
+                &mb.minv.data.0[j],
+            );
+            for i in 0..NV {
+                let delta = if i == j { 1.0 } else { 0.0 };
+                let (dvq, dvv, dvu) = (dq[i] * dt, delta + dv[i] * dt, du[i] * dt);
+                fx[j][NV + i] = dvq;
+                fx[NV + j][NV + i] = dvv;
+                fu[j][NV + i] = dvu;
+                if semi_implicit {
+                    fx[j][i] = delta + dvq * dt;
+                    fx[NV + j][i] = dvv * dt;
+                    fu[j][i] = dvu * dt;
+                } else {
+                    fx[j][i] = delta;
+                    fx[NV + j][i] = delta * dt;
+                    fu[j][i] = 0.0;
+                }
             }
         }
-        out.lx.fill(0.0);
-        out.lu.fill(0.0);
-        out.lxx.fill(0.0);
-        out.lxu.fill(0.0);
-        out.luu.fill(0.0);
+        out.lx = SVector::zeros();
+        out.lu = SVector::zeros();
+        out.lxx = SMatrix::zeros();
+        out.lxu = SMatrix::zeros();
+        out.luu = SMatrix::zeros();
         self.costs.add_derivatives(
             &CostInput {
                 x,
@@ -190,11 +208,11 @@ where
             },
             out,
         );
-        out.lx *= dt;
-        out.lu *= dt;
-        out.lxx *= dt;
-        out.lxu *= dt;
-        out.luu *= dt;
+        scale(&mut out.lx, dt);
+        scale(&mut out.lu, dt);
+        scale(&mut out.lxx, dt);
+        scale(&mut out.lxu, dt);
+        scale(&mut out.luu, dt);
         Ok(())
     }
 

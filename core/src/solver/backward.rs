@@ -4,7 +4,9 @@
 use nalgebra::{SMatrix, SVector};
 
 use super::box_fddp::box_gains;
+use super::dense;
 use super::fddp::{Solver, Variant};
+use super::q_function::QFunction;
 use crate::ocp::{ActionModel, Problem, TerminalModel};
 
 /// The backward pass failed at the current regularisation.
@@ -33,9 +35,7 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
         T: TerminalModel<NX>,
     {
         let preg = self.preg;
-        let reg_x = SMatrix::<f64, NX, NX>::identity() * preg;
-        let reg_u = SMatrix::<f64, NU, NU>::identity() * preg;
-        self.vxx_terminal = self.deriv_terminal.lxx + reg_x;
+        self.vxx_terminal = self.deriv_terminal.lxx + SMatrix::<f64, NX, NX>::identity() * preg;
         self.vx_terminal = self.deriv_terminal.lx;
         if !self.is_feasible {
             self.vx_terminal += self.vxx_terminal * self.f_terminal;
@@ -43,6 +43,9 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
         if !is_finite(&self.vx_terminal) || !is_finite(&self.vxx_terminal) {
             return Err(BackwardFailure);
         }
+        // Workspace of one node, overwritten at every node.
+        let mut q = QFunction::<NX, NU>::new();
+        let mut vxx = SMatrix::<f64, NX, NX>::zeros();
         for t in (0..H).rev() {
             let (vx_next, vxx_next) = if t + 1 < H {
                 (&self.vx[t + 1], &self.vxx[t + 1])
@@ -50,59 +53,82 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
                 (&self.vx_terminal, &self.vxx_terminal)
             };
             let d = &self.deriv[t];
-            let fxt_vxx = d.fx.tr_mul(vxx_next);
-            let fut_vxx = d.fu.tr_mul(vxx_next);
-            let qx = d.lx + d.fx.tr_mul(vx_next);
-            let qxx = d.lxx + fxt_vxx * d.fx;
-            let mut qu = d.lu + d.fu.tr_mul(vx_next);
-            let quu = d.luu + fut_vxx * d.fu + reg_u;
-            let qxu = d.lxu + fxt_vxx * d.fu;
+            match problem.running[t].semi_implicit_euler_step() {
+                Some(dt) => q.semi_implicit_euler(d, vx_next, vxx_next, dt),
+                None => q.dense(d, vx_next, vxx_next),
+            }
+            for i in 0..NU {
+                q.quu[(i, i)] += preg;
+            }
             let bounds = if V::BOXED && self.is_feasible {
                 problem.running[t].control_bounds()
             } else {
                 None
             };
-            let (k, gain) = match bounds {
-                Some(b) => box_gains(
-                    &self.settings.qp,
-                    &b,
-                    &self.traj.us[t],
-                    &quu,
-                    &qxu,
-                    &mut qu,
-                    &self.k[t],
-                )
-                .map_err(|_| BackwardFailure)?,
-                None => ddp_gains(&quu, &qxu, &qu).ok_or(BackwardFailure)?,
-            };
-            let mut vx = qx - gain.tr_mul(&qu);
-            let vxx = qxx - qxu * gain;
-            let vxx = (vxx + vxx.transpose()) * 0.5 + reg_x;
+            let (k, gain) = (&mut self.k[t], &mut self.gain[t]);
+            match bounds {
+                Some(b) => {
+                    (*k, *gain) = box_gains(
+                        &self.settings.qp,
+                        &b,
+                        &self.traj.us[t],
+                        &q.quu,
+                        &q.qxu,
+                        &mut q.qu,
+                        k,
+                    )
+                    .map_err(|_| BackwardFailure)?;
+                }
+                None => ddp_gains(&q.quu, &q.qxu, &q.qu, k, gain).ok_or(BackwardFailure)?,
+            }
+            // Vx = Qx − Kᵀ Qu, Vxx = sym(Qxx − Qxu K) + preg·I.
+            let vx = &mut self.vx[t];
+            *vx = q.qx;
+            for (i, gi) in gain.column_iter().enumerate() {
+                vx[i] -= gi.dot(&q.qu);
+            }
+            dense::mul_to(&q.qxu, gain, &mut vxx);
+            for j in 0..NX {
+                for i in 0..j {
+                    let v = 0.5 * ((q.qxx[(i, j)] - vxx[(i, j)]) + (q.qxx[(j, i)] - vxx[(j, i)]));
+                    vxx[(i, j)] = v;
+                    vxx[(j, i)] = v;
+                }
+                vxx[(j, j)] = q.qxx[(j, j)] - vxx[(j, j)] + preg;
+            }
             if !self.is_feasible {
                 // The gradient at the end of the previous interval, x̄_t + f_t.
-                vx += vxx * self.fs[t];
+                dense::mul_vec_add(vx, 1.0, &vxx, &self.fs[t]);
             }
-            if !is_finite(&vx) || !is_finite(&vxx) {
+            if !is_finite(vx) || !is_finite(&vxx) {
                 return Err(BackwardFailure);
             }
-            self.vx[t] = vx;
             self.vxx[t] = vxx;
-            self.quuk[t] = quu * k;
-            self.qu[t] = qu;
-            self.k[t] = k;
-            self.gain[t] = gain;
+            self.quuk[t] = q.quu * *k;
+            self.qu[t] = q.qu;
         }
         Ok(())
     }
 }
 
-/// Unconstrained gains `k = Quu⁻¹ Qu`, `K = Quu⁻¹ Qux` by Cholesky; `None` if `Quu` is not
-/// positive definite.
+/// Unconstrained gains `k = Quu⁻¹ Qu`, `K = Quu⁻¹ Qux` by Cholesky into `k`, `gain`;
+/// `None` if `Quu` is not positive definite.
 fn ddp_gains<const NX: usize, const NU: usize>(
     quu: &SMatrix<f64, NU, NU>,
     qxu: &SMatrix<f64, NX, NU>,
     qu: &SVector<f64, NU>,
-) -> Option<(SVector<f64, NU>, SMatrix<f64, NU, NX>)> {
-    let llt = quu.cholesky()?;
-    Some((llt.solve(qu), llt.solve(&qxu.transpose())))
+    k: &mut SVector<f64, NU>,
+    gain: &mut SMatrix<f64, NU, NX>,
+) -> Option<()> {
+    let mut llt = *quu;
+    if !dense::cholesky_in_place(&mut llt) {
+        return None;
+    }
+    *k = *qu;
+    dense::cholesky_solve_vec(&llt, k);
+    // Kᵀ = Qxu Quu⁻¹, solved on whole columns, then transposed into K.
+    let mut kt = *qxu;
+    dense::cholesky_solve_right(&llt, &mut kt);
+    kt.transpose_to(gain);
+    Some(())
 }

@@ -153,7 +153,9 @@ mod tests {
         /// Jlog3 and Jlog6 are the derivatives of log3(R exp3(δ)) and log6(M exp6(δ)).
         #[test]
         fn jlog_matches_finite_differences(w in vec3(2.5), t in vec3(2.0), tiny in 0usize..3) {
-            // Also tiny and zero rotations.
+            // Angles up to 2.5 rad (the logarithm and its Jacobian are singular at π, where a
+            // central difference straddles the branch cut), and tiny and zero rotations.
+            let w = if w.norm() > 2.5 { w * (2.5 / w.norm()) } else { w };
             let w = w * [1.0, 1e-4, 0.0][tiny];
             let m = exp6(&Motion::new(t, w));
             let j3 = jlog3(&m.rotation);

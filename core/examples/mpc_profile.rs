@@ -6,83 +6,31 @@
 //!
 //! and prints the per-phase wall-clock times of the solver's own clock.
 
+use std::path::Path;
 use std::time::Instant;
 
-use gmlmpc_core::ocp::{
-    ActionModel, ControlBounds, FreeFwdEuler, Problem, Reaching, ReachingCosts,
-    ReachingTerminalCosts, TerminalCosts,
-};
+use gmlmpc_core::ocp::ActionModel;
 use gmlmpc_core::robots::MOBILE_IIWA14;
 use gmlmpc_core::solver::{
-    BoxFddpVariant, Clock, FddpVariant, IterationInfo, PhaseTimes, Solver, Trajectory, Variant,
+    BoxFddpVariant, FddpVariant, IterationInfo, PhaseTimes, Solver, Trajectory, Variant,
 };
-use nalgebra::SVector;
-use serde_json::Value;
+use gmlmpc_sim::ocp::{InstantClock, ProblemFile, ReachingProblem};
 
-const NV: usize = 10;
 const NX: usize = 20;
 const NU: usize = 10;
 const H: usize = 50;
 
-type Running = FreeFwdEuler<'static, ReachingCosts<NX, NU>, NV, NX, NU>;
-type Terminal = TerminalCosts<'static, ReachingTerminalCosts<NX>, NV, NX>;
-
-struct StdClock(Instant);
-
-impl Clock for StdClock {
-    fn now_ns(&self) -> u64 {
-        self.0.elapsed().as_nanos() as u64
-    }
-}
-
-fn vector<const N: usize>(v: &Value) -> SVector<f64, N> {
-    let a = v.as_array().expect("an array");
-    SVector::from_fn(|i, _| a[i].as_f64().expect("a number"))
-}
-
-fn weight(list: &Value, name: &str) -> f64 {
-    let c = list
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|c| c["name"] == name)
-        .unwrap();
-    c["weight"].as_f64().unwrap()
-}
-
-fn problem() -> Box<Problem<Running, Terminal, NX, NU, H>> {
+/// The reference problem, read by `gmlmpc-sim`'s problem-file loader.
+fn problem() -> Box<ReachingProblem<'static, H>> {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../tests/fixtures/ocp/mobile_iiwa14_ocp.json"
     );
-    let p: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let (run, term) = (&p["costs"]["running"], &p["costs"]["terminal"]);
-    let task = Reaching {
-        dt: p["dt"].as_f64().unwrap(),
-        x_ref: vector(&p["x_ref"]),
-        state_activation: vector(&run[0]["activation_weights"]),
-        state_weight: weight(run, "state_reg"),
-        u_ref: vector(&p["u_ref"]),
-        control_weight: weight(run, "control_reg"),
-        target: vector(&p["target"]),
-        ee_weight: weight(run, "ee_translation"),
-        terminal_state_weight: weight(term, "state_reg"),
-        terminal_ee_weight: weight(term, "ee_translation"),
-        bounds: ControlBounds {
-            lower: vector(&p["control_bounds"]["u_lb"]),
-            upper: vector(&p["control_bounds"]["u_ub"]),
-        },
-    };
+    let file = ProblemFile::load(Path::new(path)).expect("the reference problem file");
     let model = &MOBILE_IIWA14;
-    let frame = model.frame_index("ee").unwrap();
-    Box::new(
-        Problem::new(
-            vector(&p["x0"]),
-            [task.running(model, frame); H],
-            task.terminal(model, frame),
-        )
-        .unwrap(),
-    )
+    let frame = model.frame_index(&file.ee_frame).expect("the ee frame");
+    file.problem(model, frame, file.task.bounds)
+        .expect("a valid problem")
 }
 
 fn run<V: Variant>(n: usize) {
@@ -92,7 +40,7 @@ fn run<V: Variant>(n: usize) {
     let mut solver: Box<Solver<V, NX, NU, H>> = Box::default();
     solver.settings.max_iter = 200;
     solver.set_trajectory(&Trajectory::constant(x0, u_ref));
-    let clock = StdClock(Instant::now());
+    let clock = InstantClock(Instant::now());
     let cold = solver
         .solve_with(&mut p, false, &clock, &mut |_: &IterationInfo| {})
         .unwrap();

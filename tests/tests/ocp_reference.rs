@@ -8,22 +8,16 @@ use nalgebra::SVector;
 use serde_json::Value;
 
 use gmlmpc_core::multibody::Model;
-use gmlmpc_core::ocp::{
-    ActionModel, FreeFwdEuler, Problem, Reaching, ReachingCosts, ReachingTerminalCosts,
-    TerminalCosts, TerminalModel,
-};
+use gmlmpc_core::ocp::{ActionModel, TerminalModel};
 use gmlmpc_core::robots::MOBILE_IIWA14;
 use gmlmpc_core::solver::{
     BoxFddpVariant, FddpVariant, IterationInfo, NoClock, Solver, Stats, Trajectory, Variant,
 };
-use gmlmpc_sim::ocp::ProblemFile;
+use gmlmpc_sim::ocp::{ProblemFile, ReachingProblem};
 
 const NV: usize = 10;
 const NX: usize = 20;
 const NU: usize = 10;
-
-type Running = FreeFwdEuler<'static, ReachingCosts<NX, NU>, NV, NX, NU>;
-type Terminal = TerminalCosts<'static, ReachingTerminalCosts<NX>, NV, NX>;
 
 fn fixture(name: &str) -> Value {
     let path = String::from(concat!(
@@ -40,7 +34,7 @@ fn vector<const N: usize>(v: &Value) -> SVector<f64, N> {
 }
 
 /// The reference problem at horizon `H`, built from the problem file by `gmlmpc-sim`'s loader.
-fn problem<const H: usize>(tight: bool) -> Box<Problem<Running, Terminal, NX, NU, H>> {
+fn problem<const H: usize>(tight: bool) -> Box<ReachingProblem<'static, H>> {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../tests/fixtures/ocp/mobile_iiwa14_ocp.json"
@@ -48,15 +42,8 @@ fn problem<const H: usize>(tight: bool) -> Box<Problem<Running, Terminal, NX, NU
     let file = ProblemFile::load(Path::new(path)).unwrap();
     let model: &'static Model<NV> = &MOBILE_IIWA14;
     let frame_id = model.frame_index(&file.ee_frame).unwrap();
-    let task = Reaching {
-        bounds: file.bounds(tight.then_some("tight")).unwrap(),
-        ..file.task
-    };
-    let (running, terminal) = (
-        task.running(model, frame_id),
-        task.terminal(model, frame_id),
-    );
-    Box::new(Problem::new(file.x0, [running; H], terminal).unwrap())
+    let bounds = file.bounds(tight.then_some("tight")).unwrap();
+    file.problem::<H>(model, frame_id, bounds).unwrap()
 }
 
 /// What a cold solve returned.

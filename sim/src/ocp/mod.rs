@@ -5,5 +5,8 @@
 pub mod problem_file;
 pub mod solve;
 
-pub use problem_file::{MovingTarget, ProblemFile, ProblemFileError};
+pub use problem_file::{
+    InstantClock, MovingTarget, ProblemFile, ProblemFileError, ReachingProblem, ReachingRunning,
+    ReachingTerminal,
+};
 pub use solve::{HORIZONS, MpcReport, MpcRun, Options, Report, RunError, SolverKind, run};

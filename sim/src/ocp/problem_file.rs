@@ -11,8 +11,14 @@
 
 use std::fmt;
 use std::path::Path;
+use std::time::Instant;
 
-use gmlmpc_core::ocp::{ControlBounds, Reaching};
+use gmlmpc_core::multibody::Model;
+use gmlmpc_core::ocp::{
+    ControlBounds, FreeFwdEuler, Problem, ProblemError, Reaching, ReachingCosts,
+    ReachingTerminalCosts, TerminalCosts,
+};
+use gmlmpc_core::solver::Clock;
 use nalgebra::{SVector, Vector3};
 use serde::Deserialize;
 
@@ -110,6 +116,23 @@ pub struct ProblemFile {
     pub mpc: MovingTarget,
 }
 
+/// A running node of the reaching problem for a robot of the file's joint count.
+pub type ReachingRunning<'m> = FreeFwdEuler<'m, ReachingCosts<NX, NU>, NV, NX, NU>;
+/// The terminal node of the reaching problem.
+pub type ReachingTerminal<'m> = TerminalCosts<'m, ReachingTerminalCosts<NX>, NV, NX>;
+/// The reaching problem at horizon `H`.
+pub type ReachingProblem<'m, const H: usize> =
+    Problem<ReachingRunning<'m>, ReachingTerminal<'m>, NX, NU, H>;
+
+/// `std::time::Instant` as the solver's clock (per-phase times of `Solver::solve_with`).
+pub struct InstantClock(pub Instant);
+
+impl Clock for InstantClock {
+    fn now_ns(&self) -> u64 {
+        u64::try_from(self.0.elapsed().as_nanos()).unwrap_or(u64::MAX)
+    }
+}
+
 impl ProblemFile {
     /// Reads and checks a problem file.
     pub fn load(path: &Path) -> Result<Self, ProblemFileError> {
@@ -135,6 +158,26 @@ impl ProblemFile {
                 field,
                 problem,
             })
+    }
+
+    /// The problem at horizon `H` for `model` (end-effector frame `frame_id`) with control
+    /// `bounds` (e.g. from [`ProblemFile::bounds`]), boxed: H identical running nodes and the
+    /// terminal node, from `x0`.
+    pub fn problem<'m, const H: usize>(
+        &self,
+        model: &'m Model<NV>,
+        frame_id: usize,
+        bounds: ControlBounds<NU>,
+    ) -> Result<Box<ReachingProblem<'m, H>>, ProblemError> {
+        let task = Reaching {
+            bounds,
+            ..self.task
+        };
+        let (running, terminal) = (
+            task.running(model, frame_id),
+            task.terminal(model, frame_id),
+        );
+        Ok(Box::new(Problem::new(self.x0, [running; H], terminal)?))
     }
 
     /// The bounds of a variant (`None`: the default `control_bounds`).

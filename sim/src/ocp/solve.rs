@@ -11,18 +11,16 @@ use std::str::FromStr;
 use std::time::Instant;
 
 use gmlmpc_core::multibody::Model;
-use gmlmpc_core::ocp::{
-    ActionModel, ControlBounds, FreeFwdEuler, Problem, ReachingCosts, ReachingTerminalCosts,
-    TerminalCosts, TerminalModel,
-};
+use gmlmpc_core::ocp::{ActionModel, ControlBounds, TerminalModel};
 use gmlmpc_core::solver::{
-    BoxFddpVariant, Clock, FddpVariant, Solver, SolverError, Stats, Termination, Trajectory,
-    Variant,
+    BoxFddpVariant, FddpVariant, Solver, SolverError, Stats, Termination, Trajectory, Variant,
 };
 use nalgebra::{SVector, Vector3};
 use serde::Serialize;
 
-use super::problem_file::{NU, NV, NX, ProblemFile};
+use super::problem_file::{
+    InstantClock, NU, NV, NX, ProblemFile, ReachingProblem, ReachingTerminal as Terminal,
+};
 
 /// The horizons this build solves (running nodes); another `--horizon` is refused.
 pub const HORIZONS: [usize; 5] = [10, 25, 50, 100, 200];
@@ -184,19 +182,6 @@ pub struct Report {
     pub mpc: Option<MpcReport>,
 }
 
-/// `std::time::Instant` as the solver's clock.
-struct InstantClock(Instant);
-
-impl Clock for InstantClock {
-    fn now_ns(&self) -> u64 {
-        u64::try_from(self.0.elapsed().as_nanos()).unwrap_or(u64::MAX)
-    }
-}
-
-type Running<'m> = FreeFwdEuler<'m, ReachingCosts<NX, NU>, NV, NX, NU>;
-type Terminal<'m> = TerminalCosts<'m, ReachingTerminalCosts<NX>, NV, NX>;
-type ReachingProblem<'m, const H: usize> = Problem<Running<'m>, Terminal<'m>, NX, NU, H>;
-
 /// Builds and solves the problem for `model` (with end-effector frame `frame_id`).
 ///
 /// The problem and the solver workspace are boxed, but they are built on the stack first:
@@ -246,25 +231,20 @@ fn solve<V: Variant, const H: usize>(
     file: &ProblemFile,
     options: &Options,
 ) -> Result<Report, RunError> {
-    let mut task = file.task;
-    task.bounds = options.bounds;
-    let running = task.running(model, frame_id);
-    let terminal = task.terminal(model, frame_id);
-    let mut problem: Box<ReachingProblem<'_, H>> = Box::new(
-        Problem::new(file.x0, [running; H], terminal)
-            .map_err(|e| RunError::Solver(SolverError::Problem(e)))?,
-    );
+    let mut problem = file
+        .problem::<H>(model, frame_id, options.bounds)
+        .map_err(|e| RunError::Solver(SolverError::Problem(e)))?;
     let mut solver: Box<Solver<V, NX, NU, H>> = Box::default();
     if let Some(t) = options.th_stop {
         solver.settings.th_stop = t;
     }
-    let guess = Trajectory::constant(file.x0, task.u_ref);
+    let guess = Trajectory::constant(file.x0, file.task.u_ref);
     let clock = InstantClock(Instant::now());
     solver.settings.max_iter = options.max_iter;
     solver.set_trajectory(&guess);
     let stats = solver.solve_with(&mut problem, false, &clock, &mut |_| {})?;
     let traj = solver.trajectory();
-    let ee_error_m = (ee_position(problem.terminal(), &traj.x_terminal)? - task.target).norm();
+    let ee_error_m = (ee_position(problem.terminal(), &traj.x_terminal)? - file.task.target).norm();
     let limits_hold = traj.us.iter().all(|u| options.bounds.contains(u));
     let max_abs_u_over_limit = max_abs_u_over_limit(&traj.us, &options.bounds);
     let ms = |ns: u64| ns as f64 * 1e-6;

@@ -88,7 +88,7 @@ pub fn aba_derivatives_fext<const NV: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::algorithms::test_model::{N, TREE, forces, rel_err, state};
+    use crate::algorithms::test_model::{N, TREE, central_difference, forces, rel_err, state};
     use crate::algorithms::{aba_fext, compute_minverse};
     use nalgebra::SMatrix;
     use proptest::prelude::*;
@@ -103,21 +103,9 @@ mod tests {
         wrt_q: bool,
     ) -> SMatrix<f64, N, N> {
         let mut data = Box::new(Data::<N>::new());
-        let h = 1e-5;
-        let mut d = SMatrix::<f64, N, N>::zeros();
-        for k in 0..N {
-            let mut e = SVector::<f64, N>::zeros();
-            e[k] = h;
-            let (qp, qm, vp, vm) = if wrt_q {
-                (q + e, q - e, *v, *v)
-            } else {
-                (*q, *q, v + e, v - e)
-            };
-            let plus = *aba_fext(&TREE, &mut data, &qp, &vp, tau, f);
-            let minus = *aba_fext(&TREE, &mut data, &qm, &vm, tau, f);
-            d.set_column(k, &((plus - minus) / (2.0 * h)));
-        }
-        d
+        central_difference(q, v, wrt_q, 1e-5, |q, v| {
+            *aba_fext(&TREE, &mut data, q, v, tau, f)
+        })
     }
 
     proptest! {

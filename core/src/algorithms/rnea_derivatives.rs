@@ -184,7 +184,7 @@ pub fn rnea_derivatives_fext<const NV: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::algorithms::test_model::{N, TREE, forces, rel_err, state};
+    use crate::algorithms::test_model::{N, TREE, central_difference, forces, rel_err, state};
     use crate::algorithms::{crba, rnea_fext};
     use nalgebra::SMatrix;
     use proptest::prelude::*;
@@ -199,21 +199,9 @@ mod tests {
         wrt_q: bool,
     ) -> SMatrix<f64, N, N> {
         let mut data = Box::new(Data::<N>::new());
-        let h = 1e-6;
-        let mut d = SMatrix::<f64, N, N>::zeros();
-        for k in 0..N {
-            let mut e = SVector::<f64, N>::zeros();
-            e[k] = h;
-            let (qp, qm, vp, vm) = if wrt_q {
-                (q + e, q - e, *v, *v)
-            } else {
-                (*q, *q, v + e, v - e)
-            };
-            let plus = *rnea_fext(&TREE, &mut data, &qp, &vp, a, f);
-            let minus = *rnea_fext(&TREE, &mut data, &qm, &vm, a, f);
-            d.set_column(k, &((plus - minus) / (2.0 * h)));
-        }
-        d
+        central_difference(q, v, wrt_q, 1e-6, |q, v| {
+            *rnea_fext(&TREE, &mut data, q, v, a, f)
+        })
     }
 
     proptest! {

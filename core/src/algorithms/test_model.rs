@@ -180,3 +180,25 @@ fn tree_is_valid() {
     assert_eq!(TREE.validate(), Ok(()));
     assert_eq!(TREE.frame_index("tip"), Some(TIP));
 }
+
+/// Central differences, step `h`, of `f(q, v)` in q (`wrt_q`) or in v: one column per joint.
+pub fn central_difference(
+    q: &SVector<f64, N>,
+    v: &SVector<f64, N>,
+    wrt_q: bool,
+    h: f64,
+    mut f: impl FnMut(&SVector<f64, N>, &SVector<f64, N>) -> SVector<f64, N>,
+) -> nalgebra::SMatrix<f64, N, N> {
+    let mut d = nalgebra::SMatrix::<f64, N, N>::zeros();
+    for k in 0..N {
+        let mut e = SVector::<f64, N>::zeros();
+        e[k] = h;
+        let (plus, minus) = if wrt_q {
+            (f(&(q + e), v), f(&(q - e), v))
+        } else {
+            (f(q, &(v + e)), f(q, &(v - e)))
+        };
+        d.set_column(k, &((plus - minus) / (2.0 * h)));
+    }
+    d
+}

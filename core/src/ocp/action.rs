@@ -14,6 +14,8 @@ pub enum ModelError {
     NotPositiveDefinite,
     /// The model refers to a frame its robot does not have.
     UnknownFrame,
+    /// A contact parameter is out of range (negative mass, damping or stiffness).
+    InvalidContact,
 }
 
 impl core::fmt::Display for ModelError {
@@ -24,6 +26,7 @@ impl core::fmt::Display for ModelError {
                 f.write_str("a matrix of an action model is not positive definite")
             }
             ModelError::UnknownFrame => f.write_str("an action model refers to an unknown frame"),
+            ModelError::InvalidContact => f.write_str("a contact parameter is out of range"),
         }
     }
 }

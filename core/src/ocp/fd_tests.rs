@@ -4,8 +4,10 @@
 use nalgebra::{SMatrix, SVector, Vector3};
 
 use super::*;
+use crate::contact::{EeContact, FrameReference, PdGains, SmdEnvironment};
 use crate::multibody::Model;
 use crate::robots::MOBILE_IIWA14;
+use crate::spatial::{Motion, Se3, exp3};
 
 const NV: usize = 10;
 const NX: usize = 20;
@@ -81,47 +83,112 @@ fn running(integrator: Integrator) -> FreeFwdEuler<'static, AllCosts, NV, NX, NU
         integrator,
         costs: all_costs(),
         bounds: None,
+        contact: None,
     }
+}
+
+/// `Fx`, `Fu`, `Lx`, `Lu` of `m` at `(x, u)` against central differences of `calc`.
+fn check_action_model(
+    m: &FreeFwdEuler<'static, AllCosts, NV, NX, NU>,
+    x: SVector<f64, NX>,
+    u: SVector<f64, NU>,
+) {
+    let mut data = m.create_data();
+    let mut d = ActionDerivatives::zeros();
+    m.calc(&mut data, &x, &u).unwrap();
+    m.calc_diff(&mut data, &x, &u, &mut d).unwrap();
+    let mut eval = |x: &SVector<f64, NX>, u: &SVector<f64, NU>| m.calc(&mut data, x, u).unwrap();
+    let mut fx = SMatrix::<f64, NX, NX>::zeros();
+    let mut lx = SVector::<f64, NX>::zeros();
+    for j in 0..NX {
+        let mut e = SVector::<f64, NX>::zeros();
+        e[j] = STEP;
+        let (xp, cp) = eval(&(x + e), &u);
+        let (xm, cm) = eval(&(x - e), &u);
+        fx.set_column(j, &((xp - xm) / (2.0 * STEP)));
+        lx[j] = (cp - cm) / (2.0 * STEP);
+    }
+    let mut fu = SMatrix::<f64, NX, NU>::zeros();
+    let mut lu = SVector::<f64, NU>::zeros();
+    for j in 0..NU {
+        let mut e = SVector::<f64, NU>::zeros();
+        e[j] = STEP;
+        let (xp, cp) = eval(&x, &(u + e));
+        let (xm, cm) = eval(&x, &(u - e));
+        fu.set_column(j, &((xp - xm) / (2.0 * STEP)));
+        lu[j] = (cp - cm) / (2.0 * STEP);
+    }
+    close(&d.fx, &fx, 1e-6, "Fx");
+    close(&d.fu, &fu, 1e-6, "Fu");
+    close(&d.lx, &lx, 1e-6, "Lx");
+    close(&d.lu, &lu, 1e-6, "Lu");
 }
 
 #[test]
 fn action_model_derivatives_match_central_differences() {
     for integrator in [Integrator::SemiImplicitEuler, Integrator::ExplicitEuler] {
         for seed in [0.0, 1.0, 2.5] {
-            let m = running(integrator);
-            let mut data = m.create_data();
             let (x, u) = point(seed);
-            let mut d = ActionDerivatives::zeros();
-            m.calc(&mut data, &x, &u).unwrap();
-            m.calc_diff(&mut data, &x, &u, &mut d).unwrap();
-            let mut eval =
-                |x: &SVector<f64, NX>, u: &SVector<f64, NU>| m.calc(&mut data, x, u).unwrap();
-            let mut fx = SMatrix::<f64, NX, NX>::zeros();
-            let mut lx = SVector::<f64, NX>::zeros();
-            for j in 0..NX {
-                let mut e = SVector::<f64, NX>::zeros();
-                e[j] = STEP;
-                let (xp, cp) = eval(&(x + e), &u);
-                let (xm, cm) = eval(&(x - e), &u);
-                fx.set_column(j, &((xp - xm) / (2.0 * STEP)));
-                lx[j] = (cp - cm) / (2.0 * STEP);
-            }
-            let mut fu = SMatrix::<f64, NX, NU>::zeros();
-            let mut lu = SVector::<f64, NU>::zeros();
-            for j in 0..NU {
-                let mut e = SVector::<f64, NU>::zeros();
-                e[j] = STEP;
-                let (xp, cp) = eval(&x, &(u + e));
-                let (xm, cm) = eval(&x, &(u - e));
-                fu.set_column(j, &((xp - xm) / (2.0 * STEP)));
-                lu[j] = (cp - cm) / (2.0 * STEP);
-            }
-            close(&d.fx, &fx, 1e-6, "Fx");
-            close(&d.fu, &fu, 1e-6, "Fu");
-            close(&d.lx, &lx, 1e-6, "Lx");
-            close(&d.lu, &lu, 1e-6, "Lu");
+            check_action_model(&running(integrator), x, u);
         }
     }
+}
+
+/// A node in contact with a spring–mass–damper environment whose every term is active (mass,
+/// inertia, damping, stiffness, an offset static force), tracking a moving reference.
+fn running_in_contact(integrator: Integrator) -> FreeFwdEuler<'static, AllCosts, NV, NX, NU> {
+    let (model, frame_id) = model();
+    let environment = SmdEnvironment::new(
+        7.0,
+        Vector3::new(0.05, 0.08, 0.03),
+        3.0,
+        40.0,
+        Vector3::new(1.0, -2.0, 60.0),
+        Vector3::new(0.02, 0.0, 0.05),
+    )
+    .unwrap();
+    let gains = PdGains::new(SVector::repeat(80.0), SVector::repeat(15.0)).unwrap();
+    let reference = FrameReference {
+        placement: Se3::new(
+            exp3(&Vector3::new(0.3, -0.2, 0.1)),
+            Vector3::new(0.8, 0.2, 0.7),
+        ),
+        twist: Motion::from_vector(&SVector::from_fn(|i, _| 0.1 * i as f64 - 0.2)),
+        acceleration: Motion::from_vector(&SVector::from_fn(|i, _| 0.3 - 0.1 * i as f64)),
+    };
+    FreeFwdEuler {
+        contact: Some(NodeContact {
+            model: EeContact {
+                model,
+                frame_id,
+                environment,
+                gains,
+            },
+            reference,
+        }),
+        ..running(integrator)
+    }
+}
+
+#[test]
+fn action_model_in_contact_derivatives_match_central_differences() {
+    for integrator in [Integrator::SemiImplicitEuler, Integrator::ExplicitEuler] {
+        for seed in [0.0, 1.0] {
+            let (x, u) = point(seed);
+            check_action_model(&running_in_contact(integrator), x, u);
+        }
+    }
+}
+
+/// The contact changes the dynamics: the same node without it steps elsewhere.
+#[test]
+fn contact_enters_the_dynamics() {
+    let (x, u) = point(0.5);
+    let free = running(Integrator::SemiImplicitEuler);
+    let touching = running_in_contact(Integrator::SemiImplicitEuler);
+    let (next_free, _) = free.calc(&mut free.create_data(), &x, &u).unwrap();
+    let (next_touching, _) = touching.calc(&mut touching.create_data(), &x, &u).unwrap();
+    assert!((next_free - next_touching).amax() > 1e-4);
 }
 
 /// End-effector kinematics (placement and Jacobian) at `x`.

@@ -245,6 +245,7 @@ mod tests {
             integrator: Integrator::SemiImplicitEuler,
             costs: (placement(Se3::IDENTITY),),
             bounds: None,
+            contact: None,
         };
         let mut data = Box::new(m.create_data());
         let u = SVector::<f64, NU>::zeros();
@@ -447,6 +448,7 @@ mod tests {
                 velocity(ReferenceFrame::LocalWorldAligned, TARGET_TWIST),
             ),
             bounds: None,
+            contact: None,
         };
         let nodes = [node(0), node(3)];
         let mut data = Box::new(nodes[0].create_data());

@@ -3,6 +3,11 @@
 //! start of the interval and scaled by `dt` (Crocoddyl's
 //! `IntegratedActionModelEuler(DifferentialActionModelFreeFwdDynamics)`); derivatives from
 //! the analytical ABA derivatives (Carpentier & Mansard, RSS 2018).
+//!
+//! A node may carry a [`NodeContact`]: the spring–mass–damper environment of the paper's
+//! eq. (3) at the end effector, whose wrench enters the dynamics as an external force
+//! (`M q̈ + C v + g = τ − J_eeᵀ λ_c`, the paper's eq. (2); [`crate::contact`] gives the sign), with
+//! its contribution to `∂q̈/∂(q, v)` from [`EeContact::add_forward_dynamics_derivatives`].
 
 use nalgebra::{SMatrix, SVector};
 
@@ -11,9 +16,10 @@ use super::action::{
 };
 use super::cost::{Cost, CostInput, FrameKinematics};
 use crate::algorithms::{
-    Error, ReferenceFrame, aba, aba_derivatives, forward_kinematics, frame_jacobian,
-    frame_placement,
+    Error, ReferenceFrame, aba, aba_derivatives, aba_derivatives_fext, aba_fext,
+    forward_kinematics, frame_jacobian, frame_placement,
 };
+use crate::contact::{EeContact, Error as ContactError, FrameReference};
 use crate::multibody::{Data, Model};
 
 /// The time-stepping scheme.
@@ -40,6 +46,27 @@ impl From<Error> for ModelError {
             Error::UnknownFrame => ModelError::UnknownFrame,
         }
     }
+}
+
+impl From<ContactError> for ModelError {
+    fn from(e: ContactError) -> Self {
+        match e {
+            ContactError::InvalidParameter => ModelError::InvalidContact,
+            ContactError::NonFinite => ModelError::NonFinite,
+            ContactError::Algorithm(e) => e.into(),
+        }
+    }
+}
+
+/// The contact of a running node: the environment at the end effector (eq. 3, with the PD
+/// surrogate of eq. 4 for `ẍ_ee`) and the end-effector reference at this node, which the
+/// surrogate and the stiffness term `K_env e` track.
+#[derive(Clone, Copy, Debug)]
+pub struct NodeContact<'m, const NV: usize> {
+    /// The environment model and the frame it acts at.
+    pub model: EeContact<'m, NV>,
+    /// The end-effector reference at this node.
+    pub reference: FrameReference,
 }
 
 fn split<const NV: usize, const NX: usize>(
@@ -96,6 +123,47 @@ pub struct FreeFwdEuler<'m, C, const NV: usize, const NX: usize, const NU: usize
     pub costs: C,
     /// Torque bounds (used by BoxFDDP).
     pub bounds: Option<ControlBounds<NU>>,
+    /// The end-effector contact, if any (`None`: free motion, `λ_c = 0`).
+    pub contact: Option<NodeContact<'m, NV>>,
+}
+
+impl<C, const NV: usize, const NX: usize, const NU: usize> FreeFwdEuler<'_, C, NV, NX, NU> {
+    /// `q̈ = ABA(q, v, τ, fext)` with the contact's external force, in `data.ddq`.
+    fn forward_dynamics(
+        &self,
+        data: &mut Data<NV>,
+        q: &SVector<f64, NV>,
+        v: &SVector<f64, NV>,
+        tau: &SVector<f64, NV>,
+    ) -> Result<SVector<f64, NV>, ModelError> {
+        Ok(match &self.contact {
+            None => *aba(self.model, data, q, v, tau),
+            Some(c) => {
+                let (_, fext) = c.model.calc(data, q, v, &c.reference)?;
+                *aba_fext(self.model, data, q, v, tau, &fext)
+            }
+        })
+    }
+
+    /// `∂q̈/∂(q, v, τ)` into `data.ddq_dq`, `data.ddq_dv`, `data.minv`, contact included.
+    fn forward_dynamics_derivatives(
+        &self,
+        data: &mut Data<NV>,
+        q: &SVector<f64, NV>,
+        v: &SVector<f64, NV>,
+        tau: &SVector<f64, NV>,
+    ) -> Result<(), ModelError> {
+        match &self.contact {
+            None => aba_derivatives(self.model, data, q, v, tau)?,
+            Some(c) => {
+                let (_, fext) = c.model.calc(data, q, v, &c.reference)?;
+                aba_derivatives_fext(self.model, data, q, v, tau, &fext)?;
+                c.model
+                    .add_forward_dynamics_derivatives(data, &c.reference)?;
+            }
+        }
+        Ok(())
+    }
 }
 
 impl<C, const NV: usize, const NX: usize, const NU: usize> ActionModel<NX, NU>
@@ -123,7 +191,7 @@ where
         finite(u)?;
         let (q, v) = split::<NV, NX>(x);
         let tau = SVector::<f64, NV>::from_fn(|i, _| u[i]);
-        let a = *aba(self.model, &mut data.multibody, &q, &v, &tau);
+        let a = self.forward_dynamics(&mut data.multibody, &q, &v, &tau)?;
         finite(&a)?;
         update_frame(self.model, data, self.frame_id)?;
         let cost = self.dt
@@ -157,7 +225,7 @@ where
     ) -> Result<(), ModelError> {
         let (q, v) = split::<NV, NX>(x);
         let tau = SVector::<f64, NV>::from_fn(|i, _| u[i]);
-        aba_derivatives(self.model, &mut data.multibody, &q, &v, &tau)?;
+        self.forward_dynamics_derivatives(&mut data.multibody, &q, &v, &tau)?;
         data.frame.jacobian = *frame_jacobian(
             self.model,
             &mut data.multibody,

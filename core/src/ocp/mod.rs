@@ -18,7 +18,7 @@ pub use cost::{
     StateRegularisation,
 };
 pub use frame_costs::{FramePlacement, FrameVelocity};
-pub use free_fwd::{FreeFwdData, FreeFwdEuler, Integrator, TerminalCosts};
+pub use free_fwd::{FreeFwdData, FreeFwdEuler, Integrator, NodeContact, TerminalCosts};
 pub use lq::{ActionModelLq, TerminalCostLq};
 pub use problem::{Problem, ProblemError};
 pub use reaching::{Reaching, ReachingCosts, ReachingTerminalCosts};

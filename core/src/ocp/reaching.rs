@@ -75,6 +75,7 @@ impl<const NX: usize, const NU: usize> Reaching<NX, NU> {
                 },
             ),
             bounds: Some(self.bounds),
+            contact: None,
         }
     }
 

@@ -19,6 +19,7 @@ extern crate std;
 pub mod adapt;
 pub mod algorithms;
 pub mod contact;
+pub mod controller;
 pub mod drive;
 pub mod gmm;
 pub mod multibody;

@@ -7,7 +7,9 @@
 //! - [`SingleGmm`] — lgmmMPC, one mixture over all tasks' data predicting the parameters by GMR;
 //! - [`GmlMpc`] — gmL-MPC, the hierarchical estimator of section II-C/D: task selection by the
 //!   windowed GMM_B log-likelihoods (eq. 6), likelihood-weighted damping and stiffness (eq. 7),
-//!   and the GMR update of mass, inertia and static force from the selected task's GMM_A (eq. 8).
+//!   and the GMR update of mass, inertia and static force from the selected task's GMM_A (eq. 8);
+//!
+//! and [`Fixed`], a known environment (the oracle of the closed-loop checks).
 //!
 //! The controller calls [`Estimator::update`] once per tick with the current [`Observation`] and
 //! hands [`Estimate::environment`] to the MPC. Every estimate is finite and within the
@@ -39,6 +41,7 @@
 //! ```
 
 mod adaptive_control;
+mod fixed;
 mod gml_mpc;
 mod params;
 mod single_gmm;
@@ -47,6 +50,7 @@ mod standard;
 mod test_mixtures;
 
 pub use adaptive_control::{AdaptiveControl, AdaptiveGains};
+pub use fixed::Fixed;
 pub use gml_mpc::{GmlMpc, GmlMpcConfig, Selection, Task, TaskModel};
 pub use params::{Bounds, ParamMap, Params, Update};
 pub use single_gmm::SingleGmm;

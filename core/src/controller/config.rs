@@ -1,0 +1,159 @@
+//! The numbers that define a controller: cost weights, the PD gains of eq. (4), torque limits,
+//! time steps, iteration bounds, measurement plausibility limits and the task-error columns the
+//! estimator observes.
+
+use core::fmt;
+
+use nalgebra::{SVector, Vector6};
+
+use super::measurement::JumpLimits;
+use super::task_errors::ErrorColumns;
+use crate::contact::PdGains;
+use crate::multibody::Model;
+use crate::ocp::{ControlBounds, ProblemError};
+
+/// Weights of the tracking costs (each `weight · ½ Σ_j w_j r_j²`; running terms are scaled by
+/// the node's `dt`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Weights<const NV: usize> {
+    /// Weight of the running state regularisation toward `x_d`.
+    pub state: f64,
+    /// Activation weights of the state regularisation on `q` (running and terminal).
+    pub state_q: SVector<f64, NV>,
+    /// Activation weights of the state regularisation on `v` (running and terminal).
+    pub state_v: SVector<f64, NV>,
+    /// Weight of the control regularisation toward the torque that holds the reference at rest
+    /// against gravity and the estimated environment.
+    pub control: f64,
+    /// Weight of the running end-effector placement cost (log6 error to the reference).
+    pub ee_placement: f64,
+    /// Activation weights of the placement cost (linear, then angular; running and terminal).
+    pub ee_activation: Vector6<f64>,
+    /// Weight of the terminal state regularisation.
+    pub terminal_state: f64,
+    /// Weight of the terminal end-effector placement cost.
+    pub terminal_ee_placement: f64,
+}
+
+impl<const NV: usize> Weights<NV> {
+    fn is_valid(&self) -> bool {
+        let ok = |w: &f64| w.is_finite() && *w >= 0.0;
+        [
+            self.state,
+            self.control,
+            self.ee_placement,
+            self.terminal_state,
+            self.terminal_ee_placement,
+        ]
+        .iter()
+        .chain(self.state_q.iter())
+        .chain(self.state_v.iter())
+        .chain(self.ee_activation.iter())
+        .all(ok)
+            // The control term makes every Quu positive definite.
+            && self.control > 0.0
+    }
+}
+
+/// Everything a [`Controller`](super::Controller) is built from; `EX` is the number of
+/// task-error columns the estimator observes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Config<const NV: usize, const EX: usize> {
+    /// Cost weights.
+    pub weights: Weights<NV>,
+    /// Gains of the PD surrogate of eq. (4) in the contact model (and of the acceleration the
+    /// estimators see).
+    pub gains: PdGains,
+    /// Torque limits: BoxFDDP keeps the plan within them and the output is clamped to them.
+    pub torque_limits: ControlBounds<NV>,
+    /// Time step of the horizon's nodes (s).
+    pub node_dt: f64,
+    /// Controller period (s), the time step of the estimator's update.
+    pub period: f64,
+    /// Solver iterations per tick from a warm start (≥ 1).
+    pub max_iterations: usize,
+    /// Solver iterations of a cold start: the first tick and the first after a fault (≥ 1).
+    pub cold_iterations: usize,
+    /// Plausibility limits between consecutive measurements.
+    pub jump: JumpLimits,
+    /// The task-error columns the estimator observes.
+    pub columns: ErrorColumns<EX>,
+}
+
+impl<const NV: usize, const EX: usize> Config<NV, EX> {
+    /// The torque limits `±effort` of the model's joints.
+    pub fn effort_limits(model: &Model<NV>) -> ControlBounds<NV> {
+        let effort = SVector::<f64, NV>::from_fn(|i, _| model.joints[i].limits.effort);
+        ControlBounds {
+            lower: -effort,
+            upper: effort,
+        }
+    }
+
+    /// Checks every field; the first problem found.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if !self.weights.is_valid() {
+            return Err(ConfigError::Weights);
+        }
+        PdGains::new(self.gains.kp, self.gains.kd).map_err(|_| ConfigError::Gains)?;
+        let b = &self.torque_limits;
+        let finite = b.lower.iter().chain(b.upper.iter()).all(|x| x.is_finite());
+        if !(b.is_valid() && finite && b.contains(&SVector::zeros())) {
+            return Err(ConfigError::TorqueLimits);
+        }
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        if !(positive(self.node_dt) && positive(self.period)) {
+            return Err(ConfigError::TimeStep);
+        }
+        if self.max_iterations == 0 || self.cold_iterations == 0 {
+            return Err(ConfigError::Iterations);
+        }
+        if !self.jump.is_valid() {
+            return Err(ConfigError::JumpLimits);
+        }
+        Ok(())
+    }
+}
+
+/// Why a controller could not be built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ConfigError {
+    /// A weight is negative or non-finite, or the control weight is not positive.
+    Weights,
+    /// A PD gain is not finite and positive.
+    Gains,
+    /// Torque limits are non-finite, disordered, or exclude zero.
+    TorqueLimits,
+    /// The node step or the period is not finite and positive.
+    TimeStep,
+    /// An iteration bound is zero.
+    Iterations,
+    /// A jump limit is not positive.
+    JumpLimits,
+    /// The end-effector frame is not one of the model's frames.
+    UnknownFrame,
+    /// The solver settings are inconsistent.
+    SolverSettings,
+    /// The optimal-control problem could not be built.
+    Problem(ProblemError),
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ConfigError::Weights => {
+                f.write_str("cost weights must be finite and ≥ 0, the control weight > 0")
+            }
+            ConfigError::Gains => f.write_str("PD gains must be finite and > 0"),
+            ConfigError::TorqueLimits => {
+                f.write_str("torque limits must be finite, ordered and contain zero")
+            }
+            ConfigError::TimeStep => f.write_str("node step and period must be finite and > 0"),
+            ConfigError::Iterations => f.write_str("iteration bounds must be at least 1"),
+            ConfigError::JumpLimits => f.write_str("jump limits must be > 0"),
+            ConfigError::UnknownFrame => f.write_str("the end-effector frame is not in the model"),
+            ConfigError::SolverSettings => f.write_str("inconsistent solver settings"),
+            ConfigError::Problem(e) => write!(f, "optimal-control problem: {e}"),
+        }
+    }
+}

@@ -1,0 +1,288 @@
+//! The tick on `MOBILE_IIWA14`: torques within the limits for any finite measurement, the safe
+//! command and its fault for NaN, jumps and a failing estimator, and the oracle's first torque
+//! equal to gravity compensation of robot plus payload (the wrench enters with the right sign).
+
+use std::boxed::Box;
+
+use nalgebra::{SVector, Vector3, Vector6};
+use proptest::prelude::*;
+
+use super::*;
+use crate::adapt::{Bounds, Error as EstimatorError, Estimate, Estimator, Fixed, Observation};
+use crate::adapt::{Params, Standard};
+use crate::algorithms::{ReferenceFrame, frame_jacobian, generalized_gravity};
+use crate::contact::PdGains;
+use crate::multibody::Data;
+use crate::robots::MOBILE_IIWA14;
+
+const NV: usize = 10;
+const NX: usize = 20;
+const EX: usize = 6;
+const H: usize = 5;
+
+type Ctrl<E> = Controller<'static, E, NV, NX, EX, H>;
+
+fn q_home() -> SVector<f64, NV> {
+    SVector::from_column_slice(&[0.1, -0.2, 0.3, 0.0, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0])
+}
+
+fn ee() -> usize {
+    MOBILE_IIWA14.frame_index("ee").unwrap()
+}
+
+fn config() -> Config<NV, EX> {
+    Config {
+        weights: Weights {
+            state: 1.0,
+            state_q: SVector::repeat(10.0),
+            state_v: SVector::repeat(1.0),
+            control: 1e-3,
+            ee_placement: 100.0,
+            ee_activation: Vector6::repeat(1.0),
+            terminal_state: 10.0,
+            terminal_ee_placement: 1000.0,
+        },
+        gains: PdGains::new(Vector6::repeat(100.0), Vector6::repeat(20.0)).unwrap(),
+        torque_limits: Config::<NV, EX>::effort_limits(&MOBILE_IIWA14),
+        node_dt: 0.02,
+        period: 1.0 / 150.0,
+        max_iterations: 1,
+        cold_iterations: 1,
+        jump: JumpLimits {
+            position: 0.1,
+            velocity: 2.0,
+        },
+        columns: ErrorColumns::new([0, 1, 2, 15, 16, 17]).unwrap(),
+    }
+}
+
+fn controller<E: Estimator<EX>>(config: Config<NV, EX>, estimator: E) -> Box<Ctrl<E>> {
+    Box::new(Controller::new(&MOBILE_IIWA14, ee(), config, estimator).unwrap())
+}
+
+fn hold(q: &SVector<f64, NV>) -> NodeReference<NV> {
+    NodeReference::hold(&MOBILE_IIWA14, &mut Box::new(Data::new()), ee(), q).unwrap()
+}
+
+fn at_rest(q: SVector<f64, NV>, t: f64) -> Measurement<NV> {
+    Measurement {
+        q,
+        v: SVector::zeros(),
+        t,
+    }
+}
+
+fn gravity(q: &SVector<f64, NV>) -> SVector<f64, NV> {
+    *generalized_gravity(&MOBILE_IIWA14, &mut Box::new(Data::new()), q)
+}
+
+#[test]
+fn task_errors_have_the_documented_layout() {
+    assert_eq!(E_X_NAMES.len(), E_X_LEN);
+    assert_eq!(ErrorColumns::ALL.names(), E_X_NAMES);
+    assert_eq!(E_X_NAMES[14], "base_yaw");
+    assert!(ErrorColumns::new([18]).is_err());
+    // The base 0.05 m behind in x, 0.1 rad behind in yaw, moving at 0.2 m/s too slowly in y.
+    let q = q_home();
+    let mut reference = hold(&q);
+    reference.q[0] += 0.05;
+    reference.q[2] += 0.1 - 2.0 * core::f64::consts::PI;
+    reference.v[1] = 0.2;
+    let mut c = controller(config(), Standard);
+    let out = c.step(&at_rest(q, 0.0), &reference);
+    let e = out.status.task_errors.0;
+    assert!((e[12] - 0.05).abs() < 1e-12 && e[13] == 0.0, "{e:?}");
+    assert!((e[14] - 0.1).abs() < 1e-12, "yaw wrapped: {}", e[14]);
+    assert!((e[16] - 0.2).abs() < 1e-12 && e[15] == 0.0 && e[17] == 0.0);
+    // The end effector is where the reference says: no pose or twist error.
+    assert!(e[..12].iter().all(|x| x.abs() < 1e-12), "{e:?}");
+}
+
+#[test]
+fn non_finite_measurements_give_the_safe_command() {
+    let mut c = controller(config(), Standard);
+    let reference = hold(&q_home());
+    let limits = config().torque_limits;
+    let mut m = at_rest(q_home(), 0.0);
+    m.v[4] = f64::NAN;
+    let out = c.step(&m, &reference);
+    assert_eq!(out.status.fault, Some(Fault::NonFiniteMeasurement));
+    assert_eq!(out.tau, limits.clamp(&gravity(&m.q)));
+    m.v[4] = 0.0;
+    m.q[6] = f64::INFINITY;
+    let out = c.step(&m, &reference);
+    assert_eq!(out.status.fault, Some(Fault::NonFiniteMeasurement));
+    assert_eq!(
+        out.tau,
+        SVector::<f64, NV>::zeros(),
+        "no gravity compensation without q"
+    );
+    m.q[6] = -1.4;
+    m.t = f64::NAN;
+    assert_eq!(
+        c.step(&m, &reference).status.fault,
+        Some(Fault::NonFiniteMeasurement)
+    );
+    let counters = c.step(&at_rest(q_home(), 0.0), &reference).status.counters;
+    assert_eq!(counters.rejected_measurements, 3);
+    assert_eq!((counters.faults, counters.ticks), (3, 4));
+}
+
+#[test]
+fn an_absurd_jump_gives_the_safe_command_at_the_last_believed_state() {
+    let mut c = controller(config(), Standard);
+    let q = q_home();
+    let reference = hold(&q);
+    assert_eq!(c.step(&at_rest(q, 0.0), &reference).status.fault, None);
+    let mut jumped = at_rest(q, 0.01);
+    jumped.q[4] += 1.0;
+    let out = c.step(&jumped, &reference);
+    assert_eq!(out.status.fault, Some(Fault::MeasurementJump));
+    assert_eq!(out.tau, config().torque_limits.clamp(&gravity(&q)));
+    let mut fast = at_rest(jumped.q, 0.02);
+    fast.v[0] = 3.0;
+    assert_eq!(
+        c.step(&fast, &reference).status.fault,
+        Some(Fault::MeasurementJump)
+    );
+    // The jumped reading is believed from the next tick on (a persistent change, not a spike).
+    let out = c.step(&Measurement { t: 0.03, ..fast }, &reference);
+    assert_eq!(out.status.fault, None);
+}
+
+/// An estimator that refuses every update.
+struct Failing;
+
+impl Estimator<EX> for Failing {
+    fn update(&mut self, _: &Observation<EX>, _: f64) -> Result<Estimate, EstimatorError> {
+        Err(EstimatorError::InvalidTimeStep)
+    }
+    fn estimate(&self) -> Estimate {
+        Standard::ESTIMATE
+    }
+    fn reset(&mut self) {}
+}
+
+#[test]
+fn estimator_failure_gives_the_safe_command() {
+    let mut c = controller(config(), Failing);
+    let q = q_home();
+    let out = c.step(&at_rest(q, 0.0), &hold(&q));
+    assert_eq!(
+        out.status.fault,
+        Some(Fault::Estimator(EstimatorError::InvalidTimeStep))
+    );
+    assert_eq!(out.tau, config().torque_limits.clamp(&gravity(&q)));
+    assert_eq!(out.status.counters.estimator_failures, 1);
+    assert_eq!(out.status.solver, None);
+}
+
+#[test]
+fn non_finite_reference_gives_the_safe_command() {
+    let mut c = controller(config(), Standard);
+    let mut reference = hold(&q_home());
+    reference.ee.twist.linear.x = f64::NAN;
+    let out = c.step(&at_rest(q_home(), 0.0), &reference);
+    assert_eq!(out.status.fault, Some(Fault::NonFiniteReference));
+}
+
+#[test]
+fn bad_configurations_are_refused() {
+    let mut bad = config();
+    bad.weights.control = 0.0;
+    let build = |c: Config<NV, EX>| {
+        Controller::<_, NV, NX, EX, H>::new(&MOBILE_IIWA14, ee(), c, Standard)
+            .map(|_| ())
+            .err()
+    };
+    assert_eq!(build(bad), Some(ConfigError::Weights));
+    let mut bad = config();
+    bad.torque_limits.lower[3] = 1.0;
+    assert_eq!(build(bad), Some(ConfigError::TorqueLimits));
+    let mut bad = config();
+    bad.node_dt = f64::NAN;
+    assert_eq!(build(bad), Some(ConfigError::TimeStep));
+    let mut bad = config();
+    bad.max_iterations = 0;
+    assert_eq!(build(bad), Some(ConfigError::Iterations));
+    let mut bad = config();
+    bad.gains.kd[2] = -1.0;
+    assert_eq!(build(bad), Some(ConfigError::Gains));
+    let c = Controller::<_, NV, NX, EX, H>::new(&MOBILE_IIWA14, 999, config(), Standard);
+    assert_eq!(c.map(|_| ()).err(), Some(ConfigError::UnknownFrame));
+}
+
+/// With the true payload handed to the controller, the plan at rest on the reference holds the
+/// robot and the payload: `τ₀ = g(q) + J_linᵀ (0, 0, m g)`, computed here independently of the
+/// contact model. A wrench of the wrong sign would need the opposite correction.
+#[test]
+fn oracle_torque_is_gravity_compensation_of_robot_and_payload() {
+    let mass = 5.0;
+    let payload = Params {
+        mass,
+        inertia: [0.01; 3],
+        static_force: [0.0, 0.0, mass * 9.81],
+        ..Params::ZERO
+    };
+    let oracle = Fixed::new(payload, Vector3::zeros(), &Bounds::DEFAULT).unwrap();
+    let mut cfg = config();
+    cfg.cold_iterations = 50;
+    let mut c = controller(cfg, oracle);
+    let q = q_home();
+    let reference = hold(&q);
+    let mut data = Box::new(Data::new());
+    let j = *frame_jacobian(
+        &MOBILE_IIWA14,
+        &mut data,
+        &q,
+        ee(),
+        ReferenceFrame::LocalWorldAligned,
+    )
+    .unwrap();
+    let lift = Vector6::new(0.0, 0.0, mass * 9.81, 0.0, 0.0, 0.0);
+    let expected = gravity(&q) + j.transpose() * lift;
+    for tick in 0..3 {
+        let out = c.step(&at_rest(q, tick as f64 / 150.0), &reference);
+        assert_eq!(out.status.fault, None);
+        let err = (out.tau - expected).amax();
+        assert!(err < 1e-6, "tick {tick}: {} vs {}", out.tau, expected);
+        assert_eq!(out.status.estimate.params, payload);
+    }
+    // The payload's share is large: robot-only gravity compensation is far from it.
+    assert!((gravity(&q) - expected).amax() > 5.0);
+    let mut standard = controller(cfg, Standard);
+    let out = standard.step(&at_rest(q, 0.0), &reference);
+    assert!((out.tau - gravity(&q)).amax() < 1e-6);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// Whatever finite state is measured, with tight limits, the torque is finite and within
+    /// them, and the tick does not panic.
+    #[test]
+    fn torques_stay_within_the_limits(
+        q in proptest::collection::vec(-3.0..3.0f64, NV),
+        v in proptest::collection::vec(-4.0..4.0f64, NV),
+        dq in proptest::collection::vec(-0.05..0.05f64, NV),
+        t in 0.0..100.0f64,
+        limit in 1.0..30.0f64,
+    ) {
+        let mut cfg = config();
+        cfg.torque_limits.lower = SVector::repeat(-limit);
+        cfg.torque_limits.upper = SVector::repeat(limit);
+        cfg.jump = JumpLimits::NONE;
+        let payload = Params { mass: 3.0, static_force: [0.0, 0.0, 30.0], ..Params::ZERO };
+        let oracle = Fixed::new(payload, Vector3::zeros(), &Bounds::DEFAULT).unwrap();
+        let mut c = controller(cfg, oracle);
+        let reference = hold(&q_home());
+        let q = SVector::from_column_slice(&q);
+        let v = SVector::from_column_slice(&v);
+        for k in 0..2 {
+            let m = Measurement { q: q + SVector::from_column_slice(&dq) * k as f64, v, t };
+            let out = c.step(&m, &reference);
+            prop_assert!(out.tau.iter().all(|x| x.is_finite()));
+            prop_assert!(cfg.torque_limits.contains(&out.tau), "{}", out.tau);
+        }
+    }
+}

@@ -1,0 +1,406 @@
+//! [`Controller`]: one control tick, measurement and reference in, torque out.
+
+use nalgebra::SVector;
+
+use super::config::{Config, ConfigError};
+use super::measurement::Measurement;
+use super::reference::{NodeReference, Reference};
+use super::safe::safe_command;
+use super::status::{Counters, Fault, Status, TickTimes};
+use super::task_errors::TaskErrors;
+use crate::adapt::{EeMotion, Estimator, Observation};
+use crate::algorithms::{forward_kinematics_acc, generalized_gravity, rnea_fext};
+use crate::contact::{EeContact, Error as ContactError, FrameErrors, FrameState, SmdEnvironment};
+use crate::multibody::{Data, Model};
+use crate::ocp::{
+    ControlRegularisation, FramePlacement, FreeFwdEuler, Integrator, NodeContact, Problem,
+    StateRegularisation, TerminalCosts,
+};
+use crate::solver::{BoxFddp, Clock, NoClock, Settings, Trajectory};
+
+/// Running costs of the tracking problem: state regularisation toward `x_d`, control
+/// regularisation toward the holding torque, end-effector placement toward its reference.
+pub type TrackingCosts<const NX: usize, const NU: usize> = (
+    StateRegularisation<NX>,
+    ControlRegularisation<NU>,
+    FramePlacement,
+);
+
+/// Terminal costs of the tracking problem: state regularisation and end-effector placement.
+pub type TerminalTrackingCosts<const NX: usize> = (StateRegularisation<NX>, FramePlacement);
+
+/// A running node of the controller's problem: forward dynamics with the contact wrench,
+/// semi-implicit Euler, [`TrackingCosts`], torque limits.
+pub type RunningNode<'m, const NV: usize, const NX: usize> =
+    FreeFwdEuler<'m, TrackingCosts<NX, NV>, NV, NX, NV>;
+
+/// The terminal node of the controller's problem.
+pub type TerminalNode<'m, const NV: usize, const NX: usize> =
+    TerminalCosts<'m, TerminalTrackingCosts<NX>, NV, NX>;
+
+/// The controller's optimal-control problem over `H` nodes.
+pub type TrackingProblem<'m, const NV: usize, const NX: usize, const H: usize> =
+    Problem<RunningNode<'m, NV, NX>, TerminalNode<'m, NV, NX>, NX, NV, H>;
+
+/// What a tick outputs: the torque to command and the report.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Command<const NV: usize> {
+    /// Joint torques (N·m, N for prismatic joints), within the torque limits.
+    pub tau: SVector<f64, NV>,
+    /// Fault, estimate, solver statistics, counters, timings.
+    pub status: Status,
+}
+
+/// The gmL-MPC controller (or any of its baselines, by the estimator `E`) on robot `model`
+/// with `NV` joints, `NX = 2·NV` states, `EX` observed task errors and a horizon of `H`
+/// nodes.
+///
+/// One [`step`](Self::step) per control period: checks the measurement, forms the task errors
+/// `e_x` and the end-effector motion, updates the estimator, puts the estimated environment's
+/// contact wrench (eq. 3, with the PD surrogate of eq. 4) and the sampled references into every
+/// node, warm-starts BoxFDDP from the previous solution shifted by one node, solves with a
+/// bounded number of iterations, and outputs `τ = u₀` (the measured state is `x₀`, so the
+/// feedback term `K₀ (x − x₀)` vanishes) clamped to the torque limits. Any failure gives the
+/// safe command (gravity compensation, see [`safe_command`](super::safe_command)) with a
+/// [`Fault`], and the next tick starts cold.
+///
+/// Every array is inside (about 1.9 MB at `NV = 10`, `H = 50`; 19 kB of multibody data and
+/// 17 kB of solver workspace per node), so keep it in a `Box` on a host and in a `static` on a
+/// microcontroller.
+pub struct Controller<'m, E, const NV: usize, const NX: usize, const EX: usize, const H: usize> {
+    model: &'m Model<NV>,
+    frame_id: usize,
+    config: Config<NV, EX>,
+    estimator: E,
+    problem: TrackingProblem<'m, NV, NX, H>,
+    solver: BoxFddp<NX, NV, H>,
+    data: Data<NV>,
+    previous: Option<Measurement<NV>>,
+    warm: bool,
+    counters: Counters,
+}
+
+impl<'m, E, const NV: usize, const NX: usize, const EX: usize, const H: usize>
+    Controller<'m, E, NV, NX, EX, H>
+where
+    E: Estimator<EX>,
+{
+    /// A controller for the end-effector frame `frame_id` of `model`.
+    pub fn new(
+        model: &'m Model<NV>,
+        frame_id: usize,
+        config: Config<NV, EX>,
+        estimator: E,
+    ) -> Result<Self, ConfigError> {
+        const { assert!(NX == 2 * NV, "x = (q, v)") };
+        config.validate()?;
+        model
+            .frames
+            .get(frame_id)
+            .ok_or(ConfigError::UnknownFrame)?;
+        let w = &config.weights;
+        let activation = SVector::<f64, NX>::from_fn(|i, _| {
+            if i < NV {
+                w.state_q[i]
+            } else {
+                w.state_v[i - NV]
+            }
+        });
+        let state = |weight| StateRegularisation {
+            weight,
+            reference: SVector::zeros(),
+            activation,
+        };
+        let placement = |weight| FramePlacement {
+            weight,
+            reference: crate::spatial::Se3::IDENTITY,
+            activation: w.ee_activation,
+        };
+        let running = FreeFwdEuler {
+            model,
+            frame_id,
+            dt: config.node_dt,
+            integrator: Integrator::SemiImplicitEuler,
+            costs: (
+                state(w.state),
+                ControlRegularisation {
+                    weight: w.control,
+                    reference: SVector::zeros(),
+                },
+                placement(w.ee_placement),
+            ),
+            bounds: Some(config.torque_limits),
+            contact: None,
+        };
+        let terminal = TerminalCosts {
+            model,
+            frame_id,
+            costs: (state(w.terminal_state), placement(w.terminal_ee_placement)),
+        };
+        let problem =
+            Problem::new(SVector::zeros(), [running; H], terminal).map_err(ConfigError::Problem)?;
+        let solver = BoxFddp::with_settings(Settings::box_fddp());
+        if !solver.settings.is_valid() {
+            return Err(ConfigError::SolverSettings);
+        }
+        Ok(Controller {
+            model,
+            frame_id,
+            config,
+            estimator,
+            problem,
+            solver,
+            data: Data::new(),
+            previous: None,
+            warm: false,
+            counters: Counters::default(),
+        })
+    }
+
+    /// One tick (no timings); see [`step_with_clock`](Self::step_with_clock).
+    pub fn step<R: Reference<NV>>(
+        &mut self,
+        measurement: &Measurement<NV>,
+        reference: &R,
+    ) -> Command<NV> {
+        self.step_with_clock(measurement, reference, &NoClock)
+    }
+
+    /// One tick, its parts timed by `clock`: the torque to command now and the report. Never
+    /// panics; every failure gives the safe command and a [`Fault`].
+    pub fn step_with_clock<R: Reference<NV>, C: Clock>(
+        &mut self,
+        measurement: &Measurement<NV>,
+        reference: &R,
+        clock: &C,
+    ) -> Command<NV> {
+        let start = clock.now_ns();
+        let mut time = TickTimes::default();
+        let mut task_errors = TaskErrors::ZERO;
+        let mut stats = None;
+        let result = self.tick(
+            measurement,
+            reference,
+            clock,
+            &mut time,
+            &mut task_errors,
+            &mut stats,
+        );
+        self.counters.ticks += 1;
+        let (tau, fault, estimate) = match result {
+            Ok((tau, estimate)) => (tau, None, estimate),
+            Err(fault) => {
+                self.warm = false;
+                self.counters.faults += 1;
+                match fault {
+                    Fault::NonFiniteMeasurement | Fault::MeasurementJump => {
+                        self.counters.rejected_measurements += 1
+                    }
+                    Fault::Estimator(_) => self.counters.estimator_failures += 1,
+                    Fault::Solver(_) | Fault::NonFiniteCommand => {
+                        self.counters.solver_failures += 1
+                    }
+                    Fault::NonFiniteReference | Fault::TaskErrors(_) => {}
+                }
+                // After a jump the new reading is suspect: hold the last believed one.
+                let q = match fault {
+                    Fault::MeasurementJump => self.previous.as_ref().map(|m| &m.q),
+                    _ => Some(&measurement.q),
+                };
+                let tau = safe_command(self.model, &mut self.data, q, &self.config.torque_limits);
+                (tau, Some(fault), self.estimator.estimate())
+            }
+        };
+        if measurement.is_finite() {
+            self.previous = Some(*measurement);
+        }
+        self.counters.rejected_estimates = estimate.status.rejected;
+        time.total_ns = clock.now_ns().saturating_sub(start);
+        Command {
+            tau,
+            status: Status {
+                fault,
+                estimate,
+                solver: stats,
+                task_errors,
+                counters: self.counters,
+                time,
+            },
+        }
+    }
+
+    /// The tick proper; `Err` is the fault that makes it give the safe command.
+    fn tick<R: Reference<NV>, C: Clock>(
+        &mut self,
+        m: &Measurement<NV>,
+        reference: &R,
+        clock: &C,
+        time: &mut TickTimes,
+        task_errors: &mut TaskErrors,
+        stats: &mut Option<crate::solver::Stats>,
+    ) -> Result<(SVector<f64, NV>, crate::adapt::Estimate), Fault> {
+        let t0 = clock.now_ns();
+        if !m.is_finite() {
+            return Err(Fault::NonFiniteMeasurement);
+        }
+        if let Some(previous) = &self.previous
+            && !self.config.jump.accepts(previous, m)
+        {
+            return Err(Fault::MeasurementJump);
+        }
+        let now = reference.at(m.t);
+        if !now.is_finite() {
+            return Err(Fault::NonFiniteReference);
+        }
+        // Task errors and end-effector motion at the measured state.
+        forward_kinematics_acc(self.model, &mut self.data, &m.q, &m.v, &SVector::zeros());
+        let ee = FrameState::from_data(self.model, &self.data, self.frame_id)
+            .map_err(Fault::TaskErrors)?;
+        let errors = FrameErrors::new(&ee, &now.ee).map_err(Fault::TaskErrors)?;
+        *task_errors = TaskErrors::new(&errors, &now.q, &now.v, &m.q, &m.v);
+        let observation = Observation {
+            e_x: self.config.columns.select(task_errors),
+            ee: EeMotion {
+                pose_error: errors.pose,
+                twist_error: errors.twist,
+                twist: ee.twist.to_vector(),
+                acceleration: self.config.gains.acceleration(&now.ee, &errors),
+            },
+        };
+        let t1 = clock.now_ns();
+        time.errors_ns = t1.saturating_sub(t0);
+        let estimate = self
+            .estimator
+            .update(&observation, self.config.period)
+            .map_err(Fault::Estimator)?;
+        let t2 = clock.now_ns();
+        time.estimator_ns = t2.saturating_sub(t1);
+        // References and contact into the nodes.
+        let environment = estimate.environment;
+        let u_ref = self
+            .holding_torque(&environment, &now)
+            .map_err(Fault::TaskErrors)?;
+        let contact = |r: &NodeReference<NV>| {
+            (environment != SmdEnvironment::NONE).then_some(NodeContact {
+                model: EeContact {
+                    model: self.model,
+                    frame_id: self.frame_id,
+                    environment,
+                    gains: self.config.gains,
+                },
+                reference: r.ee,
+            })
+        };
+        let dt = self.config.node_dt;
+        for (k, node) in self.problem.running_mut().iter_mut().enumerate() {
+            let r = if k == 0 {
+                now
+            } else {
+                reference.at(m.t + k as f64 * dt)
+            };
+            if !r.is_finite() {
+                return Err(Fault::NonFiniteReference);
+            }
+            node.costs.0.reference = r.state();
+            node.costs.1.reference = u_ref;
+            node.costs.2.reference = r.ee.placement;
+            node.contact = contact(&r);
+        }
+        let r = reference.at(m.t + H as f64 * dt);
+        if !r.is_finite() {
+            return Err(Fault::NonFiniteReference);
+        }
+        let terminal = self.problem.terminal_mut();
+        terminal.costs.0.reference = r.state();
+        terminal.costs.1.reference = r.ee.placement;
+        // Warm start (or cold after a fault), bounded solve.
+        let x = m.state::<NX>();
+        self.problem
+            .set_x0(x)
+            .map_err(|_| Fault::NonFiniteMeasurement)?;
+        self.solver.settings.max_iter = if self.warm {
+            self.solver.shift();
+            self.config.max_iterations
+        } else {
+            self.solver.set_trajectory(&Trajectory::constant(x, u_ref));
+            self.config.cold_iterations
+        };
+        let solved = self
+            .solver
+            .solve_with(&mut self.problem, false, clock, &mut |_| {})
+            .map_err(Fault::Solver)?;
+        *stats = Some(solved);
+        time.solver_ns = clock.now_ns().saturating_sub(t2);
+        let u0 = self.solver.trajectory().us[0];
+        if !u0.iter().all(|u| u.is_finite()) {
+            return Err(Fault::NonFiniteCommand);
+        }
+        let tau = self.config.torque_limits.clamp(&u0);
+        if tau != u0 {
+            self.counters.torque_clamps += 1;
+        }
+        self.warm = true;
+        Ok((tau, estimate))
+    }
+
+    /// The torque that holds `r.q` at rest against gravity and the wrench of `environment`
+    /// there (the control regularisation's reference): `rnea(q_d, 0, 0, fext(λ_c))`, which is
+    /// `g(q_d) + Jᵀ λ_c`.
+    fn holding_torque(
+        &mut self,
+        environment: &SmdEnvironment,
+        r: &NodeReference<NV>,
+    ) -> Result<SVector<f64, NV>, ContactError> {
+        let zero = SVector::zeros();
+        let tau = if *environment == SmdEnvironment::NONE {
+            *generalized_gravity(self.model, &mut self.data, &r.q)
+        } else {
+            let contact = EeContact {
+                model: self.model,
+                frame_id: self.frame_id,
+                environment: *environment,
+                gains: self.config.gains,
+            };
+            let (_, fext) = contact.calc(&mut self.data, &r.q, &zero, &r.ee)?;
+            *rnea_fext(self.model, &mut self.data, &r.q, &zero, &zero, &fext)
+        };
+        if tau.iter().all(|x| x.is_finite()) {
+            Ok(tau)
+        } else {
+            Err(ContactError::NonFinite)
+        }
+    }
+
+    /// Forgets the previous measurement and solution (the next tick starts cold) and resets
+    /// the estimator; the counters keep counting.
+    pub fn reset(&mut self) {
+        self.previous = None;
+        self.warm = false;
+        self.estimator.reset();
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &Config<NV, EX> {
+        &self.config
+    }
+
+    /// The estimator.
+    pub fn estimator(&self) -> &E {
+        &self.estimator
+    }
+
+    /// The solver: the planned trajectory and the feedback gains of the last solve.
+    pub fn solver(&self) -> &BoxFddp<NX, NV, H> {
+        &self.solver
+    }
+
+    /// The optimal-control problem as the last tick set it up.
+    pub fn problem(&self) -> &TrackingProblem<'m, NV, NX, H> {
+        &self.problem
+    }
+
+    /// The counters.
+    pub fn counters(&self) -> &Counters {
+        &self.counters
+    }
+}

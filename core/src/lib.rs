@@ -3,7 +3,8 @@
 //! The allocation-free heart of gmL-MPC (Rakovitis & Mronga, "Gaussian Mixture Likelihood-based
 //! Adaptive MPC for Interactive Mobile Manipulators"): rigid-body dynamics and their analytical
 //! derivatives, the optimal-control problem and its FDDP/BoxFDDP solver, and the Gaussian-mixture
-//! evaluator that selects the task and predicts the environment, the estimators built on it, and the CiA 402 / CANopen codec
+//! evaluator that selects the task and predicts the environment, the estimators built on it, the
+//! controller tick that puts them together ([`controller`]), and the CiA 402 / CANopen codec
 //! through which it reaches the drives.
 //!
 //! `#![no_std]` without `alloc`; every size is a const generic; the hot path returns `Result`.

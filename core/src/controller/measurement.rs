@@ -30,6 +30,10 @@ impl<const NV: usize> Measurement<NV> {
 /// The largest change between two consecutive readings that is still believed: beyond it a
 /// reading is an absurd jump (a glitch of an encoder or of the bus) and the tick gives the safe
 /// command. `f64::INFINITY` disables a check.
+///
+/// A refused but finite reading still becomes the one the next is compared with: a one-tick
+/// spike costs two ticks of safe command (out and back), a persistent change is believed from
+/// the tick after it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JumpLimits {
     /// Largest `|q_i − q_i,previous|` of any joint (m or rad).

@@ -8,3 +8,4 @@
 
 pub mod ocp;
 pub mod plant;
+pub mod tasks;

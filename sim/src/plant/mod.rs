@@ -79,7 +79,7 @@ use gmlmpc_core::spatial::Force;
 use nalgebra::{SVector, Vector2, Vector3};
 
 use cube::Cube;
-use door::Door;
+pub(crate) use door::Door;
 use sensor::Sensor;
 
 /// Most substeps one [`Plant::step`] takes (a longer hold is refused, not run for hours).

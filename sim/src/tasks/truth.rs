@@ -1,0 +1,146 @@
+//! The true environment of a task in the controller's terms: the spring–mass–damper
+//! parameters of eq. (3) at the end effector, `a = [m, I, f_s]` and `b`, `κ` (section II-B),
+//! for the oracle controller and as the known parameters of training data.
+//!
+//! The plant simulates each environment exactly (a payload in the robot's inertia, a cube on a
+//! Coulomb floor, a door on a hinge); eq. (3) is a diagonal, isotropic model of it at the end
+//! effector, so the map below is the best the paper's parametrisation can say, not an exact
+//! equivalence:
+//!
+//! | environment | m (kg) | I (kg·m²) | b (kg/s) | κ (kg/s²) | f_s (N, world) |
+//! |---|---|---|---|---|---|
+//! | payload of mass m | m | m e²/6 (cube of edge e = 0.1 m about its centre) | 0 | 0 | −m g = (0, 0, m·9.81), at the cube's centre (0, 0, e/2) in `ee` axes |
+//! | cube of mass m, floor μ | m | 0 | 0 | 0 | μ m g along the push (the reference's base direction) |
+//! | door of mass m, hinge b, κ, floor μ | I_h / r² | 0 | b / r² | κ / r² | μ m g (W/2) / r along the handle's opening direction at half the goal angle |
+//!
+//! with `I_h = m (W²/3 + T²/12)` the leaf's inertia about the hinge and `r` the handle's
+//! distance from it: a hinge torque `τ` is a force `τ / r` at the handle, a hinge rate `θ̇` a
+//! handle speed `r θ̇`, so the rotational `I_h`, `b`, `κ` become `I_h / r²`, `b / r²`,
+//! `κ / r²` along the handle's path. Two approximations remain: eq. (3)'s stiffness acts on
+//! the end effector's tracking error, while the hinge spring acts on the opening angle (its
+//! force `κ θ / r` grows as the door opens and is not a constant `f_s`); and the door's floor
+//! friction turns with the leaf, while `f_s` is fixed (taken at half the goal angle).
+//! The cube's and door's `H_env` is isotropic (`m` on z too), though they only move in the
+//! plane; a payload's `λ_s` is exact at rest.
+
+use gmlmpc_core::adapt::Params;
+use nalgebra::Vector3;
+
+use crate::plant::{DOOR_WIDTH, Door, DoorGeometry, Environment, PAYLOAD_EDGE};
+
+/// The SMD parameters of an environment at the end effector and where `f_s` acts
+/// (end-effector axes).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrueEnvironment {
+    /// `m, I, b, κ, f_s` as the estimators produce them.
+    pub params: Params,
+    /// The point of application of `f_s` relative to the end effector, `ee` axes (m).
+    pub static_offset: Vector3<f64>,
+}
+
+/// The map of the [module](self) table. `gravity` is `|g|` (m/s²); `push_direction` the unit
+/// direction of the cube's motion in the world (x, y); `door` the door's geometry and
+/// `door_goal` the opening angle the task aims at (rad).
+pub fn true_environment(
+    environment: &Environment,
+    gravity: f64,
+    push_direction: [f64; 2],
+    door: &DoorGeometry,
+    door_goal: f64,
+) -> TrueEnvironment {
+    let none = TrueEnvironment {
+        params: Params::ZERO,
+        static_offset: Vector3::zeros(),
+    };
+    match *environment {
+        Environment::None => none,
+        Environment::Payload { mass } => TrueEnvironment {
+            params: Params {
+                mass,
+                inertia: [mass * PAYLOAD_EDGE * PAYLOAD_EDGE / 6.0; 3],
+                static_force: [0.0, 0.0, mass * gravity],
+                ..Params::ZERO
+            },
+            static_offset: Vector3::new(0.0, 0.0, PAYLOAD_EDGE / 2.0),
+        },
+        Environment::Cube { mass, mu } => {
+            let f = mu * mass * gravity;
+            TrueEnvironment {
+                params: Params {
+                    mass,
+                    static_force: [f * push_direction[0], f * push_direction[1], 0.0],
+                    ..Params::ZERO
+                },
+                ..none
+            }
+        }
+        Environment::Door {
+            mass,
+            damping,
+            stiffness,
+            mu,
+        } => {
+            let r2 = door.handle_radius * door.handle_radius;
+            let hinge_inertia = Door::hinge_inertia(mass);
+            let friction = mu * mass * gravity * DOOR_WIDTH / 2.0 / door.handle_radius;
+            // The handle moves along the leaf's normal, counter-clockwise seen from above.
+            let yaw = door.closed_direction + door.initial_angle + door_goal / 2.0;
+            let (s, c) = yaw.sin_cos();
+            TrueEnvironment {
+                params: Params {
+                    mass: hinge_inertia / r2,
+                    damping: damping / r2,
+                    stiffness: stiffness / r2,
+                    static_force: [-s * friction, c * friction, 0.0],
+                    ..Params::ZERO
+                },
+                ..none
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_table_of_the_module_docs() {
+        let door = DoorGeometry::default();
+        let g = 9.81;
+        let p = true_environment(
+            &Environment::Payload { mass: 12.0 },
+            g,
+            [1.0, 0.0],
+            &door,
+            0.0,
+        );
+        assert_eq!(p.params.static_force, [0.0, 0.0, 12.0 * g]);
+        assert!((p.params.inertia[0] - 0.02).abs() < 1e-15);
+        let c = true_environment(
+            &Environment::Cube {
+                mass: 12.0,
+                mu: 0.5,
+            },
+            g,
+            [0.0, -1.0],
+            &door,
+            0.0,
+        );
+        assert_eq!(c.params.static_force, [0.0, -0.5 * 12.0 * g, 0.0]);
+        let env = Environment::Door {
+            mass: 5.0,
+            damping: 2.5,
+            stiffness: 12.0,
+            mu: 1.0,
+        };
+        let d = true_environment(&env, g, [1.0, 0.0], &door, 0.0);
+        let r2 = 0.81;
+        assert!((d.params.damping - 2.5 / r2).abs() < 1e-12);
+        assert!((d.params.stiffness - 12.0 / r2).abs() < 1e-12);
+        assert!((d.params.mass - 5.0 * (1.0 / 3.0 + 0.01 / 12.0) / r2).abs() < 1e-12);
+        // The default door (leaf along +y) opens with the handle moving toward −x.
+        let f = d.params.static_force;
+        assert!((f[0] + 5.0 * g * 0.5 / 0.9).abs() < 1e-9 && f[1].abs() < 1e-9);
+    }
+}

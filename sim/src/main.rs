@@ -19,10 +19,14 @@ enum Command {
     /// Solve the reaching optimal-control problem of a file for a URDF robot (cold, and
     /// optionally as a warm-started MPC over the file's moving target).
     Ocp(cli::ocp::Ocp),
+    /// Run one task (carry, push, door) in closed loop with one controller (standard, acmpc,
+    /// lgmm, gml, oracle) and print its error metric.
+    Run(cli::run::Run),
 }
 
 fn main() -> ExitCode {
     match Cli::parse().command {
         Command::Ocp(cmd) => cmd.run(),
+        Command::Run(cmd) => cmd.run(),
     }
 }

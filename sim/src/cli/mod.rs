@@ -1,3 +1,4 @@
 //! The subcommands of `gmlmpc-sim`.
 
 pub mod ocp;
+pub mod run;

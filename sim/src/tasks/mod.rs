@@ -75,7 +75,8 @@ pub const DOOR_GOAL: f64 = core::f64::consts::FRAC_PI_6;
 const DOOR_IK_STEP: f64 = 1.0e-3;
 
 /// Which task.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum TaskKind {
     /// Carry a payload along an arm trajectory.
     Carry,
@@ -221,8 +222,8 @@ fn configuration(arm: &[f64; 7]) -> SVector<f64, NV> {
 impl Task {
     /// The task `kind` in `environment` with `timing`, default plant settings.
     /// [`TaskError::WrongEnvironment`] for an environment of another task (carry: `None` or
-    /// `Payload`; push: `Cube`; door: `Door`), [`TaskError::Plant`] for invalid environment
-    /// parameters.
+    /// `Payload`; push: `None` (the base alone) or `Cube`; door: `Door`), [`TaskError::Plant`]
+    /// for invalid environment parameters.
     pub fn new(
         kind: TaskKind,
         environment: Environment,
@@ -245,7 +246,7 @@ impl Task {
             (
                 TaskKind::Carry,
                 Environment::None | Environment::Payload { .. }
-            ) | (TaskKind::Push, Environment::Cube { .. })
+            ) | (TaskKind::Push, Environment::None | Environment::Cube { .. })
                 | (TaskKind::Door, Environment::Door { .. })
         );
         if !fits {

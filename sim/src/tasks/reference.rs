@@ -2,7 +2,7 @@
 //! end-effector reference (placement, twist, classical acceleration; LOCAL_WORLD_ALIGNED) that
 //! the MPC's tracking cost and the contact model's PD surrogate (eq. 4) use.
 
-use std::cell::RefCell;
+use std::sync::Mutex;
 
 use gmlmpc_core::algorithms::{
     self, ReferenceFrame, forward_kinematics_acc, frame_classical_acceleration, frame_placement,
@@ -28,7 +28,8 @@ pub struct TaskReference<const NV: usize> {
     model: &'static Model<NV>,
     ee: usize,
     trajectory: JointTrajectory<NV>,
-    data: RefCell<Box<Data<NV>>>,
+    /// Scratch of the forward kinematics (a lock so that a task can be shared between threads).
+    data: Mutex<Box<Data<NV>>>,
 }
 
 impl<const NV: usize> Clone for TaskReference<NV> {
@@ -37,7 +38,7 @@ impl<const NV: usize> Clone for TaskReference<NV> {
             model: self.model,
             ee: self.ee,
             trajectory: self.trajectory.clone(),
-            data: RefCell::new(Box::new(Data::new())),
+            data: Mutex::new(Box::new(Data::new())),
         }
     }
 }
@@ -49,7 +50,7 @@ impl<const NV: usize> TaskReference<NV> {
             model,
             ee,
             trajectory,
-            data: RefCell::new(Box::new(Data::new())),
+            data: Mutex::new(Box::new(Data::new())),
         }
     }
 
@@ -62,7 +63,11 @@ impl<const NV: usize> TaskReference<NV> {
     /// end-effector frame the model does not have.
     pub fn sample(&self, t: f64) -> Result<ReferenceSample<NV>, algorithms::Error> {
         let joints = self.trajectory.sample(t);
-        let mut data = self.data.borrow_mut();
+        // A panic elsewhere cannot leave the scratch inconsistent: every use rewrites it.
+        let mut data = self
+            .data
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
         forward_kinematics_acc(self.model, &mut data, &joints.q, &joints.v, &joints.a);
         let lwa = ReferenceFrame::LocalWorldAligned;
         let ee = FrameReference {

@@ -22,9 +22,19 @@
 //! friction turns with the leaf, while `f_s` is fixed (taken at half the goal angle).
 //! The cube's and door's `H_env` is isotropic (`m` on z too), though they only move in the
 //! plane; a payload's `λ_s` is exact at rest.
+//!
+//! [`TrueEnvironment::environment`] is the eq. (3) wrench model of these parameters for the
+//! oracle. It differs from `Params::environment` (`B_env = b·I₆`, `K_env = κ·I₆`) in one way:
+//! damping and stiffness act on the **linear** entries only, since a cube or a door held at a
+//! point transmits no moment. With `K_env` on the angular entries, the stiffness term
+//! `K e` of eq. (3), on the tracking error `e`, is a negative rotational spring around the
+//! reference in the MPC's model (the environment pushes the robot away from its reference);
+//! on the wrist's small inertia it makes the predicted dynamics diverge (measured: the door of
+//! experiment 1, κ/r² = 14.8, blows the loop up within 0.06 s).
 
 use gmlmpc_core::adapt::Params;
-use nalgebra::Vector3;
+use gmlmpc_core::contact::SmdEnvironment;
+use nalgebra::{Vector3, Vector6};
 
 use crate::plant::{DOOR_WIDTH, Door, DoorGeometry, Environment, PAYLOAD_EDGE};
 
@@ -36,6 +46,29 @@ pub struct TrueEnvironment {
     pub params: Params,
     /// The point of application of `f_s` relative to the end effector, `ee` axes (m).
     pub static_offset: Vector3<f64>,
+}
+
+impl TrueEnvironment {
+    /// The eq. (3) environment of these parameters with damping and stiffness on the linear
+    /// entries only (see the [module](self) docs).
+    pub fn environment(&self) -> SmdEnvironment {
+        let p = &self.params;
+        let linear = |x: f64| Vector6::new(x, x, x, 0.0, 0.0, 0.0);
+        SmdEnvironment {
+            inertia: Vector6::new(
+                p.mass,
+                p.mass,
+                p.mass,
+                p.inertia[0],
+                p.inertia[1],
+                p.inertia[2],
+            ),
+            damping: linear(p.damping),
+            stiffness: linear(p.stiffness),
+            static_force: Vector3::from(p.static_force),
+            static_offset: self.static_offset,
+        }
+    }
 }
 
 /// The map of the [module](self) table. `gravity` is `|g|` (m/s²); `push_direction` the unit
@@ -142,5 +175,12 @@ mod tests {
         // The default door (leaf along +y) opens with the handle moving toward −x.
         let f = d.params.static_force;
         assert!((f[0] + 5.0 * g * 0.5 / 0.9).abs() < 1e-9 && f[1].abs() < 1e-9);
+        let e = d.environment();
+        assert!(e.validate().is_ok());
+        assert_eq!(
+            e.stiffness,
+            Vector6::new(12.0 / r2, 12.0 / r2, 12.0 / r2, 0.0, 0.0, 0.0)
+        );
+        assert_eq!(e.inertia[0], d.params.mass);
     }
 }

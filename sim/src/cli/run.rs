@@ -1,0 +1,154 @@
+//! `gmlmpc-sim run --task carry|push|door --controller standard|acmpc|lgmm|gml|oracle
+//! [--mass M] [--mu MU] [--damping B] [--stiffness K] [--duration S] [--horizon N]
+//! [--csv FILE]`: one closed-loop run, its metric printed.
+//!
+//! The environment defaults are experiment 1's: a 12 kg payload, a 12 kg cube on μ = 0.5, a
+//! 5 kg door with b = 2.5, κ = 12, no friction. Exit code 0 after a run (whatever its
+//! error), 2 on bad input (one line on stderr), 1 when the run could not be done.
+
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args;
+use gmlmpc_sim::closed_loop::{ControllerKind, MixtureBank, RunConfig, RunError, run};
+use gmlmpc_sim::plant::Environment;
+use gmlmpc_sim::tasks::{Task, TaskKind, Timing};
+
+/// Run one task in closed loop with one controller.
+#[derive(Args, Debug)]
+pub struct Run {
+    /// `carry`, `push` or `door`.
+    #[arg(long)]
+    task: String,
+    /// `standard`, `acmpc`, `lgmm`, `gml` or `oracle`.
+    #[arg(long)]
+    controller: String,
+    /// Payload, cube or door mass (kg); 0 runs carry and push with nothing attached.
+    #[arg(long, allow_negative_numbers = true)]
+    mass: Option<f64>,
+    /// Floor friction coefficient (push, door).
+    #[arg(long, allow_negative_numbers = true)]
+    mu: Option<f64>,
+    /// Door hinge damping b (N·m·s/rad).
+    #[arg(long, allow_negative_numbers = true)]
+    damping: Option<f64>,
+    /// Door hinge spring κ (N·m/rad).
+    #[arg(long, allow_negative_numbers = true)]
+    stiffness: Option<f64>,
+    /// Length of the run (s), at least the reference's rest and motion (4.5 s); default 8.
+    #[arg(long, allow_negative_numbers = true)]
+    duration: Option<f64>,
+    /// MPC running nodes: 10, 25 or 50.
+    #[arg(long, default_value_t = 25)]
+    horizon: usize,
+    /// Write the per-tick time series here.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+}
+
+impl Run {
+    /// Runs the command.
+    pub fn run(self) -> ExitCode {
+        match self.execute() {
+            Ok(()) => ExitCode::SUCCESS,
+            Err((code, message)) => {
+                eprintln!("error: {message}");
+                ExitCode::from(code)
+            }
+        }
+    }
+
+    fn environment(&self, kind: TaskKind) -> Result<Environment, String> {
+        let forbid = |name: &str, given: Option<f64>| match given {
+            Some(_) => Err(format!("--{name} does not apply to the {kind} task")),
+            None => Ok(()),
+        };
+        Ok(match kind {
+            TaskKind::Carry => {
+                forbid("mu", self.mu)?;
+                forbid("damping", self.damping)?;
+                forbid("stiffness", self.stiffness)?;
+                Environment::Payload {
+                    mass: self.mass.unwrap_or(12.0),
+                }
+            }
+            TaskKind::Push => {
+                forbid("damping", self.damping)?;
+                forbid("stiffness", self.stiffness)?;
+                match self.mass.unwrap_or(12.0) {
+                    0.0 => Environment::None,
+                    mass => Environment::Cube {
+                        mass,
+                        mu: self.mu.unwrap_or(0.5),
+                    },
+                }
+            }
+            TaskKind::Door => Environment::Door {
+                mass: self.mass.unwrap_or(5.0),
+                damping: self.damping.unwrap_or(2.5),
+                stiffness: self.stiffness.unwrap_or(12.0),
+                mu: self.mu.unwrap_or(0.0),
+            },
+        })
+    }
+
+    fn execute(&self) -> Result<(), (u8, String)> {
+        let input = |m: String| (2, m);
+        let kind: TaskKind = self.task.parse().map_err(input)?;
+        let controller: ControllerKind = self.controller.parse().map_err(input)?;
+        let environment = self.environment(kind).map_err(input)?;
+        let timing = match self.duration {
+            Some(d) => Timing::DEFAULT
+                .with_duration(d)
+                .map_err(|e| input(format!("--duration: {e}")))?,
+            None => Timing::DEFAULT,
+        };
+        let task = Task::new(kind, environment, timing).map_err(|e| input(e.to_string()))?;
+        let config = RunConfig {
+            horizon: self.horizon,
+            ..RunConfig::default()
+        };
+        let mixtures = MixtureBank::baked_full_layout();
+        let record = run(&task, controller, &config, mixtures.as_ref()).map_err(|e| match e {
+            RunError::Horizon(_) | RunError::InvalidConfig(_) | RunError::NoMixtures(_) => {
+                input(e.to_string())
+            }
+            e => (1, e.to_string()),
+        })?;
+        if let Some(path) = &self.csv {
+            let file = File::create(path)
+                .map_err(|e| input(format!("--csv: cannot create {}: {e}", path.display())))?;
+            record
+                .write_csv(BufWriter::new(file))
+                .map_err(|e| (1, format!("--csv: cannot write {}: {e}", path.display())))?;
+        }
+        let s = &record.summary;
+        println!(
+            "{kind} with {controller} ({environment:?}), {:.1} s: {}",
+            record.duration,
+            kind.metric()
+        );
+        println!(
+            "  rmse {:.6}, last third {:.6}, final {:.6}",
+            s.rmse, s.rmse_last_third, s.final_error
+        );
+        let none = || "-".to_string();
+        println!(
+            "  selected task {}, selection time {} s, selection changes {}",
+            s.selected_task.map_or_else(none, |j| j.to_string()),
+            s.selection_time_s.map_or_else(none, |t| format!("{t:.3}")),
+            s.selection_changes
+        );
+        println!(
+            "  solver failures {}, faults {}, torque-limit hits {}, rejected estimates {}{}",
+            s.solver_failures,
+            s.faults,
+            s.torque_limit_hits,
+            s.rejected_estimates,
+            if s.diverged { ", PLANT DIVERGED" } else { "" }
+        );
+        Ok(())
+    }
+}

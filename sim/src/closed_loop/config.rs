@@ -1,0 +1,101 @@
+//! The settings of a closed-loop run: rates, horizon, cost weights and gains of the MPC.
+
+use gmlmpc_core::contact::PdGains;
+use gmlmpc_core::controller::{JumpLimits, Weights};
+use nalgebra::{SVector, Vector6};
+
+use super::RunError;
+use crate::plant::SensorNoise;
+use crate::tasks::NV;
+
+/// The horizons (running nodes) this build compiles; another is refused.
+pub const HORIZONS: [usize; 3] = [10, 25, 50];
+
+/// Settings of a run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunConfig {
+    /// Largest integration step of the plant (s). Default 1 ms (1 kHz).
+    pub plant_dt: f64,
+    /// Controller period (s), the zero-order hold of each command. Default 1/150 s.
+    pub period: f64,
+    /// Running nodes of the MPC, one of [`HORIZONS`]. Default 25.
+    pub horizon: usize,
+    /// Time step of the MPC's nodes (s). Default 0.02 (a 0.5 s horizon at 25 nodes).
+    pub node_dt: f64,
+    /// Cost weights.
+    pub weights: Weights<NV>,
+    /// Gains of the PD surrogate of eq. (4).
+    pub gains: PdGains,
+    /// Solver iterations per warm-started tick. Default 1 (real-time iteration).
+    pub max_iterations: usize,
+    /// Solver iterations of the first tick (cold). Default 20.
+    pub cold_iterations: usize,
+    /// Sensor noise, `None` for exact measurements (deterministic for its seed either way).
+    pub noise: Option<SensorNoise>,
+    /// Plausibility limits between consecutive measurements.
+    pub jump: JumpLimits,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        let base_arm = |base: f64, arm: f64| {
+            SVector::<f64, NV>::from_fn(|i, _| if i < 3 { base } else { arm })
+        };
+        RunConfig {
+            plant_dt: 1.0e-3,
+            period: 1.0 / 150.0,
+            horizon: 25,
+            node_dt: 0.02,
+            weights: Weights {
+                state: 1.0,
+                state_q: base_arm(1000.0, 1000.0),
+                state_v: base_arm(1.0, 1.0),
+                control: 1.0e-3,
+                ee_placement: 100.0,
+                ee_activation: Vector6::new(1.0, 1.0, 1.0, 0.1, 0.1, 0.1),
+                terminal_state: 10.0,
+                terminal_ee_placement: 100.0,
+            },
+            gains: PdGains {
+                kp: Vector6::repeat(25.0),
+                kd: Vector6::repeat(10.0),
+            },
+            max_iterations: 1,
+            cold_iterations: 20,
+            noise: None,
+            jump: JumpLimits {
+                position: 1.0,
+                velocity: 100.0,
+            },
+        }
+    }
+}
+
+impl RunConfig {
+    /// The test-friendly settings: the default with 10 nodes (a 0.2 s horizon).
+    pub fn fast() -> Self {
+        RunConfig {
+            horizon: 10,
+            ..RunConfig::default()
+        }
+    }
+
+    /// The checks the controller does not do itself: rates and horizon.
+    pub(crate) fn validate(&self) -> Result<(), RunError> {
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        if !(positive(self.plant_dt) && positive(self.period) && positive(self.node_dt)) {
+            return Err(RunError::InvalidConfig(
+                "plant step, controller period and node step must be finite and > 0",
+            ));
+        }
+        if self.plant_dt > self.period {
+            return Err(RunError::InvalidConfig(
+                "the plant step must not exceed the controller period",
+            ));
+        }
+        if !HORIZONS.contains(&self.horizon) {
+            return Err(RunError::Horizon(self.horizon));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,34 @@
+//! The closed loop of the paper's experiments: a [`Task`](crate::tasks::Task) on the
+//! [`plant`](crate::plant) under one of the controllers of [`ControllerKind`], the plant at
+//! ≥ 1 kHz and the controller at 150 Hz (both [`RunConfig`]) with zero-order hold and torque
+//! limits, recorded tick by tick into a [`RunRecord`].
+//!
+//! ```no_run
+//! use gmlmpc_sim::closed_loop::{ControllerKind, RunConfig, run};
+//! use gmlmpc_sim::plant::Environment;
+//! use gmlmpc_sim::tasks::{Task, TaskKind, Timing};
+//!
+//! let task = Task::new(TaskKind::Carry, Environment::Payload { mass: 12.0 }, Timing::DEFAULT)?;
+//! let record = run(&task, ControllerKind::Oracle, &RunConfig::default(), None)?;
+//! println!("rmse {:.4} rad, last third {:.4} rad", record.summary.rmse,
+//!          record.summary.rmse_last_third);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod config;
+mod controller_kind;
+mod csv;
+mod error;
+mod mixtures;
+mod oracle;
+mod record;
+mod runner;
+#[cfg(test)]
+mod tests;
+
+pub use config::{HORIZONS, RunConfig};
+pub use controller_kind::{ACMPC_GAINS, ControllerKind};
+pub use error::RunError;
+pub use mixtures::{GML_CONFIG, GML_WINDOW, MixtureBank};
+pub use record::{EnvironmentParams, Estimates, RunRecord, Sample, SolverSample, Summary};
+pub use runner::run;

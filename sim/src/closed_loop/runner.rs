@@ -1,0 +1,216 @@
+//! The closed loop: the plant at its step under zero-order hold of each command, the
+//! controller once per period, one [`Sample`] per tick.
+
+use gmlmpc_core::adapt::{AdaptiveControl, Bounds, Estimator, GmlMpc, SingleGmm, Standard};
+use gmlmpc_core::controller::{
+    Config, Controller, E_X_LEN, ErrorColumns, Measurement, NodeReference, Reference,
+};
+use gmlmpc_core::gmm::baked::EX_DIM;
+use gmlmpc_core::robots::MOBILE_IIWA14;
+use nalgebra::SVector;
+
+use super::mixtures::GML_WINDOW;
+use super::oracle::Oracle;
+use super::{
+    ACMPC_GAINS, ControllerKind, EnvironmentParams, MixtureBank, RunConfig, RunError, RunRecord,
+    Sample, Summary,
+};
+use crate::plant::{Plant, PlantConfig, PlantError};
+use crate::tasks::{NV, Task, TaskReference};
+
+/// States of the robot.
+const NX: usize = 2 * NV;
+/// Stack of the run's thread: the controller (about 2 MB at 50 nodes) is built on it before
+/// it is boxed.
+const STACK_BYTES: usize = 64 << 20;
+
+/// The task's reference as the controller samples it; a reference that cannot be formed is
+/// NaN, which the tick turns into the safe command.
+impl Reference<NV> for TaskReference<NV> {
+    fn at(&self, t: f64) -> NodeReference<NV> {
+        match self.sample(t) {
+            Ok(r) => NodeReference {
+                q: r.joints.q,
+                v: r.joints.v,
+                ee: r.ee,
+            },
+            Err(_) => NodeReference {
+                q: SVector::repeat(f64::NAN),
+                v: SVector::repeat(f64::NAN),
+                ee: gmlmpc_core::contact::FrameReference::at_rest(
+                    gmlmpc_core::spatial::Se3::IDENTITY,
+                ),
+            },
+        }
+    }
+}
+
+/// Runs `task` in closed loop with the `kind` controller for the task's duration.
+/// `mixtures` are needed by [`ControllerKind::Lgmm`] and [`ControllerKind::Gml`] (see
+/// [`MixtureBank::baked`]). Deterministic: the same inputs (and noise seed) give the same
+/// record.
+///
+/// The loop, once per controller period: measure (with the configured noise), score the
+/// task's error on the true state, tick the controller, hold its torque for the period on the
+/// plant (clamped to the effort limits there too). A plant that diverges ends the run early
+/// with [`Summary::diverged`] set.
+pub fn run(
+    task: &Task,
+    kind: ControllerKind,
+    config: &RunConfig,
+    mixtures: Option<&MixtureBank<'_>>,
+) -> Result<RunRecord, RunError> {
+    config.validate()?;
+    std::thread::scope(|s| {
+        std::thread::Builder::new()
+            .stack_size(STACK_BYTES)
+            .spawn_scoped(s, || match config.horizon {
+                10 => with_horizon::<10>(task, kind, config, mixtures),
+                25 => with_horizon::<25>(task, kind, config, mixtures),
+                50 => with_horizon::<50>(task, kind, config, mixtures),
+                h => Err(RunError::Horizon(h)),
+            })
+            .map_err(|e| RunError::Thread(e.to_string()))?
+            .join()
+            .map_err(|_| RunError::Thread("the run panicked".into()))?
+    })
+}
+
+/// The estimator of `kind` and the run with it.
+fn with_horizon<const H: usize>(
+    task: &Task,
+    kind: ControllerKind,
+    config: &RunConfig,
+    mixtures: Option<&MixtureBank<'_>>,
+) -> Result<RunRecord, RunError> {
+    let all = ErrorColumns::<E_X_LEN>::ALL;
+    let bounds = Bounds::DEFAULT;
+    let bank = || mixtures.ok_or(RunError::NoMixtures(kind.name()));
+    match kind {
+        ControllerKind::Standard => simulate::<_, E_X_LEN, H>(task, kind, config, all, Standard, 0),
+        ControllerKind::Acmpc => {
+            let e = AdaptiveControl::new(ACMPC_GAINS, bounds, task.truth().static_offset)
+                .map_err(RunError::Estimator)?;
+            simulate::<_, E_X_LEN, H>(task, kind, config, all, e, 0)
+        }
+        ControllerKind::Oracle => {
+            let e = Oracle::new(task.truth()).map_err(RunError::Estimator)?;
+            simulate::<_, E_X_LEN, H>(task, kind, config, all, e, 0)
+        }
+        ControllerKind::Lgmm => {
+            let b = bank()?;
+            let single = b.single.ok_or(RunError::NoMixtures(kind.name()))?;
+            let g = &b.gml;
+            let e = SingleGmm::new(single, g.map, g.bounds, b.single_update, g.static_offset)
+                .map_err(RunError::Estimator)?;
+            simulate::<_, EX_DIM, H>(task, kind, config, b.columns, e, 0)
+        }
+        ControllerKind::Gml => {
+            let b = bank()?;
+            let e = GmlMpc::<_, EX_DIM, _, GML_WINDOW>::new(b.tasks, b.gml)
+                .map_err(RunError::Estimator)?;
+            simulate::<_, EX_DIM, H>(task, kind, config, b.columns, e, b.tasks.len())
+        }
+    }
+}
+
+/// The closed loop with estimator `estimator` observing `columns`; `bank` is the number of
+/// task weights to record.
+fn simulate<E: Estimator<EX>, const EX: usize, const H: usize>(
+    task: &Task,
+    kind: ControllerKind,
+    config: &RunConfig,
+    columns: ErrorColumns<EX>,
+    estimator: E,
+    bank: usize,
+) -> Result<RunRecord, RunError> {
+    let model = &MOBILE_IIWA14;
+    let ee = model
+        .frame_index("ee")
+        .ok_or(RunError::InvalidConfig("the robot has no `ee` frame"))?;
+    let limits = Config::<NV, EX>::effort_limits(model);
+    let controller_config = Config {
+        weights: config.weights,
+        gains: config.gains,
+        torque_limits: limits,
+        node_dt: config.node_dt,
+        period: config.period,
+        max_iterations: config.max_iterations,
+        cold_iterations: config.cold_iterations,
+        jump: config.jump,
+        columns,
+    };
+    let mut controller = Box::new(
+        Controller::<E, NV, NX, EX, H>::new(model, ee, controller_config, estimator)
+            .map_err(RunError::Controller)?,
+    );
+    let plant_config = PlantConfig {
+        dt: config.plant_dt,
+        control_period: config.period,
+        noise: config.noise,
+        ..*task.plant_config()
+    };
+    let mut plant = Plant::with_config(
+        model,
+        *task.environment(),
+        task.initial_state(),
+        plant_config,
+    )?;
+    let duration = task.duration();
+    let ticks = (duration / config.period).round() as usize;
+    if ticks < 3 {
+        return Err(RunError::InvalidConfig(
+            "the run must last at least three controller periods",
+        ));
+    }
+    let at_limit = |tau: &SVector<f64, NV>| {
+        tau.iter()
+            .zip(limits.lower.iter().zip(limits.upper.iter()))
+            .any(|(t, (lo, hi))| *t <= lo * (1.0 - 1e-9) || *t >= hi * (1.0 - 1e-9))
+    };
+    let mut samples = Vec::with_capacity(ticks);
+    let mut diverged = false;
+    for _ in 0..ticks {
+        let y = plant.measure();
+        let measurement = Measurement {
+            q: y.q,
+            v: y.v,
+            t: y.time,
+        };
+        let error = task.error(&plant)?;
+        let command = controller.step(&measurement, task.reference());
+        samples.push(Sample::new(
+            measurement.t,
+            error,
+            command.tau.into(),
+            at_limit(&command.tau),
+            &command.status,
+            bank,
+        ));
+        match plant.step(&command.tau, config.period) {
+            Ok(()) => {}
+            Err(PlantError::Diverged { .. }) => {
+                diverged = true;
+                break;
+            }
+            Err(e) => return Err(e.into()),
+        }
+    }
+    let counters = controller.counters();
+    let summary = Summary::of(
+        &samples,
+        duration,
+        counters.solver_failures,
+        counters.faults,
+        counters.rejected_estimates,
+        diverged,
+    );
+    Ok(RunRecord {
+        task: task.kind(),
+        controller: kind,
+        env: EnvironmentParams::from(task.environment()),
+        duration,
+        samples,
+        summary,
+    })
+}

@@ -1,0 +1,168 @@
+//! Closed-loop checks of issue 5 on the fast settings (short horizon and run): standard MPC
+//! tracks every task with no environment; the oracle (the true SMD parameters) carries a 12 kg
+//! payload as well as nothing, and far better than standard MPC; the record is deterministic
+//! and its summary counts what it says.
+
+use super::*;
+use crate::plant::Environment;
+use crate::tasks::{Task, TaskKind, Timing};
+
+fn run_fast(kind: TaskKind, environment: Environment, controller: ControllerKind) -> RunRecord {
+    let task = Task::new(kind, environment, Timing::FAST).unwrap();
+    let record = run(&task, controller, &RunConfig::fast(), None).unwrap();
+    let s = &record.summary;
+    eprintln!(
+        "{kind} {controller} {environment:?}: rmse {:.3e}, last third {:.3e}, final {:.3e}, \
+         faults {}, limit hits {}",
+        s.rmse, s.rmse_last_third, s.final_error, s.faults, s.torque_limit_hits
+    );
+    assert!(!s.diverged && s.faults == 0, "{kind} {controller}: {s:?}");
+    record
+}
+
+/// A light, free door: 1 kg, no damping, spring or friction.
+const FREE_DOOR: Environment = Environment::Door {
+    mass: 1.0,
+    damping: 0.0,
+    stiffness: 0.0,
+    mu: 0.0,
+};
+
+/// Measured on the fast settings (last third): carry 1.1e-6 rad, push 3.8e-3 m/s (the base
+/// still settling from its 1.5 s move), door 3.1e-4 rad.
+#[test]
+fn standard_mpc_tracks_every_task_with_no_environment() {
+    let carry = run_fast(
+        TaskKind::Carry,
+        Environment::Payload { mass: 0.0 },
+        ControllerKind::Standard,
+    );
+    assert!(carry.summary.rmse_last_third < 1e-4, "{:?}", carry.summary);
+    let push = run_fast(TaskKind::Push, Environment::None, ControllerKind::Standard);
+    assert!(push.summary.rmse_last_third < 1e-2, "{:?}", push.summary);
+    let door = run_fast(TaskKind::Door, FREE_DOOR, ControllerKind::Standard);
+    assert!(door.summary.rmse_last_third < 1e-3, "{:?}", door.summary);
+}
+
+#[test]
+fn oracle_carries_a_heavy_payload_as_well_as_none() {
+    let none = run_fast(
+        TaskKind::Carry,
+        Environment::Payload { mass: 0.0 },
+        ControllerKind::Oracle,
+    );
+    let heavy = Environment::Payload { mass: 12.0 };
+    let oracle = run_fast(TaskKind::Carry, heavy, ControllerKind::Oracle);
+    let standard = run_fast(TaskKind::Carry, heavy, ControllerKind::Standard);
+    let (n, o, s) = (
+        none.summary.rmse_last_third,
+        oracle.summary.rmse_last_third,
+        standard.summary.rmse_last_third,
+    );
+    // Measured (last third): none 1.1e-6 rad, oracle 9.6e-5 rad, standard 5.6e-2 rad. The
+    // oracle's residual is the eq. (4) surrogate's approximation of the payload's inertia
+    // during the motion, still settling; both are far below standard MPC's sag.
+    assert!(n < 1e-4 && o < 1e-3, "oracle {o} vs none {n}");
+    assert!(o < 0.01 * s, "oracle {o} vs standard {s}");
+}
+
+/// The oracle runs every environment of experiment 1 without a fault (with `K_env` on the
+/// rotations the door's loop blew up in 0.06 s; see `tasks::truth`).
+#[test]
+fn oracle_runs_the_push_and_door_of_experiment_1() {
+    let cube = Environment::Cube {
+        mass: 12.0,
+        mu: 0.5,
+    };
+    let push = run_fast(TaskKind::Push, cube, ControllerKind::Oracle);
+    assert!(push.summary.rmse_last_third < 1e-2, "{:?}", push.summary);
+    let door = Environment::Door {
+        mass: 5.0,
+        damping: 2.5,
+        stiffness: 12.0,
+        mu: 0.0,
+    };
+    let door = run_fast(TaskKind::Door, door, ControllerKind::Oracle);
+    assert!(door.summary.rmse_last_third < 1e-2, "{:?}", door.summary);
+}
+
+#[test]
+fn records_are_deterministic_and_complete() {
+    let env = Environment::Cube {
+        mass: 12.0,
+        mu: 0.5,
+    };
+    let a = run_fast(TaskKind::Push, env, ControllerKind::Acmpc);
+    let b = run_fast(TaskKind::Push, env, ControllerKind::Acmpc);
+    assert_eq!(a, b);
+    let ticks = (Timing::FAST.duration() * 150.0).round() as usize;
+    assert_eq!(a.samples.len(), ticks);
+    assert!(
+        a.samples
+            .iter()
+            .all(|s| s.error.is_finite() && s.solver.is_some())
+    );
+    let mut csv = Vec::new();
+    a.write_csv(&mut csv).unwrap();
+    let text = String::from_utf8(csv).unwrap();
+    let widths: Vec<usize> = text.lines().map(|l| l.split(',').count()).collect();
+    assert_eq!(widths.len(), ticks + 1);
+    assert!(widths.iter().all(|w| *w == widths[0]), "ragged CSV");
+    assert!(text.starts_with("t,error,ee_px,"));
+}
+
+#[test]
+fn mixture_controllers_without_mixtures_and_bad_settings_are_refused() {
+    let task = Task::new(TaskKind::Carry, Environment::None, Timing::FAST).unwrap();
+    for kind in [ControllerKind::Gml, ControllerKind::Lgmm] {
+        assert!(matches!(
+            run(&task, kind, &RunConfig::fast(), None),
+            Err(RunError::NoMixtures(_))
+        ));
+    }
+    let bad = RunConfig {
+        horizon: 7,
+        ..RunConfig::fast()
+    };
+    assert!(matches!(
+        run(&task, ControllerKind::Standard, &bad, None),
+        Err(RunError::Horizon(7))
+    ));
+    let bad = RunConfig {
+        plant_dt: 0.1,
+        ..RunConfig::fast()
+    };
+    assert!(run(&task, ControllerKind::Standard, &bad, None).is_err());
+}
+
+/// The selection summary: time of the final streak's start, and changes after the first
+/// selection.
+#[test]
+fn summary_counts_selection_changes() {
+    let sample = |t: f64, task: Option<usize>, error: f64| Sample {
+        t,
+        error,
+        e_x: [0.0; gmlmpc_core::controller::E_X_LEN],
+        selected_task: task,
+        weights: vec![],
+        estimates: Estimates::from(&gmlmpc_core::adapt::Params::ZERO),
+        solver: None,
+        fault: None,
+        torque_limited: t > 2.5,
+        tau: [0.0; crate::tasks::NV],
+    };
+    let tasks = [None, None, Some(1), Some(1), Some(0), Some(0)];
+    let samples: Vec<Sample> = tasks
+        .iter()
+        .enumerate()
+        .map(|(i, &j)| sample(i as f64, j, i as f64))
+        .collect();
+    let s = Summary::of(&samples, 6.0, 0, 0, 0, false);
+    assert_eq!(s.selected_task, Some(0));
+    assert_eq!(s.selection_time_s, Some(4.0));
+    assert_eq!(s.selection_changes, 1);
+    assert_eq!(s.torque_limit_hits, 3);
+    // Last third: t ≥ 4, errors 4 and 5.
+    assert!((s.rmse_last_third - (41.0f64 / 2.0).sqrt()).abs() < 1e-12);
+    assert!((s.rmse - (55.0f64 / 6.0).sqrt()).abs() < 1e-12);
+}

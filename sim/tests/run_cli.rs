@@ -1,0 +1,98 @@
+//! `gmlmpc-sim run` end to end: one short closed-loop run with its CSV, and bad input refused
+//! with one line and exit code 2.
+
+use std::process::{Command, Output};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_gmlmpc-sim"))
+        .arg("run")
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_short_oracle_carry_prints_its_metric_and_writes_its_csv() {
+    let dir = std::env::temp_dir().join(format!("gmlmpc-run-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("carry.csv");
+    let out = run(&[
+        "--task",
+        "carry",
+        "--controller",
+        "oracle",
+        "--mass",
+        "12",
+        "--duration",
+        "4.5",
+        "--horizon",
+        "10",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{out:?}");
+    assert!(
+        stdout.contains("arm joint-position RMS error (rad)"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("rmse "), "{stdout}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    // 4.5 s at 150 Hz: 675 ticks and a header.
+    assert_eq!(text.lines().count(), 676);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_input_is_one_line_and_exit_code_2() {
+    for (args, says) in [
+        (
+            vec!["--task", "fly", "--controller", "standard"],
+            "unknown task `fly`",
+        ),
+        (
+            vec!["--task", "carry", "--controller", "pid"],
+            "unknown controller `pid`",
+        ),
+        (
+            vec!["--task", "carry", "--controller", "standard", "--mu", "0.5"],
+            "--mu does not apply to the carry task",
+        ),
+        (
+            vec!["--task", "door", "--controller", "standard", "--mass", "-1"],
+            "mass must be finite and > 0",
+        ),
+        (
+            vec![
+                "--task",
+                "push",
+                "--controller",
+                "standard",
+                "--duration",
+                "2",
+            ],
+            "--duration",
+        ),
+        (
+            vec![
+                "--task",
+                "carry",
+                "--controller",
+                "standard",
+                "--horizon",
+                "7",
+            ],
+            "horizon 7 is not compiled",
+        ),
+        (
+            vec!["--task", "carry", "--controller", "gml"],
+            "needs trained mixtures",
+        ),
+    ] {
+        let out = run(&args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(says), "{args:?}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+    }
+}

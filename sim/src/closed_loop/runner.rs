@@ -1,15 +1,17 @@
 //! The closed loop: the plant at its step under zero-order hold of each command, the
 //! controller once per period, one [`Sample`] per tick.
 
-use gmlmpc_core::adapt::{AdaptiveControl, Bounds, Estimator, GmlMpc, SingleGmm, Standard};
+use gmlmpc_core::adapt::{
+    AdaptiveControl, Bounds, Estimator, GmlMpc, SingleGmm, Standard, TaskModel,
+};
 use gmlmpc_core::controller::{
     Config, Controller, E_X_LEN, ErrorColumns, Measurement, NodeReference, Reference,
 };
-use gmlmpc_core::gmm::baked::EX_DIM;
+use gmlmpc_core::gmm::baked::A_DIM;
 use gmlmpc_core::robots::MOBILE_IIWA14;
 use nalgebra::SVector;
 
-use super::mixtures::GML_WINDOW;
+use super::mixtures::{GML_WINDOW, STATIC_OFFSET};
 use super::oracle::Oracle;
 use super::{
     ACMPC_GAINS, ControllerKind, EnvironmentParams, MixtureBank, RunConfig, RunError, RunRecord,
@@ -60,14 +62,25 @@ pub fn run(
     config: &RunConfig,
     mixtures: Option<&MixtureBank<'_>>,
 ) -> Result<RunRecord, RunError> {
+    run_with_mixtures(task, kind, config, mixtures)
+}
+
+/// [`run`] with a bank of any task models over any `EX` columns (e.g. mixtures built at run
+/// time).
+pub fn run_with_mixtures<M: TaskModel<EX, A_DIM> + Sync, const EX: usize>(
+    task: &Task,
+    kind: ControllerKind,
+    config: &RunConfig,
+    mixtures: Option<&MixtureBank<'_, M, EX>>,
+) -> Result<RunRecord, RunError> {
     config.validate()?;
     std::thread::scope(|s| {
         std::thread::Builder::new()
             .stack_size(STACK_BYTES)
             .spawn_scoped(s, || match config.horizon {
-                10 => with_horizon::<10>(task, kind, config, mixtures),
-                25 => with_horizon::<25>(task, kind, config, mixtures),
-                50 => with_horizon::<50>(task, kind, config, mixtures),
+                10 => with_horizon::<M, EX, 10>(task, kind, config, mixtures),
+                25 => with_horizon::<M, EX, 25>(task, kind, config, mixtures),
+                50 => with_horizon::<M, EX, 50>(task, kind, config, mixtures),
                 h => Err(RunError::Horizon(h)),
             })
             .map_err(|e| RunError::Thread(e.to_string()))?
@@ -77,11 +90,11 @@ pub fn run(
 }
 
 /// The estimator of `kind` and the run with it.
-fn with_horizon<const H: usize>(
+fn with_horizon<M: TaskModel<EX, A_DIM>, const EX: usize, const H: usize>(
     task: &Task,
     kind: ControllerKind,
     config: &RunConfig,
-    mixtures: Option<&MixtureBank<'_>>,
+    mixtures: Option<&MixtureBank<'_, M, EX>>,
 ) -> Result<RunRecord, RunError> {
     let all = ErrorColumns::<E_X_LEN>::ALL;
     let bounds = Bounds::DEFAULT;
@@ -89,7 +102,7 @@ fn with_horizon<const H: usize>(
     match kind {
         ControllerKind::Standard => simulate::<_, E_X_LEN, H>(task, kind, config, all, Standard, 0),
         ControllerKind::Acmpc => {
-            let e = AdaptiveControl::new(ACMPC_GAINS, bounds, task.truth().static_offset)
+            let e = AdaptiveControl::new(ACMPC_GAINS, bounds, STATIC_OFFSET)
                 .map_err(RunError::Estimator)?;
             simulate::<_, E_X_LEN, H>(task, kind, config, all, e, 0)
         }
@@ -103,13 +116,13 @@ fn with_horizon<const H: usize>(
             let g = &b.gml;
             let e = SingleGmm::new(single, g.map, g.bounds, b.single_update, g.static_offset)
                 .map_err(RunError::Estimator)?;
-            simulate::<_, EX_DIM, H>(task, kind, config, b.columns, e, 0)
+            simulate::<_, EX, H>(task, kind, config, b.columns, e, 0)
         }
         ControllerKind::Gml => {
             let b = bank()?;
-            let e = GmlMpc::<_, EX_DIM, _, GML_WINDOW>::new(b.tasks, b.gml)
+            let e = GmlMpc::<_, EX, A_DIM, GML_WINDOW>::new(b.tasks, b.gml)
                 .map_err(RunError::Estimator)?;
-            simulate::<_, EX_DIM, H>(task, kind, config, b.columns, e, b.tasks.len())
+            simulate::<_, EX, H>(task, kind, config, b.columns, e, b.tasks.len())
         }
     }
 }

@@ -166,3 +166,121 @@ fn summary_counts_selection_changes() {
     assert!((s.rmse_last_third - (41.0f64 / 2.0).sqrt()).abs() < 1e-12);
     assert!((s.rmse - (55.0f64 / 6.0).sqrt()).abs() < 1e-12);
 }
+
+/// A one-component mixture over `D` raw dimensions: independent normals of mean `mean` and
+/// standard deviation `std` (unit Cholesky factor in the scaled space).
+fn normal_parts<const D: usize>(mean: [f64; D], std: f64) -> gmlmpc_core::gmm::GmmParts<D, 1> {
+    let mut chol = [[[0.0; D]; D]; 1];
+    for (j, column) in chol[0].iter_mut().enumerate() {
+        column[j] = 1.0;
+    }
+    let d = D as f64;
+    gmlmpc_core::gmm::GmmParts {
+        log_weights: [0.0],
+        log_norms: [-0.5 * d * core::f64::consts::TAU.ln() - d * std.ln()],
+        means: [[0.0; D]],
+        chol_columns: chol,
+        inv_diag: [[1.0; D]],
+        offset: mean,
+        inv_scale: [1.0 / std; D],
+    }
+}
+
+/// A regression over `normal_parts` that predicts the constant `a` (no input–output
+/// covariance).
+fn constant_gmr<const D: usize>(
+    input: gmlmpc_core::gmm::GmmParts<D, 1>,
+    a: [f64; 7],
+) -> gmlmpc_core::gmm::Gmr<D, 7, 1> {
+    let mut cond_cov = [[[0.0; 7]; 7]; 1];
+    for (i, row) in cond_cov[0].iter_mut().enumerate() {
+        row[i] = 1.0;
+    }
+    gmlmpc_core::gmm::Gmr::new(gmlmpc_core::gmm::GmrParts {
+        input,
+        out_means: [[0.0; 7]],
+        cross: [[[0.0; 7]; D]; 1],
+        cond_cov,
+        out_offset: a,
+        out_scale: [1.0; 7],
+    })
+    .unwrap()
+}
+
+/// gmL-MPC and lgmmMPC end to end on hand-made mixtures over the end-effector position error:
+/// a broad "carry" model around zero error whose GMM_A predicts the true payload, and a
+/// narrow model 0.3 m away predicting nothing. gmL-MPC selects the carry model early, never
+/// flips, weights it ~1, and its estimate brings the error down to the oracle's level; lgmmMPC
+/// with the carry GMM_A as its single mixture does too. Measured (last third): gmL-MPC
+/// 1.4e-4 rad (selected at 0.29 s), lgmmMPC 1.1e-4 rad, oracle 9.6e-5, standard 5.6e-2.
+#[test]
+fn gml_and_lgmm_run_on_a_bank_of_mixtures() {
+    use gmlmpc_core::adapt::Task as Model;
+    use gmlmpc_core::gmm::Gmm;
+    use gmlmpc_core::gmm::baked::KnownEnvironment;
+
+    let env = Environment::Payload { mass: 12.0 };
+    let task = Task::new(TaskKind::Carry, env, Timing::FAST).unwrap();
+    let a = task.truth().params;
+    let truth = [
+        a.mass,
+        a.inertia[0],
+        a.inertia[1],
+        a.inertia[2],
+        a.static_force[0],
+        a.static_force[1],
+        a.static_force[2],
+    ];
+    let near = normal_parts([0.0; 3], 0.05);
+    let far = normal_parts([0.3, 0.0, 0.0], 0.02);
+    let (carry_b, other_b) = (
+        Gmm::new(near.clone()).unwrap(),
+        Gmm::new(far.clone()).unwrap(),
+    );
+    let (carry_a, other_a) = (constant_gmr(near, truth), constant_gmr(far, [0.0; 7]));
+    let known = KnownEnvironment {
+        damping: 0.0,
+        stiffness: 0.0,
+    };
+    let models = [
+        Model {
+            gmm_a: &carry_a,
+            gmm_b: &carry_b,
+            known,
+        },
+        Model {
+            gmm_a: &other_a,
+            gmm_b: &other_b,
+            known,
+        },
+    ];
+    let columns = gmlmpc_core::controller::ErrorColumns::new([0, 1, 2]).unwrap();
+    // f_s at STATIC_OFFSET, the payload's centre (at the flange instead, the missing 5 cm lever
+    // of its weight left 3.2e-3 rad in the last third).
+    let bank = MixtureBank::new(&models, Some(&carry_a), columns);
+    let config = RunConfig::fast();
+    let gml = run_with_mixtures(&task, ControllerKind::Gml, &config, Some(&bank)).unwrap();
+    let s = &gml.summary;
+    eprintln!("gml: {s:?}");
+    assert_eq!(
+        (s.selected_task, s.selection_changes, s.faults),
+        (Some(0), 0, 0)
+    );
+    assert!(s.selection_time_s.unwrap() < 0.5, "{s:?}");
+    let last = gml.samples.last().unwrap();
+    assert!(
+        last.weights.len() == 2 && last.weights[0] > 0.99,
+        "{:?}",
+        last.weights
+    );
+    assert!(
+        (last.estimates.mass - 12.0).abs() < 0.12,
+        "{:?}",
+        last.estimates
+    );
+    assert!(s.rmse_last_third < 1e-3, "{s:?}");
+    let lgmm = run_with_mixtures(&task, ControllerKind::Lgmm, &config, Some(&bank)).unwrap();
+    eprintln!("lgmm: {:?}", lgmm.summary);
+    assert!(lgmm.summary.rmse_last_third < 1e-3, "{:?}", lgmm.summary);
+    assert_eq!(lgmm.summary.selected_task, None);
+}

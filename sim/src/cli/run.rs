@@ -37,7 +37,8 @@ pub struct Run {
     /// Door hinge spring κ (N·m/rad).
     #[arg(long, allow_negative_numbers = true)]
     stiffness: Option<f64>,
-    /// Length of the run (s), at least the reference's rest and motion (4.5 s); default 8.
+    /// Length of the run (s), at least the reference's rest and motion (4.5 s; push 7.5 s);
+    /// default 8.
     #[arg(long, allow_negative_numbers = true)]
     duration: Option<f64>,
     /// MPC running nodes: 10, 25 or 50.
@@ -100,15 +101,15 @@ impl Run {
         let controller: ControllerKind = self.controller.parse().map_err(input)?;
         let environment = self.environment(kind).map_err(input)?;
         let timing = match self.duration {
-            Some(d) => Timing::DEFAULT
+            Some(d) => Timing::for_task(kind)
                 .with_duration(d)
                 .map_err(|e| input(format!("--duration: {e}")))?,
-            None => Timing::DEFAULT,
+            None => Timing::for_task(kind),
         };
         let task = Task::new(kind, environment, timing).map_err(|e| input(e.to_string()))?;
         let config = RunConfig {
             horizon: self.horizon,
-            ..RunConfig::default()
+            ..RunConfig::for_task(kind)
         };
         let mixtures = MixtureBank::baked_full_layout();
         let record = run(&task, controller, &config, mixtures.as_ref()).map_err(|e| match e {

@@ -6,7 +6,7 @@ use nalgebra::{SVector, Vector6};
 
 use super::RunError;
 use crate::plant::SensorNoise;
-use crate::tasks::NV;
+use crate::tasks::{BASE_JOINTS, NV, TaskKind};
 
 /// The horizons (running nodes) this build compiles; another is refused.
 pub const HORIZONS: [usize; 3] = [10, 25, 50];
@@ -72,11 +72,28 @@ impl Default for RunConfig {
 }
 
 impl RunConfig {
-    /// The test-friendly settings: the default with 10 nodes (a 0.2 s horizon).
-    pub fn fast() -> Self {
+    /// The settings of a task: the default, except that push tracks the base by its velocity
+    /// alone (base position weights 0, base velocity weights 1000), the paper's "reach a
+    /// desired state" with the base velocity as its metric. (With the base position tracked
+    /// too, the position error's feedback compensates the unknown friction and standard MPC's
+    /// velocity error vanishes: measured 7.7e-4 m/s over the last third against 1.4e-2 with
+    /// velocity tracking, the oracle's 2.4e-3 and 1.6e-3.)
+    pub fn for_task(kind: TaskKind) -> Self {
+        let mut config = RunConfig::default();
+        if kind == TaskKind::Push {
+            for i in 0..BASE_JOINTS {
+                config.weights.state_q[i] = 0.0;
+                config.weights.state_v[i] = 1000.0;
+            }
+        }
+        config
+    }
+
+    /// These settings with 10 nodes (a 0.2 s horizon): the test-friendly variant.
+    pub fn fast(self) -> Self {
         RunConfig {
             horizon: 10,
-            ..RunConfig::default()
+            ..self
         }
     }
 

@@ -9,7 +9,8 @@
 //! use gmlmpc_sim::tasks::{Task, TaskKind, Timing};
 //!
 //! let task = Task::new(TaskKind::Carry, Environment::Payload { mass: 12.0 }, Timing::DEFAULT)?;
-//! let record = run(&task, ControllerKind::Oracle, &RunConfig::default(), None)?;
+//! let config = RunConfig::for_task(TaskKind::Carry);
+//! let record = run(&task, ControllerKind::Oracle, &config, None)?;
 //! println!("rmse {:.4} rad, last third {:.4} rad", record.summary.rmse,
 //!          record.summary.rmse_last_third);
 //! # Ok::<(), Box<dyn std::error::Error>>(())

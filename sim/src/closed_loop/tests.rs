@@ -9,7 +9,7 @@ use crate::tasks::{Task, TaskKind, Timing};
 
 fn run_fast(kind: TaskKind, environment: Environment, controller: ControllerKind) -> RunRecord {
     let task = Task::new(kind, environment, Timing::FAST).unwrap();
-    let record = run(&task, controller, &RunConfig::fast(), None).unwrap();
+    let record = run(&task, controller, &RunConfig::for_task(kind).fast(), None).unwrap();
     let s = &record.summary;
     eprintln!(
         "{kind} {controller} {environment:?}: rmse {:.3e}, last third {:.3e}, final {:.3e}, \
@@ -116,13 +116,13 @@ fn mixture_controllers_without_mixtures_and_bad_settings_are_refused() {
     let task = Task::new(TaskKind::Carry, Environment::None, Timing::FAST).unwrap();
     for kind in [ControllerKind::Gml, ControllerKind::Lgmm] {
         assert!(matches!(
-            run(&task, kind, &RunConfig::fast(), None),
+            run(&task, kind, &RunConfig::default().fast(), None),
             Err(RunError::NoMixtures(_))
         ));
     }
     let bad = RunConfig {
         horizon: 7,
-        ..RunConfig::fast()
+        ..RunConfig::default().fast()
     };
     assert!(matches!(
         run(&task, ControllerKind::Standard, &bad, None),
@@ -130,7 +130,7 @@ fn mixture_controllers_without_mixtures_and_bad_settings_are_refused() {
     ));
     let bad = RunConfig {
         plant_dt: 0.1,
-        ..RunConfig::fast()
+        ..RunConfig::default().fast()
     };
     assert!(run(&task, ControllerKind::Standard, &bad, None).is_err());
 }
@@ -258,7 +258,7 @@ fn gml_and_lgmm_run_on_a_bank_of_mixtures() {
     // f_s at STATIC_OFFSET, the payload's centre (at the flange instead, the missing 5 cm lever
     // of its weight left 3.2e-3 rad in the last third).
     let bank = MixtureBank::new(&models, Some(&carry_a), columns);
-    let config = RunConfig::fast();
+    let config = RunConfig::default().fast();
     let gml = run_with_mixtures(&task, ControllerKind::Gml, &config, Some(&bank)).unwrap();
     let s = &gml.summary;
     eprintln!("gml: {s:?}");

@@ -152,6 +152,24 @@ impl Timing {
         hold: 1.3,
     };
 
+    /// Push: 0.5 s at rest, 7 s of motion, 0.5 s at the goal (8 s), so that the base is still
+    /// moving through the last third of the run (its metric is the base velocity error; at
+    /// rest at the goal static friction holds the cube and every controller reads zero).
+    pub const PUSH: Timing = Timing {
+        start: 0.5,
+        motion: 7.0,
+        hold: 0.5,
+    };
+
+    /// The experiments' timing of a task: [`Timing::PUSH`] for push, [`Timing::DEFAULT`]
+    /// otherwise.
+    pub fn for_task(kind: TaskKind) -> Timing {
+        match kind {
+            TaskKind::Push => Timing::PUSH,
+            TaskKind::Carry | TaskKind::Door => Timing::DEFAULT,
+        }
+    }
+
     /// The whole run (s).
     pub fn duration(&self) -> f64 {
         self.start + self.motion + self.hold

@@ -95,6 +95,30 @@ fn records_are_deterministic_and_complete() {
     let a = run_fast(TaskKind::Push, env, ControllerKind::Acmpc);
     let b = run_fast(TaskKind::Push, env, ControllerKind::Acmpc);
     assert_eq!(a, b);
+    // With sensor noise: the same seed, the same record; another seed, another.
+    let task = Task::new(
+        TaskKind::Carry,
+        Environment::Payload { mass: 3.0 },
+        Timing::FAST,
+    )
+    .unwrap();
+    let noisy = |seed| {
+        let config = RunConfig {
+            noise: Some(crate::plant::SensorNoise {
+                q_std: 1e-4,
+                v_std: 1e-3,
+                q_resolution: 0.0,
+                v_resolution: 0.0,
+                seed,
+            }),
+            ..RunConfig::default().fast()
+        };
+        run(&task, ControllerKind::Standard, &config, None).unwrap()
+    };
+    let (n1, n2) = (noisy(7), noisy(7));
+    assert_eq!(n1, n2);
+    assert_eq!(n1.summary.faults, 0);
+    assert_ne!(n1.samples, noisy(8).samples);
     let ticks = (Timing::FAST.duration() * 150.0).round() as usize;
     assert_eq!(a.samples.len(), ticks);
     assert!(

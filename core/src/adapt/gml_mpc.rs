@@ -428,7 +428,14 @@ mod tests {
         assert!((b - 2.0 * 0.832_018).abs() < 1e-5, "{b}");
         assert_eq!(
             e.environment.damping,
-            nalgebra::Vector6::repeat(e.params.damping)
+            nalgebra::Vector6::new(
+                e.params.damping,
+                e.params.damping,
+                e.params.damping,
+                0.0,
+                0.0,
+                0.0
+            )
         );
         assert_eq!(
             e.environment.stiffness,

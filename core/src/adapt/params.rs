@@ -8,7 +8,8 @@ use super::Error;
 use crate::contact::SmdEnvironment;
 
 /// The SMD parameters of eq. (3) as the paper estimates them: `H_env = diag(m, m, m, I)`,
-/// `B_env = b·I₆`, `K_env = κ·I₆`, and the linear static force `f_s`.
+/// translational damping `b` and stiffness `κ` ([`SmdEnvironment::new`]), and the linear static
+/// force `f_s`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Params {
     /// Mass m (kg).

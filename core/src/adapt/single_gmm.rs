@@ -173,6 +173,9 @@ mod tests {
         .unwrap();
         let e = est.update(&at([0.0, 0.0]), 0.01).unwrap();
         assert_eq!((e.params.damping, e.params.stiffness), (4.0, 7.0));
-        assert_eq!(e.environment.damping, nalgebra::Vector6::repeat(4.0));
+        assert_eq!(
+            e.environment.damping,
+            nalgebra::Vector6::new(4.0, 4.0, 4.0, 0.0, 0.0, 0.0)
+        );
     }
 }

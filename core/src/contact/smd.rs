@@ -78,8 +78,16 @@ impl SmdEnvironment {
     };
 
     /// The paper's parameters `a = [m, I, f_s]` and `b`, `κ` (section II-B): `H_env =
-    /// diag(m, m, m, I_xx, I_yy, I_zz)`, `B_env = b·I₆`, `K_env = κ·I₆`, static force `f_s`
-    /// at `r_s`. [`Error::InvalidParameter`] for a negative or non-finite entry.
+    /// diag(m, m, m, I_xx, I_yy, I_zz)`, `B_env = diag(b, b, b, 0, 0, 0)`, `K_env = diag(κ, κ,
+    /// κ, 0, 0, 0)`, static force `f_s` at `r_s`. [`Error::InvalidParameter`] for a negative or
+    /// non-finite entry.
+    ///
+    /// `b` and `κ` are translational (kg/s, kg/s²), as the paper's units say: a door's hinge
+    /// damping and spring, a floor's drag, all reach the hand as forces. Put on the rotations
+    /// too, the same numbers would be a wrist spring in N·m/rad that no task has, and the MPC's
+    /// model would fight the orientation tracking with it (the closed-loop door run diverged so).
+    /// Set [`damping`](Self::damping) and [`stiffness`](Self::stiffness) directly for an
+    /// environment with rotational terms.
     pub fn new(
         mass: f64,
         inertia: Vector3<f64>,
@@ -90,8 +98,8 @@ impl SmdEnvironment {
     ) -> Result<Self, Error> {
         let env = SmdEnvironment {
             inertia: Vector6::new(mass, mass, mass, inertia.x, inertia.y, inertia.z),
-            damping: Vector6::repeat(damping),
-            stiffness: Vector6::repeat(stiffness),
+            damping: Vector6::new(damping, damping, damping, 0.0, 0.0, 0.0),
+            stiffness: Vector6::new(stiffness, stiffness, stiffness, 0.0, 0.0, 0.0),
             static_force,
             static_offset,
         };

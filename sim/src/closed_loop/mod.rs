@@ -21,7 +21,6 @@ mod controller_kind;
 mod csv;
 mod error;
 mod mixtures;
-mod oracle;
 mod record;
 mod runner;
 #[cfg(test)]

@@ -12,7 +12,6 @@ use gmlmpc_core::robots::MOBILE_IIWA14;
 use nalgebra::SVector;
 
 use super::mixtures::{GML_WINDOW, STATIC_OFFSET};
-use super::oracle::Oracle;
 use super::{
     ACMPC_GAINS, ControllerKind, EnvironmentParams, MixtureBank, RunConfig, RunError, RunRecord,
     Sample, Summary,
@@ -107,7 +106,7 @@ fn with_horizon<M: TaskModel<EX, A_DIM>, const EX: usize, const H: usize>(
             simulate::<_, E_X_LEN, H>(task, kind, config, all, e, 0)
         }
         ControllerKind::Oracle => {
-            let e = Oracle::new(task.truth()).map_err(RunError::Estimator)?;
+            let e = task.truth().estimator().map_err(RunError::Estimator)?;
             simulate::<_, E_X_LEN, H>(task, kind, config, all, e, 0)
         }
         ControllerKind::Lgmm => {

@@ -23,18 +23,17 @@
 //! The cube's and door's `H_env` is isotropic (`m` on z too), though they only move in the
 //! plane; a payload's `λ_s` is exact at rest.
 //!
-//! [`TrueEnvironment::environment`] is the eq. (3) wrench model of these parameters for the
-//! oracle. It differs from `Params::environment` (`B_env = b·I₆`, `K_env = κ·I₆`) in one way:
-//! damping and stiffness act on the **linear** entries only, since a cube or a door held at a
-//! point transmits no moment. With `K_env` on the angular entries, the stiffness term
-//! `K e` of eq. (3), on the tracking error `e`, is a negative rotational spring around the
-//! reference in the MPC's model (the environment pushes the robot away from its reference);
-//! on the wrist's small inertia it makes the predicted dynamics diverge (measured: the door of
-//! experiment 1, κ/r² = 14.8, blows the loop up within 0.06 s).
+//! [`TrueEnvironment::estimator`] is the oracle: [`adapt::Fixed`](gmlmpc_core::adapt::Fixed)
+//! holding these parameters. Damping and stiffness act on the linear entries only
+//! ([`SmdEnvironment::new`]), since a cube or a door held at a point transmits no moment; on the
+//! angular entries the stiffness term `K e` of eq. (3), on the tracking error `e`, would be a
+//! negative rotational spring around the reference in the MPC's model, and on the wrist's small
+//! inertia it made the predicted dynamics diverge (measured: the door of experiment 1,
+//! κ/r² = 14.8, blew the loop up within 0.06 s).
 
-use gmlmpc_core::adapt::Params;
+use gmlmpc_core::adapt::{Bounds, Error, Fixed, Params};
 use gmlmpc_core::contact::SmdEnvironment;
-use nalgebra::{Vector3, Vector6};
+use nalgebra::Vector3;
 
 use crate::plant::{DOOR_WIDTH, Door, DoorGeometry, Environment, PAYLOAD_EDGE};
 
@@ -49,25 +48,14 @@ pub struct TrueEnvironment {
 }
 
 impl TrueEnvironment {
-    /// The eq. (3) environment of these parameters with damping and stiffness on the linear
-    /// entries only (see the [module](self) docs).
-    pub fn environment(&self) -> SmdEnvironment {
-        let p = &self.params;
-        let linear = |x: f64| Vector6::new(x, x, x, 0.0, 0.0, 0.0);
-        SmdEnvironment {
-            inertia: Vector6::new(
-                p.mass,
-                p.mass,
-                p.mass,
-                p.inertia[0],
-                p.inertia[1],
-                p.inertia[2],
-            ),
-            damping: linear(p.damping),
-            stiffness: linear(p.stiffness),
-            static_force: Vector3::from(p.static_force),
-            static_offset: self.static_offset,
-        }
+    /// The eq. (3) environment of these parameters ([`Params::environment`]).
+    pub fn environment(&self) -> Result<SmdEnvironment, Error> {
+        self.params.environment(&self.static_offset)
+    }
+
+    /// The oracle estimator: these parameters, fixed.
+    pub fn estimator(&self) -> Result<Fixed, Error> {
+        Fixed::new(self.params, self.static_offset, &Bounds::DEFAULT)
     }
 }
 
@@ -136,6 +124,7 @@ pub fn true_environment(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Vector6;
 
     #[test]
     fn the_table_of_the_module_docs() {
@@ -175,8 +164,7 @@ mod tests {
         // The default door (leaf along +y) opens with the handle moving toward −x.
         let f = d.params.static_force;
         assert!((f[0] + 5.0 * g * 0.5 / 0.9).abs() < 1e-9 && f[1].abs() < 1e-9);
-        let e = d.environment();
-        assert!(e.validate().is_ok());
+        let e = d.environment().unwrap();
         assert_eq!(
             e.stiffness,
             Vector6::new(12.0 / r2, 12.0 / r2, 12.0 / r2, 0.0, 0.0, 0.0)

@@ -426,21 +426,9 @@ mod tests {
         let k = w[0] * KNOWN[0].stiffness + w[1] * KNOWN[1].stiffness;
         assert!((e.params.damping - b).abs() < 1e-12 && (e.params.stiffness - k).abs() < 1e-12);
         assert!((b - 2.0 * 0.832_018).abs() < 1e-5, "{b}");
-        assert_eq!(
-            e.environment.damping,
-            nalgebra::Vector6::new(
-                e.params.damping,
-                e.params.damping,
-                e.params.damping,
-                0.0,
-                0.0,
-                0.0
-            )
-        );
-        assert_eq!(
-            e.environment.stiffness,
-            nalgebra::Vector6::repeat(e.params.stiffness)
-        );
+        let translational = |x: f64| nalgebra::Vector6::new(x, x, x, 0.0, 0.0, 0.0);
+        assert_eq!(e.environment.damping, translational(e.params.damping));
+        assert_eq!(e.environment.stiffness, translational(e.params.stiffness));
     }
 
     #[test]

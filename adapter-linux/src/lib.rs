@@ -1,1 +1,38 @@
-//! SocketCAN / CiA 402 adapter of gmL-MPC (issue 7): not built yet; this crate only reserves its place in the workspace.
+//! # gmlmpc-adapter-linux
+//!
+//! The hardware link of gmL-MPC (issue 7): a CiA 402 master on SocketCAN that brings the
+//! mobile manipulator's drives to operation enabled, runs the controller once per period
+//! against their feedback, supervises the drives and the bus, and stops them safely; virtual
+//! drives backed by the `sim` plant, a bus monitor, and the `gmlmpc` command line.
+//!
+//! | module | what |
+//! |---|---|
+//! | [`config`] | the TOML robot configuration |
+//! | [`transport`] | the frame seam: SocketCAN and an in-process bus |
+//! | [`master`] | the drives as seen from the bus, bring-up and shutdown |
+//! | [`cyclic`] | the real-time loop |
+//! | [`supervision`] | faults, their detection and reactions, exit statuses |
+//! | [`controller`] | the controller seam and a posture hold |
+//! | [`admittance`] | base torques → base velocities |
+//! | [`clock`] | the absolute-deadline clock |
+//! | [`timing`] | cycle-latency statistics |
+//! | [`rt`] | SCHED_FIFO and mlockall |
+//! | [`vdrive`] | virtual CiA 402 drives on the sim plant |
+//! | [`monitor`] | the bus decoded in joint units |
+//! | [`run`] | `gmlmpc run`: bring-up, loop, shutdown, outcome |
+//! | [`cli`] | the `gmlmpc` command line: `run`, `vdrive`, `monitor`, `noise` |
+
+pub mod admittance;
+pub mod cli;
+pub mod clock;
+pub mod config;
+pub mod controller;
+pub mod cyclic;
+pub mod master;
+pub mod monitor;
+pub mod rt;
+pub mod run;
+pub mod supervision;
+pub mod timing;
+pub mod transport;
+pub mod vdrive;

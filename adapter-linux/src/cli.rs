@@ -1,0 +1,441 @@
+//! The `gmlmpc` command line.
+//!
+//! ```text
+//! gmlmpc run     --config robot.toml [--duration S] [--interface IF]
+//! gmlmpc vdrive  --config robot.toml --task carry|pull|none [--mass KG] [--inject WHAT:JOINT@T]...
+//! gmlmpc monitor --config robot.toml [--duration S] [--interface IF]
+//! gmlmpc noise   --interface IF --kind malformed|unexpected|flood [--rate HZ] [--duration S]
+//! ```
+//!
+//! `run` exits 0 when stopped on request (SIGINT, SIGTERM, `--duration`), else with the status
+//! of the fault that ended it ([`crate::supervision`]) or of the failure before the loop
+//! ([`crate::master::MasterError::exit_code`]). Logging goes to stderr (`RUST_LOG` sets the
+//! level, `info` by default); the run's report goes to stdout.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use clap::{Parser, Subcommand, ValueEnum};
+use gmlmpc_core::algorithms::{forward_kinematics, frame_placement};
+use gmlmpc_core::drive::CanFrame;
+use gmlmpc_core::multibody::Data;
+use gmlmpc_sim::plant::Environment;
+
+use crate::config::{Config, ControllerConfig, NV};
+use crate::controller::Hold;
+use crate::monitor::{Monitor, stamp};
+use crate::transport::socketcan::SocketCan;
+use crate::transport::{Received, Transport};
+use crate::vdrive::{Injection, Misbehaviour, READY, VirtualDrives};
+
+/// The hardware link of gmL-MPC: CiA 402 over SocketCAN.
+#[derive(Parser, Debug)]
+#[command(name = "gmlmpc", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The environment behind the virtual robot's end effector.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Task {
+    /// Free motion.
+    None,
+    /// Carry a payload fixed to the flange (`--mass`, default 1.23 kg).
+    Carry,
+    /// Pull a cart: a 1 m cube on the floor (`--mass`, default 15 kg; `--mu`, default 0.05).
+    Pull,
+}
+
+/// Frames `gmlmpc noise` sends.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum NoiseKind {
+    /// No valid CANopen frame: unassigned identifiers, wrong lengths, unknown states.
+    Malformed,
+    /// Valid CANopen frames for nodes the master does not know.
+    Unexpected,
+    /// Lowest-priority frames (0x7FF) as fast as the bus takes them.
+    Flood,
+}
+
+/// The subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Bring the drives up, run the controller loop, stop them safely.
+    Run {
+        /// The robot configuration (TOML).
+        #[arg(long)]
+        config: PathBuf,
+        /// Stop after this many seconds of loop.
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Use this CAN interface instead of the configured one.
+        #[arg(long)]
+        interface: Option<String>,
+    },
+    /// Virtual CiA 402 drives backed by the simulated plant.
+    Vdrive {
+        /// The robot configuration (TOML).
+        #[arg(long)]
+        config: PathBuf,
+        /// The environment.
+        #[arg(long, value_enum)]
+        task: Task,
+        /// Payload or cart mass (kg).
+        #[arg(long)]
+        mass: Option<f64>,
+        /// Cart floor friction.
+        #[arg(long)]
+        mu: Option<f64>,
+        /// Misbehave: `fault:J@T`, `silence:J@T`, `mute:J@T`, `disable:J@T` or `start-in-fault:J`
+        /// (joint index J, simulated seconds T after every drive is enabled).
+        #[arg(long)]
+        inject: Vec<String>,
+        /// Stop after this many seconds.
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Use this CAN interface instead of the configured one.
+        #[arg(long)]
+        interface: Option<String>,
+    },
+    /// Print the bus decoded in joint units.
+    Monitor {
+        /// The robot configuration (TOML).
+        #[arg(long)]
+        config: PathBuf,
+        /// Stop after this many seconds.
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Use this CAN interface instead of the configured one.
+        #[arg(long)]
+        interface: Option<String>,
+    },
+    /// Put malformed, unexpected or flooding frames on a bus (for the fault tests).
+    Noise {
+        /// The CAN interface.
+        #[arg(long)]
+        interface: String,
+        /// Which frames.
+        #[arg(long, value_enum)]
+        kind: NoiseKind,
+        /// Bursts per second (a flood sends 20 frames a burst).
+        #[arg(long, default_value_t = 200.0)]
+        rate: f64,
+        /// Stop after this many seconds.
+        #[arg(long, default_value_t = 1.0)]
+        duration: f64,
+    },
+}
+
+/// Parses `what:J@T`.
+pub fn parse_injection(s: &str) -> Result<Injection, String> {
+    let bad = || format!("--inject `{s}`: expected WHAT:JOINT@SECONDS or start-in-fault:JOINT");
+    let (what, rest) = s.split_once(':').ok_or_else(bad)?;
+    let (joint, at) = match rest.split_once('@') {
+        Some((j, t)) => (j, t.parse::<f64>().map_err(|_| bad())?),
+        None => (rest, 0.0),
+    };
+    let joint: usize = joint.parse().map_err(|_| bad())?;
+    if joint >= NV || !(at.is_finite() && at >= 0.0) {
+        return Err(format!(
+            "--inject `{s}`: joint must be < {NV}, time finite and ≥ 0"
+        ));
+    }
+    let what = match what {
+        "fault" => Misbehaviour::Fault,
+        "silence" => Misbehaviour::SilenceHeartbeat,
+        "mute" => Misbehaviour::Mute,
+        "disable" => Misbehaviour::Disable,
+        "start-in-fault" => Misbehaviour::StartInFault,
+        _ => return Err(bad()),
+    };
+    Ok(Injection { joint, at, what })
+}
+
+/// A flag raised by SIGINT, SIGTERM or after `duration` seconds.
+fn stop_flag(duration: Option<f64>) -> Result<Arc<AtomicBool>, String> {
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(sig, Arc::clone(&stop))
+            .map_err(|e| format!("cannot install signal handler: {e}"))?;
+    }
+    if let Some(d) = duration {
+        if !(d.is_finite() && d >= 0.0) {
+            return Err(format!("--duration {d}: must be finite and ≥ 0"));
+        }
+        let s = Arc::clone(&stop);
+        std::thread::spawn(move || {
+            std::thread::sleep(Duration::from_secs_f64(d));
+            s.store(true, Ordering::Relaxed);
+        });
+    }
+    Ok(stop)
+}
+
+fn load(path: &std::path::Path, interface: Option<String>) -> Result<Config, String> {
+    let mut config = Config::load(path).map_err(|e| e.to_string())?;
+    if let Some(i) = interface {
+        config.interface = i;
+    }
+    Ok(config)
+}
+
+/// Runs the command line; the exit status.
+pub fn main() -> ExitCode {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info"))
+        .format_timestamp_millis()
+        .init();
+    let cli = Cli::parse();
+    match execute(cli.command) {
+        Ok(code) => ExitCode::from(code),
+        Err((code, msg)) => {
+            eprintln!("gmlmpc: {msg}");
+            ExitCode::from(code)
+        }
+    }
+}
+
+fn execute(command: Command) -> Result<u8, (u8, String)> {
+    let usage = |m: String| (2u8, m);
+    match command {
+        Command::Run {
+            config,
+            duration,
+            interface,
+        } => {
+            let config = load(&config, interface).map_err(usage)?;
+            let stop = stop_flag(duration).map_err(usage)?;
+            let transport = SocketCan::open(&config.interface).map_err(|e| (3, e.to_string()))?;
+            if let Some(p) = config.realtime_priority {
+                match crate::rt::enable_realtime(p) {
+                    Ok(()) => log::info!("SCHED_FIFO priority {p}, memory locked"),
+                    Err(e) => log::warn!("no real-time scheduling ({e}); running best effort"),
+                }
+            }
+            let model = config.model().map_err(|e| usage(e.to_string()))?;
+            let controller = match &config.controller {
+                ControllerConfig::Hold { kp, kd } => Hold::new(
+                    model,
+                    kp.clone()
+                        .try_into()
+                        .map_err(|_| usage("controller.kp".into()))?,
+                    kd.clone()
+                        .try_into()
+                        .map_err(|_| usage("controller.kd".into()))?,
+                ),
+            };
+            let report = crate::run::run(transport, &config, controller, None, &stop)
+                .map_err(|e| (e.exit_code(), e.to_string()))?;
+            println!("{report}");
+            Ok(report.exit_code())
+        }
+        Command::Vdrive {
+            config,
+            task,
+            mass,
+            mu,
+            inject,
+            duration,
+            interface,
+        } => {
+            let config = load(&config, interface).map_err(usage)?;
+            let injections = inject
+                .iter()
+                .map(|s| parse_injection(s))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(usage)?;
+            let environment = match task {
+                Task::None => Environment::None,
+                Task::Carry => Environment::Payload {
+                    mass: mass.unwrap_or(1.23),
+                },
+                Task::Pull => Environment::Cube {
+                    mass: mass.unwrap_or(15.0),
+                    mu: mu.unwrap_or(0.05),
+                },
+            };
+            let stop = stop_flag(duration).map_err(usage)?;
+            let transport = SocketCan::open(&config.interface).map_err(|e| (3, e.to_string()))?;
+            let mut vd = VirtualDrives::new(transport, &config, environment, READY, &injections)
+                .map_err(|e| (2, e.to_string()))?;
+            log::info!(
+                "vdrive: {NV} virtual drives on {} ({:?}), {} Hz",
+                config.interface,
+                environment,
+                config.rate_hz
+            );
+            let result = vd.run(&stop);
+            println!("{}", vdrive_summary(&vd, &config));
+            result.map(|()| 0).map_err(|e| (1, e.to_string()))
+        }
+        Command::Monitor {
+            config,
+            duration,
+            interface,
+        } => {
+            let config = load(&config, interface).map_err(usage)?;
+            let stop = stop_flag(duration).map_err(usage)?;
+            let monitor = Monitor::new(&config).map_err(|e| usage(e.to_string()))?;
+            let mut t = SocketCan::open(&config.interface).map_err(|e| (3, e.to_string()))?;
+            let start = Instant::now();
+            while !stop.load(Ordering::Relaxed) {
+                match t.recv_until(Instant::now() + Duration::from_millis(100)) {
+                    Ok(Some(Received::Frame(f))) => {
+                        println!("{} {}", stamp(start), monitor.describe(&f))
+                    }
+                    Ok(Some(Received::Bus(e))) => println!("{} {e}", stamp(start)),
+                    Ok(None) => {}
+                    Err(e) => return Err((3, e.to_string())),
+                }
+            }
+            Ok(0)
+        }
+        Command::Noise {
+            interface,
+            kind,
+            rate,
+            duration,
+        } => {
+            if !(rate.is_finite() && rate > 0.0) {
+                return Err(usage(format!("--rate {rate}: must be finite and > 0")));
+            }
+            let stop = stop_flag(Some(duration)).map_err(usage)?;
+            let mut t = SocketCan::open(&interface).map_err(|e| (3, e.to_string()))?;
+            let frames = noise_frames(kind);
+            let burst = if kind == NoiseKind::Flood { 20 } else { 1 };
+            let (mut sent, mut dropped) = (0u64, 0u64);
+            let period = Duration::from_secs_f64(1.0 / rate);
+            let mut next = Instant::now();
+            while !stop.load(Ordering::Relaxed) {
+                for f in frames.iter().cycle().take(frames.len() * burst) {
+                    match t.send(f) {
+                        Ok(()) => sent += 1,
+                        Err(_) => dropped += 1,
+                    }
+                }
+                next += period;
+                crate::clock::sleep_until(next);
+            }
+            println!("noise: {sent} {kind:?} frames sent, {dropped} refused by the interface");
+            Ok(0)
+        }
+    }
+}
+
+/// The frames of a noise kind.
+pub fn noise_frames(kind: NoiseKind) -> Vec<CanFrame> {
+    let frames: &[(u16, &[u8])] = match kind {
+        NoiseKind::Malformed => &[
+            (0x7FF, &[0xFF; 8]),    // unassigned identifier
+            (0x185, &[1, 2, 3]),    // TPDO1 of node 5, wrong length
+            (0x704, &[0x42]),       // heartbeat with no such NMT state
+            (0x000, &[0x07, 0x01]), // NMT with no such command
+            (0x084, &[1, 2, 3]),    // EMCY of the wrong length
+        ],
+        NoiseKind::Unexpected => &[
+            (0x1E3, &[0x37, 0x02, 0, 0, 0, 0]),          // TPDO1 of node 99
+            (0x763, &[0x05]),                            // heartbeat of node 99
+            (0x5E3, &[0x60, 0x40, 0x60, 0, 0, 0, 0, 0]), // SDO response of node 99
+            (0x383, &[1, 2]),                            // TPDO3 of node 3 (unmapped)
+        ],
+        NoiseKind::Flood => &[(0x7FF, &[0xAA; 8])],
+    };
+    frames
+        .iter()
+        .filter_map(|&(id, data)| CanFrame::standard(embedded_can::StandardId::new(id)?, data))
+        .collect()
+}
+
+/// The virtual drives' summary line: how long the plant ran and where the end effector went.
+fn vdrive_summary<T: Transport>(vd: &VirtualDrives<T>, config: &Config) -> String {
+    let plant = vd.plant();
+    let c = vd.counters();
+    let q = plant.state().q;
+    let q0 = nalgebra::SVector::<f64, NV>::from(*vd.initial_posture());
+    let arm = (3..NV).map(|j| (q[j] - q0[j]).abs()).fold(0.0, f64::max);
+    let ee = |q: &nalgebra::SVector<f64, NV>| {
+        let model = config.model().ok()?;
+        let mut data = Box::new(Data::new());
+        forward_kinematics(model, &mut data, q);
+        let ee = model.frame_index("ee")?;
+        frame_placement(model, &data, ee)
+            .ok()
+            .map(|p| p.translation)
+    };
+    let moved = match (ee(&q0), ee(&q)) {
+        (Some(a), Some(b)) => format!("{:.1} mm", (b - a).norm() * 1e3),
+        _ => "?".into(),
+    };
+    format!(
+        "vdrive: {} SYNCs, plant ran {:.3} s ({} periods), {} frames ignored; end effector moved {moved}, largest arm joint change {arm:.4} rad",
+        c.syncs,
+        plant.time(),
+        c.stepped,
+        c.ignored
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn injections_parse_and_bad_ones_are_named() {
+        assert_eq!(
+            parse_injection("fault:4@1.5"),
+            Ok(Injection {
+                joint: 4,
+                at: 1.5,
+                what: Misbehaviour::Fault
+            })
+        );
+        assert_eq!(
+            parse_injection("start-in-fault:2").unwrap().what,
+            Misbehaviour::StartInFault
+        );
+        for bad in ["fault", "fault:11@1", "boom:1@1", "mute:1@x", "mute:1@-1"] {
+            let e = parse_injection(bad).unwrap_err();
+            assert!(e.contains(bad), "{e}");
+        }
+    }
+
+    #[test]
+    fn noise_is_what_it_says() {
+        use gmlmpc_core::drive::Message;
+        assert_eq!(noise_frames(NoiseKind::Malformed).len(), 5);
+        assert_eq!(noise_frames(NoiseKind::Unexpected).len(), 4);
+        for f in noise_frames(NoiseKind::Malformed) {
+            assert!(Message::decode(&f).is_err(), "{f:?}");
+        }
+        for f in noise_frames(NoiseKind::Unexpected) {
+            assert!(Message::decode(&f).is_ok(), "{f:?}");
+        }
+    }
+
+    #[test]
+    fn cli_parses() {
+        let cli = Cli::try_parse_from([
+            "gmlmpc",
+            "vdrive",
+            "--config",
+            "c.toml",
+            "--task",
+            "pull",
+            "--inject",
+            "fault:1@2",
+        ])
+        .unwrap();
+        assert!(matches!(
+            cli.command,
+            Command::Vdrive {
+                task: Task::Pull,
+                ..
+            }
+        ));
+        assert!(Cli::try_parse_from(["gmlmpc", "run"]).is_err());
+    }
+}

@@ -1,0 +1,474 @@
+//! The robot configuration, read from TOML: the CAN interface, the joints' drives (node id,
+//! mode, scaling, limits), the control rate, timeouts, supervision and the base's admittance.
+//!
+//! Every table refuses unknown keys and every required key is named when missing, so a typo is
+//! one clear line (`unknown field `nod`, expected one of ...` with the line and column). After
+//! parsing, [`Config::validate`] checks what serde cannot: node ids, the joints against the
+//! robot model's (same names, same order), scalings ([`JointScaling::new`]), rates and timeouts.
+//!
+//! ```
+//! let text = include_str!("../../configs/mobile_panda.toml");
+//! let config = gmlmpc_adapter_linux::config::Config::from_toml(text)?;
+//! assert_eq!(config.joints.len(), 10);
+//! assert_eq!(config.joints[0].mode, gmlmpc_adapter_linux::config::DriveMode::Velocity);
+//! # Ok::<(), gmlmpc_adapter_linux::config::ConfigError>(())
+//! ```
+
+use std::path::Path;
+use std::time::Duration;
+
+use gmlmpc_core::drive::NodeId;
+use gmlmpc_core::drive::cia402::Mode;
+use gmlmpc_core::drive::units::{Axis, JointScaling, ScalingParams, UnitsError};
+use gmlmpc_core::multibody::Model;
+use gmlmpc_core::robots::{MOBILE_IIWA14, MOBILE_PANDA};
+use serde::Deserialize;
+
+/// Number of joints of the robots this adapter drives (base x, y, yaw and a 7-joint arm).
+pub const NV: usize = 10;
+
+/// Why a configuration was refused: one line naming the file, key or value.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("cannot read config {path}: {source}")]
+    Io {
+        /// The path given.
+        path: String,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// TOML syntax, an unknown key, a missing key or a value of the wrong type.
+    #[error("invalid config: {0}")]
+    Parse(String),
+    /// A value that parses but makes no sense (the message names the key).
+    #[error("invalid config: {0}")]
+    Invalid(String),
+}
+
+/// How a joint's drive is commanded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DriveMode {
+    /// Cyclic synchronous torque (mode 10): the arm.
+    Torque,
+    /// Cyclic synchronous velocity (mode 9): a wheeled base, through admittance control.
+    Velocity,
+}
+
+impl DriveMode {
+    /// The CiA 402 mode of operation.
+    pub const fn mode(self) -> Mode {
+        match self {
+            DriveMode::Torque => Mode::CyclicSynchronousTorque,
+            DriveMode::Velocity => Mode::CyclicSynchronousVelocity,
+        }
+    }
+}
+
+/// Rotary or linear joint, as in the config file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AxisKind {
+    /// rad, per revolution.
+    Revolute,
+    /// m, per metre.
+    Prismatic,
+}
+
+/// One joint and its drive.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointConfig {
+    /// The joint's URDF name (checked against the robot model).
+    pub name: String,
+    /// CANopen node id of its drive, 1..=127.
+    pub node: u8,
+    /// Torque (CST) or velocity (CSV) driven.
+    pub mode: DriveMode,
+    /// Rotary or linear.
+    pub axis: AxisKind,
+    /// Encoder increments per motor revolution (metre).
+    pub resolution: f64,
+    /// Motor revolutions (metres) per joint revolution (metre).
+    pub gear_ratio: f64,
+    /// Velocity units per motor revolution (metre) per second.
+    pub velocity_resolution: f64,
+    /// Drive direction opposite to the joint's.
+    #[serde(default)]
+    pub inverted: bool,
+    /// Joint position at increment 0 (rad or m).
+    #[serde(default)]
+    pub offset: f64,
+    /// Motor rated torque 0x6076 (mN·m, mN for a linear motor).
+    pub rated_torque: f64,
+    /// Largest commanded |torque| at the joint (N·m or N).
+    pub torque_limit: f64,
+    /// Largest commanded |velocity| at the joint (rad/s or m/s).
+    pub velocity_limit: f64,
+}
+
+impl JointConfig {
+    /// The codec's scaling parameters.
+    pub fn scaling_params(&self) -> ScalingParams {
+        ScalingParams {
+            axis: match self.axis {
+                AxisKind::Revolute => Axis::Revolute,
+                AxisKind::Prismatic => Axis::Prismatic,
+            },
+            resolution: self.resolution,
+            gear_ratio: self.gear_ratio,
+            velocity_resolution: self.velocity_resolution,
+            inverted: self.inverted,
+            offset: self.offset,
+            rated_torque: self.rated_torque,
+            torque_limit: self.torque_limit,
+            velocity_limit: self.velocity_limit,
+        }
+    }
+}
+
+/// Communication timeouts and periods.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Timeouts {
+    /// Heartbeat producer time written to each drive (0x1017), ms, ≥ 1.
+    pub heartbeat_period_ms: u16,
+    /// A drive whose heartbeat is older than this (ms) is lost.
+    pub heartbeat_timeout_ms: u16,
+    /// A drive whose TPDOs missed more than this many consecutive periods is stale.
+    pub feedback_periods: u32,
+    /// Wait for each SDO response (ms).
+    pub sdo_ms: u32,
+    /// Bring every drive to operation enabled within this (ms).
+    pub enable_ms: u32,
+    /// Quick stop, then disable, within this at shutdown (ms).
+    pub shutdown_ms: u32,
+}
+
+/// What the supervisor tolerates.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Supervision {
+    /// Consecutive controller failures held with gravity compensation before a quick stop.
+    pub hold_cycles: u32,
+    /// Consecutive missed deadlines before a quick stop (0: never).
+    #[serde(default)]
+    pub deadline_misses: u32,
+}
+
+/// The base's admittance: base torques from the controller become velocity commands by
+/// `M v̇ + D v = τ_base` (the paper's section III-C), one entry per base joint (x, y, yaw).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdmittanceConfig {
+    /// Virtual mass per base joint (kg, kg·m²), > 0.
+    pub mass: Vec<f64>,
+    /// Virtual damping per base joint (N·s/m, N·m·s/rad), ≥ 0.
+    pub damping: Vec<f64>,
+}
+
+/// Which controller `gmlmpc run` runs.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case", tag = "kind")]
+pub enum ControllerConfig {
+    /// Hold the initial posture: PD around it plus gravity compensation of the model.
+    Hold {
+        /// Proportional gain per joint (N·m/rad).
+        kp: Vec<f64>,
+        /// Derivative gain per joint (N·m·s/rad).
+        kd: Vec<f64>,
+    },
+}
+
+/// The whole configuration.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// The CAN interface (`can0`, `vcan0`).
+    pub interface: String,
+    /// The robot model baked into core: `mobile_panda` or `mobile_iiwa14`.
+    pub robot: String,
+    /// Control rate (Hz).
+    pub rate_hz: f64,
+    /// Run the loop thread with SCHED_FIFO at this priority (1..=99) and lock memory.
+    #[serde(default)]
+    pub realtime_priority: Option<u8>,
+    /// Timeouts.
+    pub timeouts: Timeouts,
+    /// Supervision.
+    pub supervision: Supervision,
+    /// The base's admittance (required when any joint is velocity-driven).
+    #[serde(default)]
+    pub admittance: Option<AdmittanceConfig>,
+    /// The controller.
+    pub controller: ControllerConfig,
+    /// One entry per joint of the robot, in the model's order.
+    pub joints: Vec<JointConfig>,
+}
+
+/// A validated joint: its node id and scaling.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Drive {
+    /// Node id.
+    pub node: NodeId,
+    /// CST or CSV.
+    pub mode: DriveMode,
+    /// Unit conversions.
+    pub scaling: JointScaling,
+}
+
+fn invalid(msg: impl Into<String>) -> ConfigError {
+    ConfigError::Invalid(msg.into())
+}
+
+impl Config {
+    /// Reads and validates a file.
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_toml(&text).map_err(|e| match e {
+            ConfigError::Parse(m) => ConfigError::Parse(format!("{}: {m}", path.display())),
+            ConfigError::Invalid(m) => ConfigError::Invalid(format!("{}: {m}", path.display())),
+            other => other,
+        })
+    }
+
+    /// Parses and validates TOML text.
+    pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
+        let config: Config = toml::from_str(text).map_err(|e| {
+            // toml's message spans several lines (a source excerpt); keep it on one.
+            let msg = e.message().to_string();
+            match e.span() {
+                Some(span) => {
+                    let line = text[..span.start.min(text.len())].lines().count().max(1);
+                    ConfigError::Parse(format!("line {line}: {msg}"))
+                }
+                None => ConfigError::Parse(msg),
+            }
+        })?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// The robot model named by `robot`.
+    pub fn model(&self) -> Result<&'static Model<NV>, ConfigError> {
+        match self.robot.as_str() {
+            "mobile_panda" => Ok(&MOBILE_PANDA),
+            "mobile_iiwa14" => Ok(&MOBILE_IIWA14),
+            other => Err(invalid(format!(
+                "robot `{other}` is not baked in (expected `mobile_panda` or `mobile_iiwa14`)"
+            ))),
+        }
+    }
+
+    /// The control period.
+    pub fn period(&self) -> Duration {
+        Duration::from_secs_f64(1.0 / self.rate_hz)
+    }
+
+    /// The validated drives, in joint order.
+    pub fn drives(&self) -> Result<[Drive; NV], ConfigError> {
+        let drives = self
+            .joints
+            .iter()
+            .map(|j| {
+                let node = NodeId::new(j.node).map_err(|_| {
+                    invalid(format!(
+                        "joint `{}`: node {} outside 1..=127",
+                        j.name, j.node
+                    ))
+                })?;
+                let scaling = JointScaling::new(j.scaling_params())
+                    .map_err(|e: UnitsError| invalid(format!("joint `{}`: {e}", j.name)))?;
+                Ok(Drive {
+                    node,
+                    mode: j.mode,
+                    scaling,
+                })
+            })
+            .collect::<Result<Vec<_>, ConfigError>>()?;
+        drives.try_into().map_err(|d: Vec<Drive>| {
+            invalid(format!(
+                "{} joints configured, robot `{}` has {NV}",
+                d.len(),
+                self.robot
+            ))
+        })
+    }
+
+    /// Checks everything serde does not.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let model = self.model()?;
+        if self.interface.is_empty() {
+            return Err(invalid("interface is empty"));
+        }
+        if !(self.rate_hz.is_finite() && self.rate_hz > 0.0 && self.rate_hz <= 10_000.0) {
+            return Err(invalid(format!(
+                "rate_hz = {} (must be in (0, 10000])",
+                self.rate_hz
+            )));
+        }
+        if let Some(p) = self.realtime_priority
+            && !(1..=99).contains(&p)
+        {
+            return Err(invalid(format!("realtime_priority = {p} (must be 1..=99)")));
+        }
+        let t = &self.timeouts;
+        if t.heartbeat_period_ms == 0 {
+            return Err(invalid("timeouts.heartbeat_period_ms must be ≥ 1"));
+        }
+        if t.heartbeat_timeout_ms <= t.heartbeat_period_ms {
+            return Err(invalid(
+                "timeouts.heartbeat_timeout_ms must exceed timeouts.heartbeat_period_ms",
+            ));
+        }
+        if t.feedback_periods == 0 || t.sdo_ms == 0 || t.enable_ms == 0 || t.shutdown_ms == 0 {
+            return Err(invalid(
+                "timeouts.feedback_periods, sdo_ms, enable_ms and shutdown_ms must be ≥ 1",
+            ));
+        }
+        if self.joints.len() != NV {
+            return Err(invalid(format!(
+                "{} joints configured, robot `{}` has {NV}",
+                self.joints.len(),
+                self.robot
+            )));
+        }
+        for (i, (j, mj)) in self.joints.iter().zip(&model.joints).enumerate() {
+            if j.name != mj.name {
+                return Err(invalid(format!(
+                    "joint {i} is `{}`, robot `{}` has `{}` there",
+                    j.name, self.robot, mj.name
+                )));
+            }
+        }
+        let drives = self.drives()?;
+        for (a, da) in drives.iter().enumerate() {
+            if let Some(b) = drives[a + 1..].iter().position(|d| d.node == da.node) {
+                return Err(invalid(format!(
+                    "joints `{}` and `{}` share node {}",
+                    self.joints[a].name,
+                    self.joints[a + 1 + b].name,
+                    da.node.get()
+                )));
+            }
+        }
+        let velocity = drives
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| d.mode == DriveMode::Velocity);
+        for (i, _) in velocity.clone() {
+            if i >= 3 {
+                return Err(invalid(format!(
+                    "joint `{}` is velocity-driven: only the base joints (the first three) can be",
+                    self.joints[i].name
+                )));
+            }
+        }
+        if velocity.count() > 0 {
+            let a = self.admittance.as_ref().ok_or_else(|| {
+                invalid("velocity-driven joints need an [admittance] table (mass, damping)")
+            })?;
+            if a.mass.len() != 3 || a.damping.len() != 3 {
+                return Err(invalid(
+                    "admittance.mass and admittance.damping need 3 entries (base x, y, yaw)",
+                ));
+            }
+            if !a.mass.iter().all(|m| m.is_finite() && *m > 0.0)
+                || !a.damping.iter().all(|d| d.is_finite() && *d >= 0.0)
+            {
+                return Err(invalid(
+                    "admittance.mass must be finite and > 0, admittance.damping finite and ≥ 0",
+                ));
+            }
+        }
+        match &self.controller {
+            ControllerConfig::Hold { kp, kd } => {
+                if kp.len() != NV || kd.len() != NV {
+                    return Err(invalid(format!(
+                        "controller.kp and controller.kd need {NV} entries"
+                    )));
+                }
+                if !kp.iter().chain(kd).all(|g| g.is_finite() && *g >= 0.0) {
+                    return Err(invalid(
+                        "controller.kp and controller.kd must be finite and ≥ 0",
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const EXAMPLE: &str = include_str!("../../configs/mobile_panda.toml");
+
+    fn with(from: &str, to: &str) -> Result<Config, ConfigError> {
+        assert!(EXAMPLE.contains(from), "{from}");
+        Config::from_toml(&EXAMPLE.replacen(from, to, 1))
+    }
+
+    fn message(r: Result<Config, ConfigError>) -> String {
+        let e = r.expect_err("config should be refused").to_string();
+        assert!(!e.contains('\n'), "one line: {e}");
+        e
+    }
+
+    #[test]
+    fn example_config_is_valid() {
+        let c = Config::from_toml(EXAMPLE).unwrap();
+        let drives = c.drives().unwrap();
+        assert_eq!(drives[3].mode, DriveMode::Torque);
+        assert_eq!(drives[0].node.get(), 1);
+        assert_eq!(c.model().unwrap().name, MOBILE_PANDA.name);
+        assert!((c.period().as_secs_f64() - 1.0 / c.rate_hz).abs() < 1e-9);
+    }
+
+    #[test]
+    fn unknown_and_missing_keys_are_named() {
+        let e = message(with("rate_hz", "rate_hzz"));
+        assert!(e.contains("rate_hzz"), "{e}");
+        let e = message(with("node = 4\n", "nod = 4\n"));
+        assert!(e.contains("nod"), "{e}");
+        let e = message(with("sdo_ms = ", "# sdo_ms = "));
+        assert!(e.contains("missing field `sdo_ms`"), "{e}");
+        let e = message(with("interface = \"vcan0\"", "interface = 3"));
+        assert!(e.contains("line 1"), "{e}");
+    }
+
+    #[test]
+    fn bad_values_are_named() {
+        let e = message(with("node = 4\n", "node = 200\n"));
+        assert!(e.contains("node 200"), "{e}");
+        let e = message(with("node = 4\n", "node = 5\n"));
+        assert!(e.contains("share node 5"), "{e}");
+        let e = message(with("name = \"panda_joint1\"", "name = \"elbow\""));
+        assert!(e.contains("`elbow`") && e.contains("panda_joint1"), "{e}");
+        let e = message(with("robot = \"mobile_panda\"", "robot = \"ur5\""));
+        assert!(e.contains("ur5"), "{e}");
+        let e = message(with("gear_ratio = 100.0", "gear_ratio = -1.0"));
+        assert!(e.contains("gear_ratio"), "{e}");
+        let e = message(with(
+            "heartbeat_timeout_ms = ",
+            "heartbeat_timeout_ms = 1 #",
+        ));
+        assert!(e.contains("heartbeat_timeout_ms"), "{e}");
+        let e = message(with("mode = \"torque\"", "mode = \"velocity\""));
+        assert!(e.contains("only the base joints"), "{e}");
+    }
+
+    #[test]
+    fn missing_file_is_one_line() {
+        let e = Config::load(Path::new("/nonexistent/robot.toml")).unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("cannot read config /nonexistent/robot.toml")
+        );
+    }
+}

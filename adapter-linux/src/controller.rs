@@ -1,0 +1,152 @@
+//! The seam between the loop and the controller: [`CycleController`] takes the joints'
+//! measurement and writes joint torques (N·m, N; base joints included, which the loop turns
+//! into velocities by admittance), or fails with a reason while still writing its safe command.
+//! [`Hold`] is the simplest one: PD around the initial posture plus gravity compensation.
+
+use std::fmt;
+
+use gmlmpc_core::algorithms::generalized_gravity;
+use gmlmpc_core::multibody::{Data, Model};
+use nalgebra::SVector;
+
+/// What the loop hands the controller each cycle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointState<const NV: usize> {
+    /// Time since the loop started (s).
+    pub t: f64,
+    /// Joint positions (rad, m), model order.
+    pub q: [f64; NV],
+    /// Joint velocities (rad/s, m/s).
+    pub v: [f64; NV],
+}
+
+/// A controller run once per cycle by the loop.
+pub trait CycleController<const NV: usize> {
+    /// Why a tick failed (small, printable).
+    type Error: Copy + fmt::Display;
+
+    /// The torque for this cycle. On `Err`, `tau` holds the controller's safe command (gravity
+    /// compensation) and the loop holds it for a bounded number of cycles.
+    fn command(&mut self, state: &JointState<NV>, tau: &mut [f64; NV]) -> Result<(), Self::Error>;
+
+    /// Gravity compensation at `q` clamped to the torque limits (zero where it cannot be
+    /// computed): what the drives get during bring-up and on a controller failure.
+    fn safe_command(&mut self, q: &[f64; NV], tau: &mut [f64; NV]);
+}
+
+/// Gravity compensation of `model` at `q`, clamped to the joints' effort limits; zero if `q` is
+/// not finite.
+pub fn gravity_compensation<const NV: usize>(
+    model: &Model<NV>,
+    data: &mut Data<NV>,
+    q: &[f64; NV],
+    tau: &mut [f64; NV],
+) {
+    if !q.iter().all(|x| x.is_finite()) {
+        *tau = [0.0; NV];
+        return;
+    }
+    let g = generalized_gravity(model, data, &SVector::from(*q));
+    for (i, t) in tau.iter_mut().enumerate() {
+        let e = model.joints[i].limits.effort;
+        *t = if e > 0.0 { g[i].clamp(-e, e) } else { g[i] };
+    }
+}
+
+/// Why [`Hold`] failed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum HoldError {
+    /// A position or velocity is NaN or infinite.
+    NonFinite,
+}
+
+impl fmt::Display for HoldError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            HoldError::NonFinite => write!(f, "non-finite measurement"),
+        }
+    }
+}
+
+/// Holds the posture of the first measurement: `τ = g(q) + Kp (q₀ − q) − Kd v`, clamped.
+pub struct Hold<const NV: usize> {
+    model: &'static Model<NV>,
+    data: Box<Data<NV>>,
+    kp: [f64; NV],
+    kd: [f64; NV],
+    q0: Option<[f64; NV]>,
+}
+
+impl<const NV: usize> Hold<NV> {
+    /// A hold of `model` with these gains.
+    pub fn new(model: &'static Model<NV>, kp: [f64; NV], kd: [f64; NV]) -> Self {
+        Hold {
+            model,
+            data: Box::new(Data::new()),
+            kp,
+            kd,
+            q0: None,
+        }
+    }
+
+    /// The posture held (set by the first successful command).
+    pub fn target(&self) -> Option<&[f64; NV]> {
+        self.q0.as_ref()
+    }
+}
+
+impl<const NV: usize> CycleController<NV> for Hold<NV> {
+    type Error = HoldError;
+
+    fn command(&mut self, s: &JointState<NV>, tau: &mut [f64; NV]) -> Result<(), HoldError> {
+        gravity_compensation(self.model, &mut self.data, &s.q, tau);
+        if !s.q.iter().chain(&s.v).all(|x| x.is_finite()) {
+            return Err(HoldError::NonFinite);
+        }
+        let q0 = *self.q0.get_or_insert(s.q);
+        for i in 0..NV {
+            let e = self.model.joints[i].limits.effort;
+            let t = tau[i] + self.kp[i] * (q0[i] - s.q[i]) - self.kd[i] * s.v[i];
+            tau[i] = if e > 0.0 { t.clamp(-e, e) } else { t };
+        }
+        Ok(())
+    }
+
+    fn safe_command(&mut self, q: &[f64; NV], tau: &mut [f64; NV]) {
+        gravity_compensation(self.model, &mut self.data, q, tau);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use gmlmpc_core::robots::MOBILE_PANDA;
+
+    #[test]
+    fn hold_is_gravity_at_the_target_and_pd_away_from_it() {
+        let mut h = Hold::new(&MOBILE_PANDA, [10.0; 10], [1.0; 10]);
+        let q = [0.0, 0.0, 0.0, 0.0, -0.5, 0.0, -2.0, 0.0, 1.5, 0.8];
+        let mut s = JointState {
+            t: 0.0,
+            q,
+            v: [0.0; 10],
+        };
+        let (mut tau, mut g) = ([0.0; 10], [0.0; 10]);
+        h.command(&s, &mut tau).unwrap();
+        h.safe_command(&q, &mut g);
+        assert_eq!(tau, g);
+        assert!(g[4].abs() > 1.0, "joint 2 carries the arm: {g:?}");
+        s.q[3] += 0.1;
+        s.v[5] = 1.0;
+        h.command(&s, &mut tau).unwrap();
+        h.safe_command(&s.q, &mut g);
+        assert!((tau[3] - (g[3] - 1.0)).abs() < 1e-12);
+        assert!((tau[5] - (g[5] - 1.0)).abs() < 1e-12);
+        s.v[2] = f64::NAN;
+        assert_eq!(h.command(&s, &mut tau), Err(HoldError::NonFinite));
+        assert_eq!(tau, g, "the safe command on failure");
+        let mut z = [1.0; 10];
+        h.safe_command(&[f64::NAN; 10], &mut z);
+        assert_eq!(z, [0.0; 10]);
+    }
+}

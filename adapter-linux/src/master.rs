@@ -216,6 +216,16 @@ pub enum ShutdownKind {
     Disable,
 }
 
+/// How a [`Master::shutdown`] ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ShutdownOutcome {
+    /// Drives that still sent feedback when the shutdown began (the others were not waited
+    /// for).
+    pub responsive: usize,
+    /// Whether every responsive drive reported switch on disabled in time.
+    pub disabled: bool,
+}
+
 /// The CiA 402 master on one transport.
 pub struct Master<T: Transport> {
     transport: T,
@@ -647,8 +657,7 @@ impl<T: Transport> Master<T> {
     /// [`ShutdownKind::Disable`]) until every responsive drive reports quick stop active (or
     /// is already disabled or in fault), then disable voltage until they report switch on
     /// disabled, then NMT pre-operational. Drives that stopped answering are not waited for.
-    /// Returns whether every responsive drive reached switch on disabled in time.
-    pub fn shutdown(&mut self, kind: ShutdownKind) -> Result<bool, MasterError> {
+    pub fn shutdown(&mut self, kind: ShutdownKind) -> Result<ShutdownOutcome, MasterError> {
         use PowerState as S;
         let periods =
             (f64::from(self.timeouts.shutdown_ms) / 1e3 / self.period.as_secs_f64()).ceil() as u64;
@@ -706,6 +715,9 @@ impl<T: Transport> Master<T> {
         } else {
             log::warn!("shutdown: not every responsive drive reported switch on disabled in time");
         }
-        Ok(done)
+        Ok(ShutdownOutcome {
+            responsive: alive.iter().filter(|&&a| a).count(),
+            disabled: done,
+        })
     }
 }

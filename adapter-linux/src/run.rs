@@ -10,7 +10,7 @@ use std::sync::atomic::AtomicBool;
 use crate::config::{Config, NV};
 use crate::controller::CycleController;
 use crate::cyclic::{Cyclic, Ending};
-use crate::master::{Counters, Master, MasterError, ShutdownKind};
+use crate::master::{Counters, Master, MasterError, ShutdownKind, ShutdownOutcome};
 use crate::supervision::Reaction;
 use crate::timing::LatencyStats;
 use crate::transport::Transport;
@@ -19,8 +19,8 @@ use crate::transport::Transport;
 pub struct Report {
     /// How the loop ended.
     pub ending: Ending,
-    /// Whether every responsive drive reached switch on disabled at the end.
-    pub disabled: bool,
+    /// How the final shutdown went.
+    pub shutdown: ShutdownOutcome,
     /// Cycle latencies.
     pub latency: LatencyStats,
     /// Frame statistics.
@@ -62,9 +62,10 @@ impl fmt::Display for Report {
         };
         write!(
             f,
-            "end: {end}; drives {}; exit status {}",
-            if self.disabled {
-                "disabled"
+            "end: {end}; {}/{NV} drives responsive, {}; exit status {}",
+            self.shutdown.responsive,
+            if self.shutdown.disabled {
+                "drives disabled"
             } else {
                 "NOT all confirmed disabled"
             },
@@ -102,12 +103,12 @@ pub fn run<T: Transport, C: CycleController<NV>>(
         Ending::Fault(f) if f.reaction() == Reaction::Disable => ShutdownKind::Disable,
         _ => ShutdownKind::QuickStopThenDisable,
     };
-    let disabled = master.shutdown(kind)?;
+    let shutdown = master.shutdown(kind)?;
     let (q, _) = cyclic.measurement();
     let (q, held) = (*q, cyclic.held_cycles());
     Ok(Report {
         ending,
-        disabled,
+        shutdown,
         q,
         held,
         counters: *master.counters(),

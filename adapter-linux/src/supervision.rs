@@ -267,3 +267,97 @@ impl Supervisor {
             .map(|joint| Fault::NonFiniteReading { joint })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+    use crate::master::Master;
+    use crate::transport::in_process::InProcessBus;
+    use gmlmpc_core::drive::emcy::{Emergency, ErrorRegister};
+
+    /// The drives all enabled and fresh at cycle 5, heartbeats just in.
+    fn healthy() -> ([DriveLink; NV], Instant) {
+        let c = Config::from_toml(include_str!("../../configs/mobile_panda.toml")).unwrap();
+        let m = Master::new(InProcessBus::new().endpoint(), &c).unwrap();
+        let now = Instant::now();
+        let mut links = *m.links();
+        for l in links.iter_mut() {
+            l.statusword = Some(PowerState::OperationEnabled.statusword());
+            l.tpdo1_cycle = Some(5);
+            l.tpdo2_cycle = Some(5);
+            l.heartbeat = Some((now, NmtState::Operational));
+        }
+        (links, now)
+    }
+
+    #[test]
+    fn each_check_names_its_fault_and_the_first_one_wins() {
+        let sup = Supervisor::new(Duration::from_millis(20), 2, 0);
+        let (links, now) = healthy();
+        let (q, v) = ([0.0; NV], [0.0; NV]);
+        assert_eq!(sup.check(&links, None, 5, now, &q, &v), None);
+        assert_eq!(sup.check(&links, None, 7, now, &q, &v), None);
+        assert_eq!(
+            sup.check(&links, None, 8, now, &q, &v),
+            Some(Fault::FeedbackStale {
+                joint: 0,
+                periods: 3
+            })
+        );
+        let later = now + Duration::from_millis(25);
+        assert!(matches!(
+            sup.check(&links, None, 5, later, &q, &v),
+            Some(Fault::HeartbeatLost { joint: 0, .. })
+        ));
+        let mut l = links;
+        l[6].emergency = Some(Emergency {
+            node: l[6].drive.node,
+            code: 0x3210,
+            register: ErrorRegister(ErrorRegister::VOLTAGE),
+            manufacturer: [0; 5],
+        });
+        assert_eq!(
+            sup.check(&l, Some(BusEvent::BusOff), 5, now, &q, &v),
+            Some(Fault::Emergency {
+                joint: 6,
+                code: 0x3210
+            })
+        );
+        assert_eq!(
+            sup.check(&links, Some(BusEvent::BusOff), 5, now, &q, &v),
+            Some(Fault::BusOff)
+        );
+        let mut l = links;
+        l[8].statusword = Some(PowerState::QuickStopActive.statusword());
+        assert_eq!(
+            sup.check(&l, None, 5, now, &q, &v),
+            Some(Fault::LeftOperationEnabled {
+                joint: 8,
+                state: Some(PowerState::QuickStopActive)
+            })
+        );
+        let mut l = links;
+        l[1].heartbeat = Some((now, NmtState::PreOperational));
+        assert_eq!(
+            sup.check(&l, None, 5, now, &q, &v),
+            Some(Fault::NmtState {
+                joint: 1,
+                state: NmtState::PreOperational
+            })
+        );
+        let mut v_nan = v;
+        v_nan[4] = f64::NAN;
+        let f = sup.check(&links, None, 5, now, &q, &v_nan).unwrap();
+        assert_eq!(f, Fault::NonFiniteReading { joint: 4 });
+        assert_eq!((f.reaction(), f.exit_code()), (Reaction::QuickStop, 17));
+        let names: [String; NV] = std::array::from_fn(|i| format!("j{i}"));
+        assert_eq!(
+            f.named(&names).to_string(),
+            "non-finite reading of joint `j4`"
+        );
+        assert!(
+            Reaction::HoldGravity < Reaction::QuickStop && Reaction::QuickStop < Reaction::Disable
+        );
+    }
+}

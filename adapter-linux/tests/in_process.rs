@@ -42,7 +42,8 @@ fn bring_up_hold_with_payload_and_orderly_stop() {
     let mut rig = Rig::new(&c, PAYLOAD, &[]);
     let report = run(rig.endpoint(), &c, hold(&c), Some(100), &no_stop()).unwrap();
     assert_eq!(report.ending, Ending::Stopped, "{report}");
-    assert!(report.disabled, "{report}");
+    assert!(report.shutdown.disabled, "{report}");
+    assert_eq!(report.shutdown.responsive, NV);
     assert_eq!(report.exit_code(), 0);
     assert_eq!(report.latency.count(), 100);
     assert_eq!(report.counters.malformed, 0);
@@ -120,6 +121,7 @@ fn killed_drives_are_detected_within_three_periods_and_stopped() {
         kill.store(true, Ordering::Relaxed)
     });
     let report = run(rig.endpoint(), &c, hold(&c), Some(1000), &no_stop()).unwrap();
+    assert_eq!(report.shutdown.responsive, 0, "{report}");
     // Whichever comes first, the loss is seen within three periods.
     let period = Duration::from_secs_f64(1.0 / RATE);
     match report.ending {
@@ -228,7 +230,7 @@ fn bus_event_fault(event: BusEvent) -> (Fault, bool) {
     later(Duration::from_millis(400), move || bus.inject(event));
     let report = run(rig.endpoint(), &c, hold(&c), Some(1000), &no_stop()).unwrap();
     match report.ending {
-        Ending::Fault(f) => (f, report.disabled),
+        Ending::Fault(f) => (f, report.shutdown.disabled),
         Ending::Stopped => panic!("no fault\n{report}"),
     }
 }
@@ -310,7 +312,7 @@ fn controller_failures_are_held_then_quick_stopped() {
         "{report}"
     );
     assert_eq!((report.held, report.exit_code()), (16, 18));
-    assert!(report.disabled);
+    assert!(report.shutdown.disabled);
 }
 
 #[test]
@@ -376,5 +378,8 @@ fn a_stop_request_ends_in_an_orderly_shutdown() {
     });
     let report = run(rig.endpoint(), &c, hold(&c), None, &stop).unwrap();
     assert_eq!((report.ending, report.exit_code()), (Ending::Stopped, 0));
-    assert!(report.disabled && report.latency.count() > 20, "{report}");
+    assert!(
+        report.shutdown.disabled && report.latency.count() > 20,
+        "{report}"
+    );
 }

@@ -32,7 +32,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut vd = VirtualDrives::new(drives, &c, env, READY, &[]).map_err(|e| e.to_string())?;
         vd.run(&s).map_err(|e| e.to_string())
     });
-    let ControllerConfig::Hold { kp, kd } = &config.controller;
+    let ControllerConfig::Hold { kp, kd } = &config.controller else {
+        panic!("the example configuration holds");
+    };
     let hold = Hold::new(
         config.model()?,
         kp.clone().try_into().map_err(|_| "kp")?,

@@ -25,9 +25,10 @@ use gmlmpc_core::multibody::Data;
 use gmlmpc_sim::plant::Environment;
 
 use crate::config::{Config, ControllerConfig, NV};
-use crate::controller::Hold;
+use crate::controller::{CycleController, Hold};
 use crate::monitor::{Monitor, stamp};
-use crate::transport::socketcan::SocketCan;
+use crate::mpc::{HORIZON, Mpc};
+use crate::transport::socketcan::{DRIVE_FILTERS, MASTER_FILTERS, SocketCan};
 use crate::transport::{Received, Transport};
 use crate::vdrive::{Injection, Misbehaviour, READY, VirtualDrives};
 
@@ -131,6 +132,9 @@ pub enum Command {
     },
 }
 
+/// Stack of the thread that runs a command (the MPC's tick needs more than the default).
+const STACK: usize = 64 << 20;
+
 /// Parses `what:J@T`.
 pub fn parse_injection(s: &str) -> Result<Injection, String> {
     let bad = || format!("--inject `{s}`: expected WHAT:JOINT@SECONDS or start-in-fault:JOINT");
@@ -190,7 +194,18 @@ pub fn main() -> ExitCode {
         .format_timestamp_millis()
         .init();
     let cli = Cli::parse();
-    match execute(cli.command) {
+    // The MPC (about 0.5 MB at H = 10) is built on the stack before it is boxed, and its tick
+    // keeps large temporaries: run everything in a thread with room for both.
+    let worker = std::thread::Builder::new()
+        .name("gmlmpc".into())
+        .stack_size(STACK)
+        .spawn(move || execute(cli.command));
+    let result = match worker.map(|w| w.join()) {
+        Ok(Ok(result)) => result,
+        Ok(Err(_)) => Err((1, "internal error: the worker thread panicked".into())),
+        Err(e) => Err((1, format!("cannot start the worker thread: {e}"))),
+    };
+    match result {
         Ok(code) => ExitCode::from(code),
         Err((code, msg)) => {
             eprintln!("gmlmpc: {msg}");
@@ -209,7 +224,11 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
         } => {
             let config = load(&config, interface).map_err(usage)?;
             let stop = stop_flag(duration).map_err(usage)?;
-            let transport = SocketCan::open(&config.interface).map_err(|e| (3, e.to_string()))?;
+            let mut transport =
+                SocketCan::open(&config.interface).map_err(|e| (3, e.to_string()))?;
+            transport
+                .set_filters(&MASTER_FILTERS)
+                .map_err(|e| (3, e.to_string()))?;
             if let Some(p) = config.realtime_priority {
                 match crate::rt::enable_realtime(p) {
                     Ok(()) => log::info!("SCHED_FIFO priority {p}, memory locked"),
@@ -217,21 +236,26 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
                 }
             }
             let model = config.model().map_err(|e| usage(e.to_string()))?;
-            let controller = match &config.controller {
-                ControllerConfig::Hold { kp, kd } => Hold::new(
-                    model,
-                    kp.clone()
-                        .try_into()
-                        .map_err(|_| usage("controller.kp".into()))?,
-                    kd.clone()
-                        .try_into()
-                        .map_err(|_| usage("controller.kd".into()))?,
-                ),
-            };
-            let report = crate::run::run(transport, &config, controller, None, &stop)
-                .map_err(|e| (e.exit_code(), e.to_string()))?;
-            println!("{report}");
-            Ok(report.exit_code())
+            let period = 1.0 / config.rate_hz;
+            match &config.controller {
+                ControllerConfig::Hold { kp, kd } => {
+                    let hold = Hold::new(
+                        model,
+                        kp.clone()
+                            .try_into()
+                            .map_err(|_| usage("controller.kp".into()))?,
+                        kd.clone()
+                            .try_into()
+                            .map_err(|_| usage("controller.kd".into()))?,
+                    );
+                    run_and_report(transport, &config, hold, &stop)
+                }
+                ControllerConfig::Mpc(m) => {
+                    let mpc = Mpc::standard(model, m, period).map_err(|e| usage(e.to_string()))?;
+                    log::info!("controller: standard MPC, horizon {HORIZON} nodes");
+                    run_and_report(transport, &config, mpc, &stop)
+                }
+            }
         }
         Command::Vdrive {
             config,
@@ -259,7 +283,11 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
                 },
             };
             let stop = stop_flag(duration).map_err(usage)?;
-            let transport = SocketCan::open(&config.interface).map_err(|e| (3, e.to_string()))?;
+            let mut transport =
+                SocketCan::open(&config.interface).map_err(|e| (3, e.to_string()))?;
+            transport
+                .set_filters(&DRIVE_FILTERS)
+                .map_err(|e| (3, e.to_string()))?;
             let mut vd = VirtualDrives::new(transport, &config, environment, READY, &injections)
                 .map_err(|e| (2, e.to_string()))?;
             log::info!(
@@ -326,6 +354,19 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
     }
 }
 
+/// Runs the loop and prints its report; the exit status.
+fn run_and_report<C: CycleController<NV>>(
+    transport: SocketCan,
+    config: &Config,
+    controller: C,
+    stop: &AtomicBool,
+) -> Result<u8, (u8, String)> {
+    let report = crate::run::run(transport, config, controller, None, stop)
+        .map_err(|e| (e.exit_code(), e.to_string()))?;
+    println!("{report}");
+    Ok(report.exit_code())
+}
+
 /// The frames of a noise kind.
 pub fn noise_frames(kind: NoiseKind) -> Vec<CanFrame> {
     let frames: &[(u16, &[u8])] = match kind {
@@ -371,11 +412,12 @@ fn vdrive_summary<T: Transport>(vd: &VirtualDrives<T>, config: &Config) -> Strin
         _ => "?".into(),
     };
     format!(
-        "vdrive: {} SYNCs, plant ran {:.3} s ({} periods), {} frames ignored; end effector moved {moved}, largest arm joint change {arm:.4} rad",
+        "vdrive: {} SYNCs, plant ran {:.3} s ({} periods), {} frames ignored, {} refused by the interface; end effector moved {moved}, largest arm joint change {arm:.4} rad",
         c.syncs,
         plant.time(),
         c.stepped,
-        c.ignored
+        c.ignored,
+        c.tx_full
     )
 }
 

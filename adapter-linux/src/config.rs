@@ -179,6 +179,8 @@ pub enum ControllerConfig {
         /// Derivative gain per joint (N·m·s/rad).
         kd: Vec<f64>,
     },
+    /// The MPC of `core::controller` (standard MPC), holding the first measured posture.
+    Mpc(crate::mpc::MpcConfig),
 }
 
 /// The whole configuration.
@@ -397,6 +399,9 @@ impl Config {
                         "controller.kp and controller.kd must be finite and ≥ 0",
                     ));
                 }
+            }
+            ControllerConfig::Mpc(m) => {
+                m.core(model, 1.0 / self.rate_hz)?;
             }
         }
         Ok(())

@@ -5,8 +5,9 @@
 
 use std::fmt;
 
-use gmlmpc_core::algorithms::generalized_gravity;
+use gmlmpc_core::controller::{Config as MpcConfig, safe_command};
 use gmlmpc_core::multibody::{Data, Model};
+use gmlmpc_core::ocp::ControlBounds;
 use nalgebra::SVector;
 
 /// What the loop hands the controller each cycle.
@@ -30,27 +31,9 @@ pub trait CycleController<const NV: usize> {
     fn command(&mut self, state: &JointState<NV>, tau: &mut [f64; NV]) -> Result<(), Self::Error>;
 
     /// Gravity compensation at `q` clamped to the torque limits (zero where it cannot be
-    /// computed): what the drives get during bring-up and on a controller failure.
+    /// computed, [`safe_command`]): what the drives get during bring-up and on a controller
+    /// failure.
     fn safe_command(&mut self, q: &[f64; NV], tau: &mut [f64; NV]);
-}
-
-/// Gravity compensation of `model` at `q`, clamped to the joints' effort limits; zero if `q` is
-/// not finite.
-pub fn gravity_compensation<const NV: usize>(
-    model: &Model<NV>,
-    data: &mut Data<NV>,
-    q: &[f64; NV],
-    tau: &mut [f64; NV],
-) {
-    if !q.iter().all(|x| x.is_finite()) {
-        *tau = [0.0; NV];
-        return;
-    }
-    let g = generalized_gravity(model, data, &SVector::from(*q));
-    for (i, t) in tau.iter_mut().enumerate() {
-        let e = model.joints[i].limits.effort;
-        *t = if e > 0.0 { g[i].clamp(-e, e) } else { g[i] };
-    }
 }
 
 /// Why [`Hold`] failed.
@@ -72,6 +55,7 @@ impl fmt::Display for HoldError {
 pub struct Hold<const NV: usize> {
     model: &'static Model<NV>,
     data: Box<Data<NV>>,
+    limits: ControlBounds<NV>,
     kp: [f64; NV],
     kd: [f64; NV],
     q0: Option<[f64; NV]>,
@@ -83,6 +67,7 @@ impl<const NV: usize> Hold<NV> {
         Hold {
             model,
             data: Box::new(Data::new()),
+            limits: MpcConfig::<NV, 1>::effort_limits(model),
             kp,
             kd,
             q0: None,
@@ -99,21 +84,21 @@ impl<const NV: usize> CycleController<NV> for Hold<NV> {
     type Error = HoldError;
 
     fn command(&mut self, s: &JointState<NV>, tau: &mut [f64; NV]) -> Result<(), HoldError> {
-        gravity_compensation(self.model, &mut self.data, &s.q, tau);
+        self.safe_command(&s.q, tau);
         if !s.q.iter().chain(&s.v).all(|x| x.is_finite()) {
             return Err(HoldError::NonFinite);
         }
         let q0 = *self.q0.get_or_insert(s.q);
-        for i in 0..NV {
-            let e = self.model.joints[i].limits.effort;
-            let t = tau[i] + self.kp[i] * (q0[i] - s.q[i]) - self.kd[i] * s.v[i];
-            tau[i] = if e > 0.0 { t.clamp(-e, e) } else { t };
-        }
+        let pd = SVector::<f64, NV>::from_fn(|i, _| {
+            tau[i] + self.kp[i] * (q0[i] - s.q[i]) - self.kd[i] * s.v[i]
+        });
+        *tau = self.limits.clamp(&pd).into();
         Ok(())
     }
 
     fn safe_command(&mut self, q: &[f64; NV], tau: &mut [f64; NV]) {
-        gravity_compensation(self.model, &mut self.data, q, tau);
+        let q = SVector::from(*q);
+        *tau = safe_command(self.model, &mut self.data, Some(&q), &self.limits).into();
     }
 }
 

@@ -107,6 +107,11 @@ impl<C: CycleController<NV>> Cyclic<C> {
         self.latency
     }
 
+    /// The longest heartbeat silence seen.
+    pub fn longest_silence(&self) -> Duration {
+        self.supervisor.longest_silence()
+    }
+
     /// Cycles in which the controller failed and its safe command was held.
     pub fn held_cycles(&self) -> u64 {
         self.held

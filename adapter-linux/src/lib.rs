@@ -13,6 +13,7 @@
 //! | [`cyclic`] | the real-time loop |
 //! | [`supervision`] | faults, their detection and reactions, exit statuses |
 //! | [`controller`] | the controller seam and a posture hold |
+//! | [`mpc`] | `core::controller`'s MPC as the loop's controller |
 //! | [`admittance`] | base torques → base velocities |
 //! | [`clock`] | the absolute-deadline clock |
 //! | [`timing`] | cycle-latency statistics |
@@ -30,6 +31,7 @@ pub mod controller;
 pub mod cyclic;
 pub mod master;
 pub mod monitor;
+pub mod mpc;
 pub mod rt;
 pub mod run;
 pub mod supervision;

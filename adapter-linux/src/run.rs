@@ -25,6 +25,8 @@ pub struct Report {
     pub latency: LatencyStats,
     /// Frame statistics.
     pub counters: Counters,
+    /// The longest heartbeat silence of any drive during the loop.
+    pub longest_silence: std::time::Duration,
     /// Cycles with the controller's safe command held.
     pub held: u64,
     /// Joint names.
@@ -47,6 +49,11 @@ impl fmt::Display for Report {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let c = &self.counters;
         writeln!(f, "loop: {}", self.latency)?;
+        writeln!(
+            f,
+            "heartbeats: longest silence {:.1} ms",
+            self.longest_silence.as_secs_f64() * 1e3
+        )?;
         writeln!(
             f,
             "frames: {} received, {} malformed, {} unexpected (ignored), {} error frames, {} tx-full; {} SYNCs; {} cycles held",
@@ -106,11 +113,13 @@ pub fn run<T: Transport, C: CycleController<NV>>(
     let shutdown = master.shutdown(kind)?;
     let (q, _) = cyclic.measurement();
     let (q, held) = (*q, cyclic.held_cycles());
+    let longest_silence = cyclic.longest_silence();
     Ok(Report {
         ending,
         shutdown,
         q,
         held,
+        longest_silence,
         counters: *master.counters(),
         names: master.names().clone(),
         latency: cyclic.into_latency(),

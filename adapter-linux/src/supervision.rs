@@ -191,6 +191,7 @@ pub struct Supervisor {
     feedback_periods: u64,
     started: Instant,
     start_cycle: u64,
+    longest_silence: Duration,
 }
 
 impl Supervisor {
@@ -201,13 +202,20 @@ impl Supervisor {
             feedback_periods: u64::from(feedback_periods),
             started: Instant::now(),
             start_cycle: cycle,
+            longest_silence: Duration::ZERO,
         }
+    }
+
+    /// The longest heartbeat silence of any drive seen by a check so far (a measure of the
+    /// bus's and the drives' jitter, to choose `heartbeat_timeout_ms` by).
+    pub fn longest_silence(&self) -> Duration {
+        self.longest_silence
     }
 
     /// The first fault among the drives' state at `cycle`, bus event `event` and the joint
     /// readings `q`, `v`; checked in the order of the table in the module documentation.
     pub fn check(
-        &self,
+        &mut self,
         links: &[DriveLink; NV],
         event: Option<BusEvent>,
         cycle: u64,
@@ -220,6 +228,7 @@ impl Supervisor {
                 .heartbeat
                 .map_or(self.started, |(t, _)| t.max(self.started));
             let silent = now.saturating_duration_since(last);
+            self.longest_silence = self.longest_silence.max(silent);
             if silent > self.heartbeat_timeout {
                 return Some(Fault::HeartbeatLost { joint, silent });
             }
@@ -293,7 +302,7 @@ mod tests {
 
     #[test]
     fn each_check_names_its_fault_and_the_first_one_wins() {
-        let sup = Supervisor::new(Duration::from_millis(20), 2, 0);
+        let mut sup = Supervisor::new(Duration::from_millis(20), 2, 0);
         let (links, now) = healthy();
         let (q, v) = ([0.0; NV], [0.0; NV]);
         assert_eq!(sup.check(&links, None, 5, now, &q, &v), None);

@@ -119,6 +119,8 @@ pub struct VdriveCounters {
     pub stepped: u64,
     /// Frames that were no CANopen message for these drives (ignored).
     pub ignored: u64,
+    /// Frames the transport refused (transmit queue full).
+    pub tx_full: u64,
 }
 
 /// The virtual drives of a configuration on one transport.
@@ -225,7 +227,10 @@ impl<T: Transport> VirtualDrives<T> {
 
     fn send(&mut self, frame: &CanFrame) -> Result<(), TransportError> {
         match self.transport.send(frame) {
-            Err(TransportError::TxFull) => Ok(()),
+            Err(TransportError::TxFull) => {
+                self.counters.tx_full += 1;
+                Ok(())
+            }
             other => other,
         }
     }

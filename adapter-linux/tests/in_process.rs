@@ -383,3 +383,36 @@ fn a_stop_request_ends_in_an_orderly_shutdown() {
         "{report}"
     );
 }
+
+#[test]
+fn standard_mpc_holds_the_posture_over_the_bus() {
+    let _s = serial();
+    // The controller (about 0.5 MB at H = 10) and its tick need more than a test thread's
+    // 2 MiB of stack.
+    std::thread::Builder::new()
+        .stack_size(64 << 20)
+        .spawn(mpc_hold)
+        .unwrap()
+        .join()
+        .unwrap();
+}
+
+fn mpc_hold() {
+    let text = include_str!("../../configs/mobile_panda_mpc.toml")
+        .replace("heartbeat_timeout_ms = 20 ", "heartbeat_timeout_ms = 200 ");
+    let c = gmlmpc_adapter_linux::config::Config::from_toml(&text).unwrap();
+    let gmlmpc_adapter_linux::config::ControllerConfig::Mpc(m) = &c.controller else {
+        panic!("the MPC configuration");
+    };
+    let mpc =
+        gmlmpc_adapter_linux::mpc::Mpc::standard(c.model().unwrap(), m, 1.0 / c.rate_hz).unwrap();
+    let mut rig = Rig::new(&c, Environment::None, &[]);
+    let report = run(rig.endpoint(), &c, mpc, Some(60), &no_stop()).unwrap();
+    assert_eq!(report.ending, Ending::Stopped, "{report}");
+    assert_eq!(report.held, 0, "{report}");
+    let vd = rig.finish();
+    for j in 3..NV {
+        let err = (vd.plant().state().q[j] - READY[j]).abs();
+        assert!(err < 0.05, "joint {j} moved {err} rad\n{report}");
+    }
+}

@@ -1,21 +1,47 @@
 //! SocketCAN: a raw CAN socket on a Linux interface (`can0`, `vcan0`), with error frames on.
 //!
+//! The socket is non-blocking: a receive reads at once while frames are queued (one system
+//! call per frame) and waits with `ppoll` (nanosecond timeout) only when the queue is empty.
+//!
 //! The build machines' kernel has no `AF_CAN` (opening fails with errno 97); the HIL script
 //! runs this inside the vcan VM (`scripts/hil-vcan`).
 
 use std::io::ErrorKind;
-use std::time::{Duration, Instant};
+use std::os::fd::AsFd;
+use std::time::Instant;
 
 use gmlmpc_core::drive::CanFrame;
-use socketcan::{CanSocket, Socket, SocketOptions};
+use nix::poll::{PollFd, PollFlags, ppoll};
+use nix::sys::time::TimeSpec;
+use socketcan::{CanFilter, CanSocket, Socket, SocketOptions};
 
 use super::{BusEvent, Received, Transport, TransportError};
 
 /// `CAN_ERR_BUSOFF` of `linux/can/error.h`.
 const CAN_ERR_BUSOFF: u32 = 0x0000_0040;
 
-/// Shortest receive timeout set on the socket (`SO_RCVTIMEO` of zero would block forever).
-const MIN_WAIT: Duration = Duration::from_micros(1);
+/// What the master takes in: NMT, SYNC/EMCY, TPDO1, TPDO2, SDO responses and heartbeats of
+/// every node id (so that frames of unknown nodes are still counted), nothing else (a flood of
+/// other identifiers stays in the kernel).
+pub const MASTER_FILTERS: [(u32, u32); 6] = [
+    (0x000, 0x7FF),
+    (0x080, 0x780),
+    (0x180, 0x780),
+    (0x280, 0x780),
+    (0x580, 0x780),
+    (0x700, 0x780),
+];
+
+/// What a drive takes in: NMT, SYNC, RPDO1 and SDO requests.
+pub const DRIVE_FILTERS: [(u32, u32); 4] = [
+    (0x000, 0x7FF),
+    (0x080, 0x7FF),
+    (0x200, 0x780),
+    (0x600, 0x780),
+];
+
+/// How long a send waits for room in a full send buffer before refusing the frame.
+const TX_WAIT: std::time::Duration = std::time::Duration::from_millis(1);
 
 /// A raw CAN socket.
 pub struct SocketCan {
@@ -32,10 +58,22 @@ impl SocketCan {
         };
         let socket = CanSocket::open(interface).map_err(open)?;
         socket.set_error_filter_accept_all().map_err(open)?;
+        socket.set_nonblocking(true).map_err(open)?;
         Ok(SocketCan {
             socket,
             interface: interface.to_owned(),
         })
+    }
+
+    /// Accepts only frames whose identifier matches one of `(id, mask)` (`received & mask ==
+    /// id & mask`), like a CAN controller's acceptance filter; error frames still arrive.
+    pub fn set_filters(&mut self, filters: &[(u32, u32)]) -> Result<(), TransportError> {
+        let f: Vec<CanFilter> = filters
+            .iter()
+            .map(|&(id, mask)| CanFilter::new(id, mask))
+            .collect();
+        self.socket.set_filters(&f)?;
+        Ok(())
     }
 
     /// The interface name.
@@ -52,25 +90,27 @@ impl Transport for SocketCan {
                 "frame not representable",
             ))
         })?;
-        match self.socket.write_frame(&f) {
-            Ok(()) => Ok(()),
-            Err(e)
-                if e.kind() == ErrorKind::WouldBlock || e.raw_os_error() == Some(libc::ENOBUFS) =>
-            {
-                Err(TransportError::TxFull)
+        // A full send buffer gets one wait of up to TX_WAIT for room, then the frame is refused.
+        for attempt in 0..2 {
+            match self.socket.write_frame(&f) {
+                Ok(()) => return Ok(()),
+                Err(e)
+                    if e.kind() == ErrorKind::WouldBlock
+                        || e.raw_os_error() == Some(libc::ENOBUFS) =>
+                {
+                    if attempt == 0 {
+                        let mut fds = [PollFd::new(self.socket.as_fd(), PollFlags::POLLOUT)];
+                        let _ = ppoll(&mut fds, Some(TimeSpec::from_duration(TX_WAIT)), None);
+                    }
+                }
+                Err(e) => return Err(TransportError::Io(e)),
             }
-            Err(e) => Err(TransportError::Io(e)),
         }
+        Err(TransportError::TxFull)
     }
 
     fn recv_until(&mut self, deadline: Instant) -> Result<Option<Received>, TransportError> {
         loop {
-            let now = Instant::now();
-            if now >= deadline {
-                return Ok(None);
-            }
-            self.socket
-                .set_read_timeout((deadline - now).max(MIN_WAIT))?;
             match self.socket.read_frame() {
                 Ok(socketcan::CanFrame::Error(e)) => {
                     let bits = e.error_bits();
@@ -91,7 +131,18 @@ impl Transport for SocketCan {
                         return Ok(Some(Received::Frame(f)));
                     }
                 }
-                Err(e) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) => {}
+                Err(e) if e.kind() == ErrorKind::WouldBlock => {
+                    let now = Instant::now();
+                    if now >= deadline {
+                        return Ok(None);
+                    }
+                    let mut fds = [PollFd::new(self.socket.as_fd(), PollFlags::POLLIN)];
+                    let wait = TimeSpec::from_duration(deadline - now);
+                    match ppoll(&mut fds, Some(wait), None) {
+                        Ok(_) | Err(nix::errno::Errno::EINTR) => {}
+                        Err(e) => return Err(TransportError::Io(e.into())),
+                    }
+                }
                 Err(e) if e.kind() == ErrorKind::Interrupted => {}
                 Err(e) => return Err(TransportError::Io(e)),
             }

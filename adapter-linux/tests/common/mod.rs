@@ -45,7 +45,9 @@ pub fn tight_config(rate_hz: f64, replace: &[(&str, &str)]) -> Config {
 
 /// The configured posture hold.
 pub fn hold(config: &Config) -> Hold<NV> {
-    let ControllerConfig::Hold { kp, kd } = &config.controller;
+    let ControllerConfig::Hold { kp, kd } = &config.controller else {
+        panic!("the example configuration holds");
+    };
     Hold::new(
         config.model().unwrap(),
         kp.clone().try_into().unwrap(),

@@ -1,27 +1,44 @@
 //! Loop timing on the host: the master at a given rate (1 kHz by default) against the virtual
 //! drives (mobile Panda carrying 1.23 kg) on the in-process bus, in two threads; prints the
-//! cycle latency (SYNC deadline → RPDOs sent) p50/p99/max and the deadline misses.
+//! cycle latency (SYNC deadline → RPDOs sent) p50/p99/max and the deadline misses. The
+//! controller is the configuration's (the posture hold of `configs/mobile_panda.toml` by
+//! default, or standard MPC with `configs/mobile_panda_mpc.toml`).
 //!
 //! ```text
-//! cargo run --release -p gmlmpc-adapter-linux --example loop_timing -- [RATE_HZ] [SECONDS]
+//! cargo run --release -p gmlmpc-adapter-linux --example loop_timing -- [RATE_HZ] [SECONDS] [CONFIG]
 //! ```
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use gmlmpc_adapter_linux::config::{Config, ControllerConfig};
-use gmlmpc_adapter_linux::controller::Hold;
-use gmlmpc_adapter_linux::run::run;
-use gmlmpc_adapter_linux::transport::in_process::InProcessBus;
+use gmlmpc_adapter_linux::config::{Config, ControllerConfig, NV};
+use gmlmpc_adapter_linux::controller::{CycleController, Hold};
+use gmlmpc_adapter_linux::mpc::Mpc;
+use gmlmpc_adapter_linux::run::{Report, run};
+use gmlmpc_adapter_linux::transport::in_process::{Endpoint, InProcessBus};
 use gmlmpc_adapter_linux::vdrive::{READY, VirtualDrives};
 use gmlmpc_sim::plant::Environment;
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+type Error = Box<dyn std::error::Error + Send + Sync>;
+
+fn main() -> Result<(), Error> {
+    // The MPC is large: run in a thread with room for it.
+    std::thread::Builder::new()
+        .stack_size(64 << 20)
+        .spawn(timing)?
+        .join()
+        .map_err(|_| "timing thread panicked")?
+}
+
+fn timing() -> Result<(), Error> {
     let mut args = std::env::args().skip(1);
     let rate: f64 = args.next().map_or(Ok(1000.0), |a| a.parse())?;
     let seconds: f64 = args.next().map_or(Ok(5.0), |a| a.parse())?;
-    let text = include_str!("../../configs/mobile_panda.toml")
-        .replace("rate_hz = 150.0", &format!("rate_hz = {rate:.1}"));
+    let text = match args.next() {
+        Some(path) => std::fs::read_to_string(path)?,
+        None => include_str!("../../configs/mobile_panda.toml").to_string(),
+    };
+    let text = with_rate(&text, rate);
     let config = Config::from_toml(&text)?;
     let bus = InProcessBus::new();
     let (master, drives) = (bus.endpoint(), bus.endpoint());
@@ -32,22 +49,54 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut vd = VirtualDrives::new(drives, &c, env, READY, &[]).map_err(|e| e.to_string())?;
         vd.run(&s).map_err(|e| e.to_string())
     });
-    let ControllerConfig::Hold { kp, kd } = &config.controller else {
-        panic!("the example configuration holds");
-    };
-    let hold = Hold::new(
-        config.model()?,
-        kp.clone().try_into().map_err(|_| "kp")?,
-        kd.clone().try_into().map_err(|_| "kd")?,
-    );
     let cycles = (rate * seconds).round() as u64;
-    let report = run(master, &config, hold, Some(cycles), &AtomicBool::new(false))?;
+    let model = config.model()?;
+    let (name, report) = match &config.controller {
+        ControllerConfig::Hold { kp, kd } => {
+            let kp: [f64; NV] = kp.clone().try_into().map_err(|_| "kp")?;
+            let kd: [f64; NV] = kd.clone().try_into().map_err(|_| "kd")?;
+            (
+                "posture hold",
+                go(master, &config, Hold::new(model, kp, kd), cycles)?,
+            )
+        }
+        ControllerConfig::Mpc(m) => {
+            let mpc = Mpc::standard(model, m, 1.0 / rate)?;
+            ("standard MPC, H = 10", go(master, &config, mpc, cycles)?)
+        }
+    };
     stop.store(true, Ordering::Relaxed);
     vdrive.join().map_err(|_| "vdrive thread panicked")??;
-    println!(
-        "{rate} Hz, in-process bus, {NV} drives, posture hold:",
-        NV = 10
-    );
+    println!("{rate} Hz, in-process bus, {NV} drives, {name}:");
     println!("{report}");
     Ok(())
+}
+
+fn go<C: CycleController<NV>>(
+    master: Endpoint,
+    config: &Config,
+    controller: C,
+    cycles: u64,
+) -> Result<Report, Error> {
+    Ok(run(
+        master,
+        config,
+        controller,
+        Some(cycles),
+        &AtomicBool::new(false),
+    )?)
+}
+
+/// `text` with its `rate_hz` line set to `rate`.
+fn with_rate(text: &str, rate: f64) -> String {
+    text.lines()
+        .map(|l| {
+            if l.starts_with("rate_hz") {
+                format!("rate_hz = {rate:.1}")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
 }

@@ -17,8 +17,10 @@
 //! 4. Every period: SYNC, collect TPDOs, feed each statusword to the drive's
 //!    [`BringUp`] sequencer and send its controlword in RPDO1 with the controller's safe
 //!    command (gravity compensation) as target, until every drive is in operation enabled.
-//!    Faults are reset (rising edge of bit 7) up to twice; a drive stuck in one state, or
-//!    all of them not enabled within `timeouts.enable_ms`, is an error naming the joint.
+//!    Faults are reset (rising edge of bit 7) up to twice. Done when every drive is in
+//!    operation enabled and has sent a heartbeat saying NMT operational since the start; a
+//!    drive stuck in one state, or not there within `timeouts.enable_ms`, is an error naming
+//!    the joint.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -570,6 +572,7 @@ impl<T: Transport> Master<T> {
             );
         }
         self.nmt(NmtCommand::Start)?;
+        let started = Instant::now();
         let periods = (f64::from(self.timeouts.enable_ms) / 1e3 / self.period.as_secs_f64())
             .ceil()
             .max(1.0) as u32;
@@ -627,7 +630,12 @@ impl<T: Transport> Master<T> {
                     }
                 }
             }
-            if enabled.iter().all(|&e| e) {
+            // Heartbeats sent before the NMT start still say pre-operational: wait for fresh ones.
+            let operational = self.links.iter().all(|l| {
+                l.heartbeat
+                    .is_some_and(|(t, s)| t >= started && s == NmtState::Operational)
+            });
+            if enabled.iter().all(|&e| e) && operational {
                 log::info!(
                     "bring-up: all drives operation enabled after {} periods",
                     clock.cycle() + 1
@@ -644,12 +652,25 @@ impl<T: Transport> Master<T> {
             self.send_setpoints(&cw, &tau, &[0.0; NV])?;
             self.idle_until(clock.advance())?;
         }
-        let j = (0..NV).find(|&j| !enabled[j]).unwrap_or(0);
+        let j = (0..NV).find(|&j| !enabled[j]);
+        let (j, state) = match j {
+            Some(j) => (j, self.state_name(j)),
+            None => {
+                let j = (0..NV)
+                    .find(|&j| {
+                        !self.links[j]
+                            .heartbeat
+                            .is_some_and(|(t, s)| t >= started && s == NmtState::Operational)
+                    })
+                    .unwrap_or(0);
+                (j, "no NMT operational heartbeat".to_string())
+            }
+        };
         Err(MasterError::EnableTimeout {
             joint: self.names[j].clone(),
             node: self.links[j].drive.node.get(),
             ms: self.timeouts.enable_ms,
-            state: self.state_name(j),
+            state,
         })
     }
 

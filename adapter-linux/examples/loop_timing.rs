@@ -1,6 +1,7 @@
 //! Loop timing on the host: the master at a given rate (1 kHz by default) against the virtual
 //! drives (mobile Panda carrying 1.23 kg) on the in-process bus, in two threads; prints the
-//! cycle latency (SYNC deadline → RPDOs sent) p50/p99/max and the deadline misses. The
+//! cycle latency (SYNC deadline → RPDOs sent) p50/p99/max and the deadline misses, with
+//! supervision timeouts relaxed (it measures latency, not faults). The
 //! controller is the configuration's (the posture hold of `configs/mobile_panda.toml` by
 //! default, or standard MPC with `configs/mobile_panda_mpc.toml`).
 //!
@@ -87,12 +88,18 @@ fn go<C: CycleController<NV>>(
     )?)
 }
 
-/// `text` with its `rate_hz` line set to `rate`.
+/// `text` with its `rate_hz` line set to `rate`, and supervision relaxed (1 s heartbeat
+/// timeout, 100 periods of feedback) so that a loaded machine's hiccup is measured rather than
+/// ending the run.
 fn with_rate(text: &str, rate: f64) -> String {
     text.lines()
         .map(|l| {
             if l.starts_with("rate_hz") {
                 format!("rate_hz = {rate:.1}")
+            } else if l.starts_with("heartbeat_timeout_ms") {
+                "heartbeat_timeout_ms = 1000".to_string()
+            } else if l.starts_with("feedback_periods") {
+                "feedback_periods = 100".to_string()
             } else {
                 l.to_string()
             }

@@ -8,8 +8,9 @@
 //!    compensation, for at most `hold_cycles` cycles);
 //! 5. base torques → velocities by admittance for the velocity-driven joints;
 //! 6. send each drive its RPDO1 (controlword "enable operation", target torque or velocity);
-//! 7. record the cycle's latency (deadline to RPDOs sent) and whether it overran the period,
-//!    then take in frames until the next deadline.
+//! 7. record the cycle's latency (its start, the deadline or later if the previous cycle
+//!    overran, to RPDOs sent) and whether it missed its absolute deadline (RPDOs after the
+//!    next cycle's start), then take in frames until the next deadline.
 //!
 //! Nothing in a cycle allocates (the `no_alloc` test counts): the arrays are fixed, the
 //! statistics are a histogram allocated up front, and logging happens only on events.
@@ -97,7 +98,7 @@ impl<C: CycleController<NV>> Cyclic<C> {
         }
     }
 
-    /// The cycle latencies so far (SYNC deadline to RPDOs sent).
+    /// The cycle latencies so far (cycle start to RPDOs sent).
     pub fn latency(&self) -> &LatencyStats {
         &self.latency
     }
@@ -148,8 +149,12 @@ impl<C: CycleController<NV>> Cyclic<C> {
                 return Ok(Ending::Stopped);
             }
             let start = self.clock.now_deadline();
+            // A late cycle (the previous one overran) begins when it can: its latency is the
+            // work from then on, its deadline stays the absolute one.
+            let begun = Instant::now().max(start);
             master.sync()?;
-            master.collect_feedback(start + period.mul_f64(FEEDBACK_WINDOW))?;
+            // The window counts from the SYNC actually sent, so that a late cycle still waits.
+            master.collect_feedback(begun + period.mul_f64(FEEDBACK_WINDOW))?;
             master.measurement(&mut self.q, &mut self.v);
             let event = master.take_bus_event();
             let now = Instant::now();
@@ -199,7 +204,7 @@ impl<C: CycleController<NV>> Cyclic<C> {
             let done = Instant::now();
             let streak = self
                 .latency
-                .record(done.saturating_duration_since(start), done > start + period);
+                .record(done.saturating_duration_since(begun), done > start + period);
             if self.deadline_misses > 0 && streak >= self.deadline_misses {
                 let fault = Fault::Deadlines { misses: streak };
                 log::error!("{}", fault.named(master.names()));

@@ -594,7 +594,7 @@ impl<T: Transport> Master<T> {
                 return Err(MasterError::Interrupted);
             }
             self.sync()?;
-            let window = clock.now_deadline() + self.period.mul_f64(FEEDBACK_WINDOW);
+            let window = Instant::now() + self.period.mul_f64(FEEDBACK_WINDOW);
             self.collect_feedback(window)?;
             for j in 0..NV {
                 let l = &self.links[j];
@@ -709,7 +709,7 @@ impl<T: Transport> Master<T> {
             };
             self.send_setpoints(&[command.controlword(); NV], &[0.0; NV], &[0.0; NV])?;
             self.sync()?;
-            let window = clock.now_deadline() + self.period.mul_f64(FEEDBACK_WINDOW);
+            let window = Instant::now() + self.period.mul_f64(FEEDBACK_WINDOW);
             self.collect_feedback(window)?;
             let reached =
                 |l: &DriveLink, ok: &[S]| l.power_state().is_some_and(|s| ok.contains(&s));

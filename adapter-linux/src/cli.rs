@@ -67,6 +67,7 @@ pub enum NoiseKind {
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Bring the drives up, run the controller loop, stop them safely.
+    #[command(after_help = EXIT_STATUSES)]
     Run {
         /// The robot configuration (TOML).
         #[arg(long)]
@@ -131,6 +132,13 @@ pub enum Command {
         duration: f64,
     },
 }
+
+/// The exit statuses of `gmlmpc run`.
+const EXIT_STATUSES: &str = "Exit status: 0 stopped on request (SIGINT, SIGTERM, --duration); \
+2 bad configuration; 3 CAN interface; 4 SDO; 5 bring-up; 6 non-finite command; \
+10 heartbeat lost; 11 feedback stale; 12 emergency; 13 bus-off; 14 CAN error frame; \
+15 a drive left operation enabled; 16 a drive left NMT operational; 17 non-finite reading; \
+18 controller failures; 19 deadline misses.";
 
 /// Stack of the thread that runs a command (the MPC's tick needs more than the default).
 const STACK: usize = 64 << 20;

@@ -2,7 +2,8 @@
 //!
 //! The exit status says why the run ended: 0 stopped on request (signal, `--duration`), the
 //! supervision faults' statuses 10–19 ([`crate::supervision`]), and [`MasterError::exit_code`]
-//! for failures before the loop (2 configuration, 3 CAN interface, 4 SDO, 5 bring-up).
+//! for failures before the loop (2 configuration, 3 CAN interface, 4 SDO, 5 bring-up);
+//! `gmlmpc run --help` lists them all.
 
 use std::fmt;
 use std::sync::atomic::AtomicBool;

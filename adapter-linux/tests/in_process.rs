@@ -56,6 +56,11 @@ fn bring_up_hold_with_payload_and_orderly_stop() {
         assert!(err < 0.1, "joint {j} drifted {err} rad\n{report}");
     }
     assert!(vd.counters().stepped >= 99, "{:?}", vd.counters());
+    // The velocity-driven base, through admittance, holds its place too.
+    for j in 0..3 {
+        let err = vd.plant().state().q[j].abs();
+        assert!(err < 0.01, "base joint {j} moved {err}\n{report}");
+    }
     for j in 0..NV {
         assert_eq!(vd.power_state(j), Some(PowerState::SwitchOnDisabled));
     }

@@ -12,6 +12,7 @@
 //! ([`crate::master::MasterError::exit_code`]). Logging goes to stderr (`RUST_LOG` sets the
 //! level, `info` by default); the run's report goes to stdout.
 
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -318,16 +319,23 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
             let monitor = Monitor::new(&config).map_err(|e| usage(e.to_string()))?;
             let mut t = SocketCan::open(&config.interface).map_err(|e| (3, e.to_string()))?;
             let start = Instant::now();
+            // Buffered, flushed when the bus is quiet for 100 ms and at the end: a line-buffered
+            // stdout costs a write per frame and falls behind a busy bus.
+            let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+            let io = |e: std::io::Error| (1, format!("cannot write to stdout: {e}"));
             while !stop.load(Ordering::Relaxed) {
                 match t.recv_until(Instant::now() + Duration::from_millis(100)) {
                     Ok(Some(Received::Frame(f))) => {
-                        println!("{} {}", stamp(start), monitor.describe(&f))
+                        writeln!(out, "{} {}", stamp(start), monitor.describe(&f)).map_err(io)?
                     }
-                    Ok(Some(Received::Bus(e))) => println!("{} {e}", stamp(start)),
-                    Ok(None) => {}
+                    Ok(Some(Received::Bus(e))) => {
+                        writeln!(out, "{} {e}", stamp(start)).map_err(io)?
+                    }
+                    Ok(None) => out.flush().map_err(io)?,
                     Err(e) => return Err((3, e.to_string())),
                 }
             }
+            out.flush().map_err(io)?;
             Ok(0)
         }
         Command::Noise {

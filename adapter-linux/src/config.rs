@@ -144,6 +144,14 @@ pub struct Timeouts {
     pub enable_ms: u32,
     /// Quick stop, then disable, within this at shutdown (ms).
     pub shutdown_ms: u32,
+    /// How long after its SYNC a cycle waits for the drives' TPDOs, as a fraction of the
+    /// period in (0, 1) (default 0.5); feedback arriving later is used one cycle late.
+    #[serde(default = "default_feedback_window")]
+    pub feedback_window: f64,
+}
+
+fn default_feedback_window() -> f64 {
+    0.5
 }
 
 /// What the supervisor tolerates.
@@ -332,6 +340,12 @@ impl Config {
                 "timeouts.feedback_periods, sdo_ms, enable_ms and shutdown_ms must be ≥ 1",
             ));
         }
+        if !(t.feedback_window > 0.0 && t.feedback_window < 1.0) {
+            return Err(invalid(format!(
+                "timeouts.feedback_window = {} (must be in (0, 1))",
+                t.feedback_window
+            )));
+        }
         if self.joints.len() != NV {
             return Err(invalid(format!(
                 "{} joints configured, robot `{}` has {NV}",
@@ -464,6 +478,8 @@ mod tests {
             "heartbeat_timeout_ms = 1 #",
         ));
         assert!(e.contains("heartbeat_timeout_ms"), "{e}");
+        let e = message(with("shutdown_ms = 500", "shutdown_ms = 500\nfeedback_window = 1.5"));
+        assert!(e.contains("timeouts.feedback_window = 1.5"), "{e}");
         let e = message(with("mode = \"torque\"", "mode = \"velocity\""));
         assert!(e.contains("only the base joints"), "{e}");
     }

@@ -2,7 +2,7 @@
 //!
 //! 1. SYNC: the drives latch the set-points sent in the previous cycle and sample;
 //! 2. collect every drive's TPDOs (statusword, position, velocity, torque) until all are in or
-//!    [`FEEDBACK_WINDOW`] of the period has passed;
+//!    `timeouts.feedback_window` of the period has passed;
 //! 3. supervise ([`Supervisor::check`]): a fault ends the loop with its reaction;
 //! 4. run the controller on the measurement (on failure hold its safe command, gravity
 //!    compensation, for at most `hold_cycles` cycles);
@@ -24,7 +24,7 @@ use crate::admittance::Admittance;
 use crate::clock::PeriodicClock;
 use crate::config::{Config, DriveMode, NV};
 use crate::controller::{CycleController, JointState};
-use crate::master::{FEEDBACK_WINDOW, Master, MasterError};
+use crate::master::{Master, MasterError};
 use crate::supervision::{Fault, Supervisor};
 use crate::timing::LatencyStats;
 use crate::transport::Transport;
@@ -154,7 +154,8 @@ impl<C: CycleController<NV>> Cyclic<C> {
             let begun = Instant::now().max(start);
             master.sync()?;
             // The window counts from the SYNC actually sent, so that a late cycle still waits.
-            master.collect_feedback(begun + period.mul_f64(FEEDBACK_WINDOW))?;
+            let window = period.mul_f64(master.timeouts().feedback_window);
+            master.collect_feedback(begun + window)?;
             master.measurement(&mut self.q, &mut self.v);
             let event = master.take_bus_event();
             let now = Instant::now();

@@ -43,9 +43,6 @@ use crate::config::{Config, ConfigError, Drive, DriveMode, NV, Timeouts};
 use crate::controller::CycleController;
 use crate::transport::{BusEvent, Received, Transport, TransportError};
 
-/// Fraction of the period the master waits for TPDOs after its SYNC.
-pub const FEEDBACK_WINDOW: f64 = 0.5;
-
 /// What the master knows of one drive.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DriveLink {
@@ -594,7 +591,7 @@ impl<T: Transport> Master<T> {
                 return Err(MasterError::Interrupted);
             }
             self.sync()?;
-            let window = Instant::now() + self.period.mul_f64(FEEDBACK_WINDOW);
+            let window = Instant::now() + self.period.mul_f64(self.timeouts.feedback_window);
             self.collect_feedback(window)?;
             for j in 0..NV {
                 let l = &self.links[j];
@@ -709,7 +706,7 @@ impl<T: Transport> Master<T> {
             };
             self.send_setpoints(&[command.controlword(); NV], &[0.0; NV], &[0.0; NV])?;
             self.sync()?;
-            let window = Instant::now() + self.period.mul_f64(FEEDBACK_WINDOW);
+            let window = Instant::now() + self.period.mul_f64(self.timeouts.feedback_window);
             self.collect_feedback(window)?;
             let reached =
                 |l: &DriveLink, ok: &[S]| l.power_state().is_some_and(|s| ok.contains(&s));

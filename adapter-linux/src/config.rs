@@ -478,7 +478,10 @@ mod tests {
             "heartbeat_timeout_ms = 1 #",
         ));
         assert!(e.contains("heartbeat_timeout_ms"), "{e}");
-        let e = message(with("shutdown_ms = 500", "shutdown_ms = 500\nfeedback_window = 1.5"));
+        let e = message(with(
+            "shutdown_ms = 500",
+            "shutdown_ms = 500\nfeedback_window = 1.5",
+        ));
         assert!(e.contains("timeouts.feedback_window = 1.5"), "{e}");
         let e = message(with("mode = \"torque\"", "mode = \"velocity\""));
         assert!(e.contains("only the base joints"), "{e}");

@@ -5,6 +5,10 @@
 //! floor, door on a hinge), which the controller does not know. The tasks and the paper's
 //! experiments build on it (issues 5 and 6). [`ocp`] builds the reaching optimal-control
 //! problem from a file for a robot loaded at run time and solves it (the `ocp` command).
+//! [`experiment`] holds the paper's environment tables and experiments, [`report`] writes their
+//! results: CSV time series, PNG plots, a markdown RMSE table and `summary.json`.
 
+pub mod experiment;
 pub mod ocp;
 pub mod plant;
+pub mod report;

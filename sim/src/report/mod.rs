@@ -1,0 +1,11 @@
+//! The experiments' results on disk: per-run CSV time series ([`series`]), PNG plots in the
+//! manner of the paper's Fig. 3 and Fig. 4 ([`plot`]), a markdown RMSE table ([`table`]) and
+//! `summary.json`, one object per run ([`summary`]).
+
+mod error;
+pub mod plot;
+pub mod series;
+pub mod summary;
+pub mod table;
+
+pub use error::ReportError;

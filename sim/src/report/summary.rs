@@ -1,0 +1,153 @@
+//! `summary.json`: one object per run, the numbers the paper's figures and the checks of issue 6
+//! read.
+//!
+//! ```
+//! use gmlmpc_sim::experiment::{Controller, Experiment, tables::EXP1};
+//! use gmlmpc_sim::report::summary::{RunSummary, to_json};
+//!
+//! let run = RunSummary {
+//!     experiment: Experiment::Exp1,
+//!     task: EXP1[2].task,
+//!     env_name: EXP1[2].name.into(),
+//!     env: EXP1[2].params,
+//!     controller: Controller::Gml,
+//!     rmse: 0.05,
+//!     rmse_last_third: 0.004,
+//!     selected_task: Some("door".into()),
+//!     selection_time_s: Some(0.9),
+//!     solver_failures: 0,
+//!     torque_limit_hits: 3,
+//! };
+//! let json = to_json(&[run])?;
+//! assert!(json.contains(r#""controller": "gml""#) && json.contains(r#""kappa": 12.0"#));
+//! # Ok::<(), gmlmpc_sim::report::ReportError>(())
+//! ```
+
+use super::ReportError;
+use crate::experiment::tables::{EnvParams, Task};
+use crate::experiment::{Controller, Experiment};
+use serde::Serialize;
+use std::path::Path;
+
+/// The summary of one closed-loop run. A non-finite number (a run that diverged) is written
+/// as `null`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RunSummary {
+    /// `exp1` or `exp2`.
+    pub experiment: Experiment,
+    /// `carry`, `push` or `door`.
+    pub task: Task,
+    /// The environment's name (`E1` … `E5` in experiment 2, the task in experiment 1).
+    pub env_name: String,
+    /// The environment's parameters (`m`, `mu`, `b`, `kappa`; the paper's units).
+    pub env: EnvParams,
+    /// `standard`, `acmpc`, `lgmm` or `gml`.
+    pub controller: Controller,
+    /// RMSE of the task's metric over the whole run (the paper's metric: arm joint positions
+    /// for carry, base joint velocities for push, the door angle for door).
+    pub rmse: f64,
+    /// The same RMSE over the last third of the run.
+    pub rmse_last_third: f64,
+    /// The task model selected at the end of the run (gmL-MPC), if any.
+    pub selected_task: Option<String>,
+    /// When that selection was made (s from the start), if any.
+    pub selection_time_s: Option<f64>,
+    /// Ticks whose solve failed (the safe command was sent).
+    pub solver_failures: u64,
+    /// Ticks whose command met a torque limit.
+    pub torque_limit_hits: u64,
+}
+
+/// The runs as pretty-printed JSON: a list with one object per run.
+pub fn to_json(runs: &[RunSummary]) -> Result<String, ReportError> {
+    serde_json::to_string_pretty(runs).map_err(|e| ReportError::Shape(e.to_string()))
+}
+
+/// Writes [`to_json`] of the runs to the file `path`.
+pub fn write(path: &Path, runs: &[RunSummary]) -> Result<(), ReportError> {
+    std::fs::write(path, to_json(runs)? + "\n").map_err(|source| ReportError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::experiment::tables::{EXP1, TABLE_II_DOOR};
+
+    /// A run of `controller` in one environment, with made-up numbers.
+    pub(crate) fn run(
+        experiment: Experiment,
+        env: &crate::experiment::tables::TestEnvironment,
+        controller: Controller,
+        rmse: f64,
+    ) -> RunSummary {
+        RunSummary {
+            experiment,
+            task: env.task,
+            env_name: env.name.into(),
+            env: env.params,
+            controller,
+            rmse,
+            rmse_last_third: rmse / 2.0,
+            selected_task: (controller == Controller::Gml).then(|| env.task.to_string()),
+            selection_time_s: (controller == Controller::Gml).then_some(1.5),
+            solver_failures: 0,
+            torque_limit_hits: 2,
+        }
+    }
+
+    #[test]
+    fn summary_json_has_the_keys_of_issue_6() {
+        let runs = [
+            run(Experiment::Exp1, &EXP1[0], Controller::Standard, 0.3),
+            run(
+                Experiment::Exp2,
+                &TABLE_II_DOOR[4],
+                Controller::Gml,
+                f64::NAN,
+            ),
+        ];
+        let dir = std::env::temp_dir().join(format!("gmlmpc-summary-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("summary.json");
+        write(&path, &runs).unwrap();
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        let list = json.as_array().unwrap();
+        assert_eq!(list.len(), 2);
+        for key in [
+            "experiment",
+            "task",
+            "env",
+            "controller",
+            "rmse",
+            "rmse_last_third",
+            "selected_task",
+            "selection_time_s",
+            "solver_failures",
+            "torque_limit_hits",
+        ] {
+            assert!(
+                list.iter().all(|run| run.get(key).is_some()),
+                "{key} missing"
+            );
+        }
+        assert_eq!(list[0]["experiment"], "exp1");
+        assert_eq!(list[0]["task"], "carry");
+        assert_eq!(list[0]["controller"], "standard");
+        assert_eq!(list[0]["selected_task"], serde_json::Value::Null);
+        assert_eq!(list[1]["experiment"], "exp2");
+        assert_eq!(list[1]["controller"], "gml");
+        assert_eq!(list[1]["env"]["m"], 15.0);
+        assert_eq!(list[1]["env"]["mu"], 1.0);
+        assert_eq!(
+            list[1]["rmse"],
+            serde_json::Value::Null,
+            "NaN is written as null"
+        );
+        assert_eq!(list[1]["selected_task"], "door");
+    }
+}

@@ -1,0 +1,152 @@
+//! The markdown RMSE table: one row per experiment, task and environment, one column per
+//! controller; each cell the RMSE over the whole run and, in parentheses, over its last third,
+//! the best last-third value of a row in bold.
+//!
+//! ```
+//! use gmlmpc_sim::experiment::{Controller, Experiment, tables::EXP1};
+//! use gmlmpc_sim::report::{summary::RunSummary, table::rmse_table};
+//!
+//! let run = |controller, rmse: f64| RunSummary {
+//!     experiment: Experiment::Exp1, task: EXP1[0].task, env_name: "carry".into(),
+//!     env: EXP1[0].params, controller, rmse, rmse_last_third: rmse / 4.0,
+//!     selected_task: None, selection_time_s: None, solver_failures: 0, torque_limit_hits: 0,
+//! };
+//! let table = rmse_table(&[run(Controller::Standard, 0.2), run(Controller::Gml, 0.04)]);
+//! assert_eq!(table.lines().nth(2).unwrap(),
+//!            "| exp1 | carry | carry | m=12 b=0 κ=0 μ=0 | 0.2 (0.05) | **0.04 (0.01)** |");
+//! ```
+
+use super::summary::RunSummary;
+use crate::experiment::Controller;
+
+/// The table of `runs` (see the module docs), rows in the order the runs first name them,
+/// columns in the paper's order of the controllers that occur; `–` where a run is missing.
+pub fn rmse_table(runs: &[RunSummary]) -> String {
+    let controllers: Vec<Controller> = Controller::ALL
+        .into_iter()
+        .filter(|c| runs.iter().any(|r| r.controller == *c))
+        .collect();
+    let mut rows: Vec<&RunSummary> = Vec::new();
+    for run in runs {
+        if !rows.iter().any(|r| same_row(r, run)) {
+            rows.push(run);
+        }
+    }
+    let mut out = String::from("| experiment | task | environment | parameters |");
+    for c in &controllers {
+        out += &format!(" {} |", c.label());
+    }
+    out += "\n|---|---|---|---|";
+    out += &"---|".repeat(controllers.len());
+    out += "\n";
+    for row in rows {
+        let cells: Vec<Option<&RunSummary>> = controllers
+            .iter()
+            .map(|c| runs.iter().find(|r| same_row(r, row) && r.controller == *c))
+            .collect();
+        let best = cells
+            .iter()
+            .flatten()
+            .map(|r| r.rmse_last_third)
+            .filter(|v| v.is_finite())
+            .fold(f64::INFINITY, f64::min);
+        out += &format!(
+            "| {} | {} | {} | {} |",
+            row.experiment.name(),
+            row.task,
+            row.env_name,
+            row.env
+        );
+        for cell in cells {
+            out += &match cell {
+                None => " – |".to_string(),
+                Some(r) => {
+                    let text = format!("{} ({})", number(r.rmse), number(r.rmse_last_third));
+                    if r.rmse_last_third == best {
+                        format!(" **{text}** |")
+                    } else {
+                        format!(" {text} |")
+                    }
+                }
+            };
+        }
+        out += "\n";
+    }
+    out
+}
+
+fn same_row(a: &RunSummary, b: &RunSummary) -> bool {
+    a.experiment == b.experiment && a.task == b.task && a.env_name == b.env_name && a.env == b.env
+}
+
+/// Three significant digits, in scientific notation below 10⁻³.
+fn number(x: f64) -> String {
+    if !x.is_finite() || x == 0.0 {
+        format!("{x}")
+    } else if x.abs() < 1e-3 {
+        format!("{x:.2e}")
+    } else {
+        let digits = (2 - x.abs().log10().floor() as i32).max(0) as usize;
+        let text = format!("{x:.digits$}");
+        if text.contains('.') {
+            text.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            text
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::Experiment;
+    use crate::experiment::tables::{EXP1, TABLE_II_PUSH};
+    use crate::report::summary::tests::run;
+
+    #[test]
+    fn one_row_per_environment_one_column_per_controller() {
+        let mut runs = Vec::new();
+        for env in &EXP1 {
+            for (n, c) in Controller::ALL.into_iter().enumerate() {
+                runs.push(run(Experiment::Exp1, env, c, 0.4 - 0.1 * n as f64));
+            }
+        }
+        runs.push(run(
+            Experiment::Exp2,
+            &TABLE_II_PUSH[0],
+            Controller::Gml,
+            f64::NAN,
+        ));
+        runs.push(run(
+            Experiment::Exp2,
+            &TABLE_II_PUSH[0],
+            Controller::Standard,
+            1234.6,
+        ));
+        let table = rmse_table(&runs);
+        let lines: Vec<&str> = table.lines().collect();
+        assert_eq!(lines.len(), 2 + 3 + 1, "{table}");
+        assert_eq!(
+            lines[0],
+            "| experiment | task | environment | parameters | standardMPC | acMPC | lgmmMPC | gmL-MPC |"
+        );
+        assert_eq!(lines[1], "|---|---|---|---|---|---|---|---|");
+        assert_eq!(
+            lines[3],
+            "| exp1 | push | push | m=12 b=0 κ=0 μ=0.5 | 0.4 (0.2) | 0.3 (0.15) | 0.2 (0.1) | **0.1 (0.05)** |"
+        );
+        assert_eq!(
+            lines[5],
+            "| exp2 | push | E1 | m=17 b=0 κ=0 μ=0.25 | **1235 (617)** | – | – | NaN (NaN) |"
+        );
+    }
+
+    #[test]
+    fn numbers_have_three_significant_digits() {
+        assert_eq!(number(0.012345), "0.0123");
+        assert_eq!(number(1.5), "1.5");
+        assert_eq!(number(0.0), "0");
+        assert_eq!(number(0.000123), "1.23e-4");
+        assert_eq!(number(f64::INFINITY), "inf");
+    }
+}

@@ -12,3 +12,4 @@ pub mod experiment;
 pub mod ocp;
 pub mod plant;
 pub mod report;
+pub mod tasks;

@@ -23,7 +23,7 @@ fn bench(c: &mut Criterion) {
         None,
     )
     .expect("fixture loads");
-    let scaling = standardise(&table).expect("fixture standardises");
+    let scaling = standardise(&table, table.dim()).expect("fixture standardises");
     let samples = Samples::new(&table.values, table.dim(), &scaling);
     let grid: Vec<usize> = (1..=8).collect();
     let mut group = c.benchmark_group("em_train");

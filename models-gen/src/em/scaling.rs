@@ -14,7 +14,12 @@ use super::error::TrainError;
 use gmlmpc_codegen::gmm_file::Scaling;
 
 /// The per-column mean and population standard deviation of `table` (divisor n).
-pub fn standardise(table: &Table) -> Result<Scaling, TrainError> {
+///
+/// A column before `outputs` (an input) that is constant is an error: its density would be a
+/// spike. A constant column from `outputs` on (an environment parameter that one task does not
+/// vary, such as a payload's horizontal static force) is kept with offset its value and scale
+/// 1, so its variance is `reg_covar` and GMR predicts the constant.
+pub fn standardise(table: &Table, outputs: usize) -> Result<Scaling, TrainError> {
     let (n, d) = (table.rows, table.dim());
     let mut offset = vec![0.0; d];
     let mut scale = vec![0.0; d];
@@ -23,6 +28,11 @@ pub fn standardise(table: &Table) -> Result<Scaling, TrainError> {
         let (lo, hi) = col().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
             (lo.min(v), hi.max(v))
         });
+        if lo == hi && j >= outputs && lo.is_finite() {
+            offset[j] = lo;
+            scale[j] = 1.0;
+            continue;
+        }
         if lo == hi {
             return Err(TrainError::ConstantColumn {
                 column: table.columns[j].clone(),
@@ -69,7 +79,7 @@ mod tests {
 
     #[test]
     fn mean_and_population_std() {
-        let s = standardise(&table(vec![1.0, 10.0, 3.0, 10.0, 5.0, 40.0], 2)).unwrap();
+        let s = standardise(&table(vec![1.0, 10.0, 3.0, 10.0, 5.0, 40.0], 2), 2).unwrap();
         assert_eq!(s.offset, [3.0, 20.0]);
         assert!((s.scale[0] - (8.0f64 / 3.0).sqrt()).abs() < 1e-15);
         assert!((s.scale[1] - 200.0f64.sqrt()).abs() < 1e-12);
@@ -77,7 +87,7 @@ mod tests {
 
     #[test]
     fn overflowing_column_is_an_error() {
-        let e = standardise(&table(vec![1e300, -1e300, 1.0, 2.0], 2)).unwrap_err();
+        let e = standardise(&table(vec![1e300, -1e300, 1.0, 2.0], 2), 2).unwrap_err();
         assert_eq!(
             e.to_string(),
             "column 'c0': the values are too large to standardise"
@@ -86,11 +96,19 @@ mod tests {
 
     #[test]
     fn constant_column_is_an_error() {
-        let e = standardise(&table(vec![1.0, 0.1, 2.0, 0.1, 3.0, 0.1], 2)).unwrap_err();
+        let e = standardise(&table(vec![1.0, 0.1, 2.0, 0.1, 3.0, 0.1], 2), 2).unwrap_err();
         assert_eq!(
             e.to_string(),
             "column 'c1' is constant (0.1) over the training rows; drop it"
         );
+    }
+
+    /// A constant output keeps its value as offset and a unit scale.
+    #[test]
+    fn constant_output_column_is_kept() {
+        let s = standardise(&table(vec![1.0, 0.1, 2.0, 0.1, 3.0, 0.1], 2), 1).unwrap();
+        assert_eq!(s.offset, [2.0, 0.1]);
+        assert_eq!(s.scale[1], 1.0);
     }
 
     /// `S (Σ_z + diag(r/s²)) S = S Σ_z S + r·I`, entry by entry.

@@ -92,7 +92,7 @@ pub fn train(
     specs.extend(spec.outputs.as_deref());
     let table = load(&spec.data, &pick_specs(&specs), spec.filter.as_ref())?;
     let n_inputs = count_inputs(&table, spec)?;
-    let scaling = standardise(&table)?;
+    let scaling = standardise(&table, n_inputs)?;
     let d = table.dim();
     let samples = Samples::new(&table.values, d, &scaling);
     let holdout = spec

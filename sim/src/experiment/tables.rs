@@ -8,9 +8,10 @@
 //! [`Environment::Door`](crate::plant::Environment::Door)).
 //!
 //! ```
-//! use gmlmpc_sim::experiment::tables::{TABLE_I, TABLE_II_DOOR, Task};
+//! use gmlmpc_sim::experiment::tables::{TABLE_I, TABLE_II_DOOR};
+//! use gmlmpc_sim::tasks::TaskKind;
 //!
-//! let door: Vec<_> = TABLE_I.iter().filter(|row| row.task == Task::Door).collect();
+//! let door: Vec<_> = TABLE_I.iter().filter(|row| row.task == TaskKind::Door).collect();
 //! assert_eq!(door.len(), 2); // without and with floor friction
 //! assert_eq!(door[0].variations().count(), 2 * 4 * 4);
 //! assert_eq!(TABLE_II_DOOR[0].params.mass, 42.0);
@@ -18,37 +19,8 @@
 
 use serde::{Deserialize, Serialize};
 
-/// The three tasks of the paper's section III.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Task {
-    /// Carry a 0.1 m cube of unknown mass from A to B along a reference trajectory.
-    Carry,
-    /// Push a 1 m cube of unknown mass over a floor of unknown friction to a desired base state.
-    Push,
-    /// Open a door of unknown mass, damping and stiffness to a desired angle.
-    Door,
-}
-
-impl Task {
-    /// All tasks, in the paper's order.
-    pub const ALL: [Task; 3] = [Task::Carry, Task::Push, Task::Door];
-
-    /// The task's name in files and tables (`carry`, `push`, `door`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Task::Carry => "carry",
-            Task::Push => "push",
-            Task::Door => "door",
-        }
-    }
-}
-
-impl std::fmt::Display for Task {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
+use crate::plant::Environment;
+use crate::tasks::TaskKind;
 
 /// One environment in the paper's parameters and units.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -89,6 +61,34 @@ impl EnvParams {
     }
 }
 
+/// The mass the plant simulates for Table I's zero-mass cube and door ("the reference
+/// behavior"), which it cannot integrate massless (kg). 0.5 kg keeps the stiff coupling of
+/// [`Coupling`](crate::plant::Coupling) inside the stability region of the plant's step: the
+/// cube's `d·dt/m` = 0.6 and the door's effective mass at the handle, `m (W²/3 + T²/12) / r²`
+/// ≈ 0.2 kg, gives `d·dt/m` ≈ 1.5 < 2.
+pub const REFERENCE_MASS: f64 = 0.5;
+
+impl EnvParams {
+    /// The plant's environment for `task` with these parameters. A zero mass is
+    /// [`REFERENCE_MASS`] for the cube and the door (a payload of zero mass is simply none).
+    pub fn environment(&self, task: TaskKind) -> Environment {
+        let positive = |m: f64| if m > 0.0 { m } else { REFERENCE_MASS };
+        match task {
+            TaskKind::Carry => Environment::Payload { mass: self.mass },
+            TaskKind::Push => Environment::Cube {
+                mass: positive(self.mass),
+                mu: self.mu,
+            },
+            TaskKind::Door => Environment::Door {
+                mass: positive(self.mass),
+                damping: self.damping,
+                stiffness: self.stiffness,
+                mu: self.mu,
+            },
+        }
+    }
+}
+
 impl std::fmt::Display for EnvParams {
     /// The paper's notation, e.g. `m=5 b=2.5 κ=12 μ=0`.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -106,7 +106,7 @@ pub struct TrainingRow {
     /// The row's label in the table.
     pub label: &'static str,
     /// The task the row trains.
-    pub task: Task,
+    pub task: TaskKind,
     /// Damping values `b` (kg/s).
     pub damping: &'static [f64],
     /// Stiffness values `κ` (kg/s²).
@@ -141,7 +141,7 @@ impl TrainingRow {
 pub const TABLE_I: [TrainingRow; 4] = [
     TrainingRow {
         label: "Carrying",
-        task: Task::Carry,
+        task: TaskKind::Carry,
         damping: &[0.0],
         stiffness: &[0.0],
         mass: &[0.0, 1.0, 3.0, 6.0],
@@ -149,7 +149,7 @@ pub const TABLE_I: [TrainingRow; 4] = [
     },
     TrainingRow {
         label: "Push/Pull",
-        task: Task::Push,
+        task: TaskKind::Push,
         damping: &[0.0],
         stiffness: &[0.0],
         mass: &[0.0, 1.0, 3.0, 6.0],
@@ -157,7 +157,7 @@ pub const TABLE_I: [TrainingRow; 4] = [
     },
     TrainingRow {
         label: "Door Opening",
-        task: Task::Door,
+        task: TaskKind::Door,
         damping: &[2.0, 10.0],
         stiffness: &[0.0, 3.0, 9.0, 15.0],
         mass: &[0.0, 1.0, 3.0, 6.0],
@@ -165,7 +165,7 @@ pub const TABLE_I: [TrainingRow; 4] = [
     },
     TrainingRow {
         label: "Door Opening w/ friction",
-        task: Task::Door,
+        task: TaskKind::Door,
         damping: &[2.0, 10.0],
         stiffness: &[0.0, 3.0, 9.0, 15.0],
         mass: &[0.0, 10.0, 30.0, 50.0],
@@ -179,7 +179,7 @@ pub struct TestEnvironment {
     /// The environment's name (`E1` … `E5` in Table II; the task's name in experiment 1).
     pub name: &'static str,
     /// The task performed in it.
-    pub task: Task,
+    pub task: TaskKind,
     /// Its parameters, unknown to the controller.
     pub params: EnvParams,
 }
@@ -189,17 +189,17 @@ pub struct TestEnvironment {
 pub const EXP1: [TestEnvironment; 3] = [
     TestEnvironment {
         name: "carry",
-        task: Task::Carry,
+        task: TaskKind::Carry,
         params: EnvParams::mass_mu(12.0, 0.0),
     },
     TestEnvironment {
         name: "push",
-        task: Task::Push,
+        task: TaskKind::Push,
         params: EnvParams::mass_mu(12.0, 0.5),
     },
     TestEnvironment {
         name: "door",
-        task: Task::Door,
+        task: TaskKind::Door,
         params: EnvParams::door(5.0, 2.5, 12.0, 0.0),
     },
 ];
@@ -226,7 +226,7 @@ pub const TABLE_II_DOOR: [TestEnvironment; 5] = [
 const fn push(name: &'static str, mass: f64, mu: f64) -> TestEnvironment {
     TestEnvironment {
         name,
-        task: Task::Push,
+        task: TaskKind::Push,
         params: EnvParams::mass_mu(mass, mu),
     }
 }
@@ -234,7 +234,7 @@ const fn push(name: &'static str, mass: f64, mu: f64) -> TestEnvironment {
 const fn door(name: &'static str, mass: f64, damping: f64, stiffness: f64) -> TestEnvironment {
     TestEnvironment {
         name,
-        task: Task::Door,
+        task: TaskKind::Door,
         params: EnvParams::door(mass, damping, stiffness, 1.0),
     }
 }
@@ -267,7 +267,7 @@ mod tests {
                 .sum::<usize>()
         };
         assert_eq!(
-            Task::ALL.map(per_task),
+            TaskKind::ALL.map(per_task),
             [4, 20, 64],
             "carry, push, door variations"
         );
@@ -290,7 +290,7 @@ mod tests {
     /// variation (they are unseen).
     #[test]
     fn test_environments_match_the_paper() {
-        assert_eq!(EXP1.map(|e| e.task), Task::ALL);
+        assert_eq!(EXP1.map(|e| e.task), TaskKind::ALL);
         assert_eq!(EXP1[0].params, EnvParams::mass_mu(12.0, 0.0));
         assert_eq!(EXP1[1].params, EnvParams::mass_mu(12.0, 0.5));
         assert_eq!(EXP1[2].params, EnvParams::door(5.0, 2.5, 12.0, 0.0));
@@ -299,11 +299,11 @@ mod tests {
             ["E1", "E2", "E3", "E4", "E5"]
         );
         assert_eq!(TABLE_II_DOOR.map(|e| e.name), TABLE_II_PUSH.map(|e| e.name));
-        assert!(TABLE_II_PUSH.iter().all(|e| e.task == Task::Push));
+        assert!(TABLE_II_PUSH.iter().all(|e| e.task == TaskKind::Push));
         assert!(
             TABLE_II_DOOR
                 .iter()
-                .all(|e| e.task == Task::Door && e.params.mu == 1.0)
+                .all(|e| e.task == TaskKind::Door && e.params.mu == 1.0)
         );
         let trained: Vec<EnvParams> = TABLE_I.iter().flat_map(|r| r.variations()).collect();
         for e in EXP1.iter().chain(&TABLE_II_PUSH).chain(&TABLE_II_DOOR) {

@@ -24,8 +24,9 @@
 //! ```
 
 use super::ReportError;
-use crate::experiment::tables::{EnvParams, Task};
+use crate::experiment::tables::EnvParams;
 use crate::experiment::{Controller, Experiment};
+use crate::tasks::TaskKind;
 use serde::Serialize;
 use std::path::Path;
 
@@ -36,7 +37,8 @@ pub struct RunSummary {
     /// `exp1` or `exp2`.
     pub experiment: Experiment,
     /// `carry`, `push` or `door`.
-    pub task: Task,
+    #[serde(serialize_with = "task_name")]
+    pub task: TaskKind,
     /// The environment's name (`E1` … `E5` in experiment 2, the task in experiment 1).
     pub env_name: String,
     /// The environment's parameters (`m`, `mu`, `b`, `kappa`; the paper's units).
@@ -56,6 +58,10 @@ pub struct RunSummary {
     pub solver_failures: u64,
     /// Ticks whose command met a torque limit.
     pub torque_limit_hits: u64,
+}
+
+fn task_name<S: serde::Serializer>(task: &TaskKind, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(task.name())
 }
 
 /// The runs as pretty-printed JSON: a list with one object per run.

@@ -1,9 +1,25 @@
 //! The paper's experiments (section III): the environment tables, the compared controllers and
 //! the two simulated experiments.
 
+pub mod collect;
+mod error;
+pub mod output;
+pub mod runs;
 pub mod tables;
+pub mod training;
+
+pub use error::ExperimentError;
 
 use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Creates the folder `dir` and its parents.
+pub(crate) fn create_dir(dir: &Path) -> Result<(), ExperimentError> {
+    std::fs::create_dir_all(dir).map_err(|source| ExperimentError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })
+}
 
 /// The simulated experiments of the paper's section III.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -23,51 +39,6 @@ impl Experiment {
         match self {
             Experiment::Exp1 => "exp1",
             Experiment::Exp2 => "exp2",
-        }
-    }
-}
-
-/// The four MPC methods the paper compares (section III).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Controller {
-    /// standardMPC: no adaptation, λc = 0.
-    Standard,
-    /// acMPC: SMD parameters adapted online by adaptive control, gains tuned by hand.
-    Acmpc,
-    /// lgmmMPC: one GMM/GMR over the data of all tasks.
-    Lgmm,
-    /// gmL-MPC: the hierarchical likelihood-based estimator (section II).
-    Gml,
-}
-
-impl Controller {
-    /// All four, in the paper's order.
-    pub const ALL: [Controller; 4] = [
-        Controller::Standard,
-        Controller::Acmpc,
-        Controller::Lgmm,
-        Controller::Gml,
-    ];
-
-    /// The controller's key in files (`standard`, `acmpc`, `lgmm`, `gml`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Controller::Standard => "standard",
-            Controller::Acmpc => "acmpc",
-            Controller::Lgmm => "lgmm",
-            Controller::Gml => "gml",
-        }
-    }
-
-    /// The paper's name of the method (`standardMPC`, `acMPC`, `lgmmMPC`, `gmL-MPC`), for plot
-    /// legends and tables.
-    pub fn label(self) -> &'static str {
-        match self {
-            Controller::Standard => "standardMPC",
-            Controller::Acmpc => "acMPC",
-            Controller::Lgmm => "lgmmMPC",
-            Controller::Gml => "gmL-MPC",
         }
     }
 }

@@ -61,26 +61,30 @@ impl EnvParams {
     }
 }
 
-/// The mass the plant simulates for Table I's zero-mass cube and door ("the reference
-/// behavior"), which it cannot integrate massless (kg). 0.5 kg keeps the stiff coupling of
-/// [`Coupling`](crate::plant::Coupling) inside the stability region of the plant's step: the
-/// cube's `d·dt/m` = 0.6 and the door's effective mass at the handle, `m (W²/3 + T²/12) / r²`
-/// ≈ 0.2 kg, gives `d·dt/m` ≈ 1.5 < 2.
+/// The mass the plant simulates for Table I's zero-mass door ("the reference behavior"), whose
+/// hinge still has its damping and spring, and which the plant cannot integrate massless (kg).
+/// 0.5 kg keeps the stiff coupling of [`Coupling`](crate::plant::Coupling) inside the
+/// stability region of the plant's step: the door's effective mass at the handle,
+/// `m (W²/3 + T²/12) / r²` ≈ 0.2 kg, gives `d·dt/m` ≈ 1.5 < 2.
 pub const REFERENCE_MASS: f64 = 0.5;
 
 impl EnvParams {
-    /// The plant's environment for `task` with these parameters. A zero mass is
-    /// [`REFERENCE_MASS`] for the cube and the door (a payload of zero mass is simply none).
+    /// The plant's environment for `task` with these parameters. A zero-mass payload or cube
+    /// is none (the robot alone), a zero-mass door one of [`REFERENCE_MASS`].
     pub fn environment(&self, task: TaskKind) -> Environment {
-        let positive = |m: f64| if m > 0.0 { m } else { REFERENCE_MASS };
         match task {
+            TaskKind::Carry | TaskKind::Push if self.mass == 0.0 => Environment::None,
             TaskKind::Carry => Environment::Payload { mass: self.mass },
             TaskKind::Push => Environment::Cube {
-                mass: positive(self.mass),
+                mass: self.mass,
                 mu: self.mu,
             },
             TaskKind::Door => Environment::Door {
-                mass: positive(self.mass),
+                mass: if self.mass > 0.0 {
+                    self.mass
+                } else {
+                    REFERENCE_MASS
+                },
                 damping: self.damping,
                 stiffness: self.stiffness,
                 mu: self.mu,

@@ -9,3 +9,17 @@ pub mod summary;
 pub mod table;
 
 pub use error::ReportError;
+
+use crate::closed_loop::ControllerKind;
+
+/// The paper's name of a controller (`standardMPC`, `acMPC`, `lgmmMPC`, `gmL-MPC`; `oracle`
+/// for the oracle), for legends and tables.
+pub fn paper_name(kind: ControllerKind) -> &'static str {
+    match kind {
+        ControllerKind::Standard => "standardMPC",
+        ControllerKind::Acmpc => "acMPC",
+        ControllerKind::Lgmm => "lgmmMPC",
+        ControllerKind::Gml => "gmL-MPC",
+        ControllerKind::Oracle => "oracle",
+    }
+}

@@ -28,8 +28,9 @@ const FONT: &str = "sans-serif";
 /// DejaVu Sans, registered with plotters once per process.
 static DEJAVU_SANS: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
-/// Line and bar colours, in series order (the four controllers take the first four).
-const PALETTE: [RGBColor; 8] = [
+/// Line and bar colours, in series order (the four controllers take the first four; a bank of
+/// task models up to sixteen).
+const PALETTE: [RGBColor; 16] = [
     RGBColor(90, 90, 90),
     RGBColor(31, 119, 180),
     RGBColor(44, 160, 44),
@@ -38,6 +39,14 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(148, 103, 189),
     RGBColor(140, 86, 75),
     RGBColor(23, 190, 207),
+    RGBColor(227, 119, 194),
+    RGBColor(188, 189, 34),
+    RGBColor(0, 0, 128),
+    RGBColor(152, 223, 138),
+    RGBColor(255, 152, 150),
+    RGBColor(197, 176, 213),
+    RGBColor(128, 128, 0),
+    RGBColor(0, 128, 128),
 ];
 
 /// Titles, axis labels, size and (optionally) a fixed y range of one plot.

@@ -2,7 +2,8 @@
 //! read.
 //!
 //! ```
-//! use gmlmpc_sim::experiment::{Controller, Experiment, tables::EXP1};
+//! use gmlmpc_sim::closed_loop::ControllerKind;
+//! use gmlmpc_sim::experiment::{Experiment, tables::EXP1};
 //! use gmlmpc_sim::report::summary::{RunSummary, to_json};
 //!
 //! let run = RunSummary {
@@ -10,13 +11,15 @@
 //!     task: EXP1[2].task,
 //!     env_name: EXP1[2].name.into(),
 //!     env: EXP1[2].params,
-//!     controller: Controller::Gml,
+//!     controller: ControllerKind::Gml,
 //!     rmse: 0.05,
 //!     rmse_last_third: 0.004,
 //!     selected_task: Some("door".into()),
 //!     selection_time_s: Some(0.9),
+//!     selection_changes: 0,
 //!     solver_failures: 0,
 //!     torque_limit_hits: 3,
+//!     diverged: false,
 //! };
 //! let json = to_json(&[run])?;
 //! assert!(json.contains(r#""controller": "gml""#) && json.contains(r#""kappa": 12.0"#));
@@ -24,8 +27,9 @@
 //! ```
 
 use super::ReportError;
+use crate::closed_loop::ControllerKind;
+use crate::experiment::Experiment;
 use crate::experiment::tables::EnvParams;
-use crate::experiment::{Controller, Experiment};
 use crate::tasks::TaskKind;
 use serde::Serialize;
 use std::path::Path;
@@ -37,14 +41,13 @@ pub struct RunSummary {
     /// `exp1` or `exp2`.
     pub experiment: Experiment,
     /// `carry`, `push` or `door`.
-    #[serde(serialize_with = "task_name")]
     pub task: TaskKind,
     /// The environment's name (`E1` … `E5` in experiment 2, the task in experiment 1).
     pub env_name: String,
     /// The environment's parameters (`m`, `mu`, `b`, `kappa`; the paper's units).
     pub env: EnvParams,
-    /// `standard`, `acmpc`, `lgmm` or `gml`.
-    pub controller: Controller,
+    /// `standard`, `acmpc`, `lgmm` or `gml` (or `oracle`).
+    pub controller: ControllerKind,
     /// RMSE of the task's metric over the whole run (the paper's metric: arm joint positions
     /// for carry, base joint velocities for push, the door angle for door).
     pub rmse: f64,
@@ -52,16 +55,16 @@ pub struct RunSummary {
     pub rmse_last_third: f64,
     /// The task model selected at the end of the run (gmL-MPC), if any.
     pub selected_task: Option<String>,
-    /// When that selection was made (s from the start), if any.
+    /// When that selection was made (s from the first contact, the start), if any.
     pub selection_time_s: Option<f64>,
+    /// How often the selection changed after the first task was selected.
+    pub selection_changes: u32,
     /// Ticks whose solve failed (the safe command was sent).
     pub solver_failures: u64,
     /// Ticks whose command met a torque limit.
     pub torque_limit_hits: u64,
-}
-
-fn task_name<S: serde::Serializer>(task: &TaskKind, s: S) -> Result<S::Ok, S::Error> {
-    s.serialize_str(task.name())
+    /// Whether the plant diverged and the run stopped early.
+    pub diverged: bool,
 }
 
 /// The runs as pretty-printed JSON: a list with one object per run.
@@ -86,7 +89,7 @@ pub(crate) mod tests {
     pub(crate) fn run(
         experiment: Experiment,
         env: &crate::experiment::tables::TestEnvironment,
-        controller: Controller,
+        controller: ControllerKind,
         rmse: f64,
     ) -> RunSummary {
         RunSummary {
@@ -97,21 +100,23 @@ pub(crate) mod tests {
             controller,
             rmse,
             rmse_last_third: rmse / 2.0,
-            selected_task: (controller == Controller::Gml).then(|| env.task.to_string()),
-            selection_time_s: (controller == Controller::Gml).then_some(1.5),
+            selected_task: (controller == ControllerKind::Gml).then(|| env.task.to_string()),
+            selection_time_s: (controller == ControllerKind::Gml).then_some(1.5),
+            selection_changes: 0,
             solver_failures: 0,
             torque_limit_hits: 2,
+            diverged: false,
         }
     }
 
     #[test]
     fn summary_json_has_the_keys_of_issue_6() {
         let runs = [
-            run(Experiment::Exp1, &EXP1[0], Controller::Standard, 0.3),
+            run(Experiment::Exp1, &EXP1[0], ControllerKind::Standard, 0.3),
             run(
                 Experiment::Exp2,
                 &TABLE_II_DOOR[4],
-                Controller::Gml,
+                ControllerKind::Gml,
                 f64::NAN,
             ),
         ];

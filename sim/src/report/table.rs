@@ -3,26 +3,29 @@
 //! the best last-third value of a row in bold.
 //!
 //! ```
-//! use gmlmpc_sim::experiment::{Controller, Experiment, tables::EXP1};
+//! use gmlmpc_sim::closed_loop::ControllerKind;
+//! use gmlmpc_sim::experiment::{Experiment, tables::EXP1};
 //! use gmlmpc_sim::report::{summary::RunSummary, table::rmse_table};
 //!
 //! let run = |controller, rmse: f64| RunSummary {
 //!     experiment: Experiment::Exp1, task: EXP1[0].task, env_name: "carry".into(),
 //!     env: EXP1[0].params, controller, rmse, rmse_last_third: rmse / 4.0,
-//!     selected_task: None, selection_time_s: None, solver_failures: 0, torque_limit_hits: 0,
+//!     selected_task: None, selection_time_s: None, selection_changes: 0, solver_failures: 0,
+//!     torque_limit_hits: 0, diverged: false,
 //! };
-//! let table = rmse_table(&[run(Controller::Standard, 0.2), run(Controller::Gml, 0.04)]);
+//! let table = rmse_table(&[run(ControllerKind::Standard, 0.2), run(ControllerKind::Gml, 0.04)]);
 //! assert_eq!(table.lines().nth(2).unwrap(),
 //!            "| exp1 | carry | carry | m=12 b=0 κ=0 μ=0 | 0.2 (0.05) | **0.04 (0.01)** |");
 //! ```
 
+use super::paper_name;
 use super::summary::RunSummary;
-use crate::experiment::Controller;
+use crate::closed_loop::ControllerKind;
 
 /// The table of `runs` (see the module docs), rows in the order the runs first name them,
 /// columns in the paper's order of the controllers that occur; `–` where a run is missing.
 pub fn rmse_table(runs: &[RunSummary]) -> String {
-    let controllers: Vec<Controller> = Controller::ALL
+    let controllers: Vec<ControllerKind> = ControllerKind::ALL
         .into_iter()
         .filter(|c| runs.iter().any(|r| r.controller == *c))
         .collect();
@@ -34,7 +37,7 @@ pub fn rmse_table(runs: &[RunSummary]) -> String {
     }
     let mut out = String::from("| experiment | task | environment | parameters |");
     for c in &controllers {
-        out += &format!(" {} |", c.label());
+        out += &format!(" {} |", paper_name(*c));
     }
     out += "\n|---|---|---|---|";
     out += &"---|".repeat(controllers.len());
@@ -107,20 +110,20 @@ mod tests {
     fn one_row_per_environment_one_column_per_controller() {
         let mut runs = Vec::new();
         for env in &EXP1 {
-            for (n, c) in Controller::ALL.into_iter().enumerate() {
+            for (n, c) in ControllerKind::ALL[..4].iter().copied().enumerate() {
                 runs.push(run(Experiment::Exp1, env, c, 0.4 - 0.1 * n as f64));
             }
         }
         runs.push(run(
             Experiment::Exp2,
             &TABLE_II_PUSH[0],
-            Controller::Gml,
+            ControllerKind::Gml,
             f64::NAN,
         ));
         runs.push(run(
             Experiment::Exp2,
             &TABLE_II_PUSH[0],
-            Controller::Standard,
+            ControllerKind::Standard,
             1234.6,
         ));
         let table = rmse_table(&runs);

@@ -1,0 +1,67 @@
+//! `gmlmpc-sim experiment exp1|exp2|all --out DIR`: the paper's simulated experiments with
+//! all four controllers (see `gmlmpc_sim::experiment::runs` and `::output`). Prints the
+//! markdown RMSE table. Exit code 0 when every run was made and written, 1 otherwise, 2 on
+//! bad input (one line on stderr).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::{Args, ValueEnum};
+use gmlmpc_sim::experiment::runs::{ExperimentSettings, execute, runs};
+use gmlmpc_sim::experiment::{Experiment, output};
+
+/// Which experiments to run.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum Which {
+    /// Experiment 1: carry, push, door (Fig. 3).
+    Exp1,
+    /// Experiment 2: Table II's push and door environments (Fig. 4).
+    Exp2,
+    /// Both.
+    All,
+}
+
+/// Run the paper's experiments and write time series, plots, the RMSE table and summary.json.
+#[derive(Args, Debug)]
+pub struct ExperimentCmd {
+    /// `exp1`, `exp2` or `all`.
+    #[arg(value_enum)]
+    which: Which,
+    /// The folder to write into.
+    #[arg(long, default_value = "target/experiments")]
+    out: PathBuf,
+}
+
+impl ExperimentCmd {
+    /// Runs the command.
+    pub fn run(self) -> ExitCode {
+        let experiments: &[Experiment] = match self.which {
+            Which::Exp1 => &[Experiment::Exp1],
+            Which::Exp2 => &[Experiment::Exp2],
+            Which::All => &[Experiment::Exp1, Experiment::Exp2],
+        };
+        let specs: Vec<_> = experiments.iter().flat_map(|&e| runs(e)).collect();
+        let start = Instant::now();
+        let bar = super::progress::runs_bar("experiment");
+        let result = execute(&specs, &ExperimentSettings::default(), &bar)
+            .and_then(|outcomes| output::write(&self.out, &outcomes));
+        bar.finish_and_clear();
+        match result {
+            Ok(table) => {
+                print!("{table}");
+                println!(
+                    "{} runs in {:.1} s; written to {}",
+                    specs.len(),
+                    start.elapsed().as_secs_f64(),
+                    self.out.display()
+                );
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::FAILURE
+            }
+        }
+    }
+}

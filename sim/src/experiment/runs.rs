@@ -1,0 +1,215 @@
+//! The runs of experiments 1 and 2: every environment with all four controllers, in parallel,
+//! each controller given the trained models [`bank`] names for its experiment and task.
+//!
+//! lgmmMPC runs with the one baked all-task mixture in both experiments (the build bakes at
+//! most one single mixture), where the paper trains it on the respective task only for
+//! experiment 2.
+
+use gmlmpc_core::gmm::baked::{self, TaskModels};
+use indicatif::ProgressBar;
+use rayon::prelude::*;
+
+use super::tables::{EXP1, TABLE_II_DOOR, TABLE_II_PUSH, TestEnvironment};
+use super::training::bank;
+use super::{Experiment, ExperimentError};
+use crate::closed_loop::{ControllerKind, MixtureBank, RunConfig, RunRecord, run};
+use crate::report::summary::RunSummary;
+use crate::tasks::{Task, Timing};
+
+/// The four controllers the paper compares, in its order.
+pub const CONTROLLERS: [ControllerKind; 4] = [
+    ControllerKind::Standard,
+    ControllerKind::Acmpc,
+    ControllerKind::Lgmm,
+    ControllerKind::Gml,
+];
+
+/// One run of an experiment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunSpec {
+    /// The experiment.
+    pub experiment: Experiment,
+    /// The environment (and task).
+    pub env: TestEnvironment,
+    /// The controller.
+    pub controller: ControllerKind,
+}
+
+impl RunSpec {
+    /// The run's file stem, e.g. `exp2_door_E3_gml`.
+    pub fn stem(&self) -> String {
+        format!(
+            "{}_{}_{}_{}",
+            self.experiment.name(),
+            self.env.task,
+            self.env.name,
+            self.controller
+        )
+    }
+}
+
+/// Every run of `experiment`: its environments (experiment 1's three, or Table II's push then
+/// door rows), each with the four controllers.
+pub fn runs(experiment: Experiment) -> Vec<RunSpec> {
+    let envs: Vec<TestEnvironment> = match experiment {
+        Experiment::Exp1 => EXP1.to_vec(),
+        Experiment::Exp2 => TABLE_II_PUSH
+            .iter()
+            .chain(&TABLE_II_DOOR)
+            .copied()
+            .collect(),
+    };
+    envs.into_iter()
+        .flat_map(|env| {
+            CONTROLLERS.map(|controller| RunSpec {
+                experiment,
+                env,
+                controller,
+            })
+        })
+        .collect()
+}
+
+/// The settings every run of an experiment shares.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExperimentSettings {
+    /// The reference's timing.
+    pub timing: Timing,
+    /// The closed loop.
+    pub run: RunConfig,
+}
+
+impl Default for ExperimentSettings {
+    /// The experiments' timing and closed loop, exact measurements (the paper's simulation).
+    fn default() -> Self {
+        ExperimentSettings {
+            timing: Timing::DEFAULT,
+            run: RunConfig::default(),
+        }
+    }
+}
+
+/// A finished run: what was asked, the names of the task models its controller had, and the
+/// record.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// The run.
+    pub spec: RunSpec,
+    /// The names of the bank's task models, in the order of the record's task weights.
+    pub bank: Vec<String>,
+    /// The closed-loop record.
+    pub record: RunRecord,
+}
+
+impl Outcome {
+    /// The run's line of `summary.json`.
+    pub fn summary(&self) -> RunSummary {
+        let s = &self.record.summary;
+        RunSummary {
+            experiment: self.spec.experiment,
+            task: self.spec.env.task,
+            env_name: self.spec.env.name.to_string(),
+            env: self.spec.env.params,
+            controller: self.spec.controller,
+            rmse: s.rmse,
+            rmse_last_third: s.rmse_last_third,
+            selected_task: s.selected_task.and_then(|i| self.bank.get(i).cloned()),
+            selection_time_s: s.selection_time_s,
+            selection_changes: s.selection_changes,
+            solver_failures: s.solver_failures,
+            torque_limit_hits: s.torque_limit_hits,
+            diverged: s.diverged,
+        }
+    }
+}
+
+/// The baked task models named `names`, in that order; an error names a missing one.
+fn baked_models(names: &[String]) -> Result<Vec<TaskModels>, ExperimentError> {
+    names
+        .iter()
+        .map(|name| {
+            baked::TASKS
+                .iter()
+                .find(|m| m.task == name)
+                .copied()
+                .ok_or_else(|| {
+                    ExperimentError::Models(format!(
+                        "the task model `{name}` is not baked into this build \
+                         (run scripts/train-models, then rebuild)"
+                    ))
+                })
+        })
+        .collect()
+}
+
+/// Makes the runs `specs` in parallel (one progress tick per run), in their order.
+pub fn execute(
+    specs: &[RunSpec],
+    settings: &ExperimentSettings,
+    progress: &ProgressBar,
+) -> Result<Vec<Outcome>, ExperimentError> {
+    progress.set_length(specs.len() as u64);
+    specs
+        .par_iter()
+        .map(|spec| {
+            let outcome = execute_one(spec, settings);
+            progress.inc(1);
+            outcome
+        })
+        .collect()
+}
+
+fn execute_one(spec: &RunSpec, settings: &ExperimentSettings) -> Result<Outcome, ExperimentError> {
+    let task = Task::new(
+        spec.env.task,
+        spec.env.params.environment(spec.env.task),
+        settings.timing,
+    )?;
+    let names = bank(spec.experiment, spec.env.task);
+    let (record, names) = if spec.controller.needs_mixtures() {
+        let base = MixtureBank::baked_full_layout().ok_or_else(|| {
+            ExperimentError::Models(
+                "no mixtures over the full e_x layout are baked into this build \
+                 (run scripts/train-models, then rebuild)"
+                    .into(),
+            )
+        })?;
+        let models = baked_models(&names)?;
+        let mixtures = MixtureBank {
+            tasks: &models,
+            ..base
+        };
+        let record = run(&task, spec.controller, &settings.run, Some(&mixtures))?;
+        (record, names)
+    } else {
+        (
+            run(&task, spec.controller, &settings.run, None)?,
+            Vec::new(),
+        )
+    };
+    Ok(Outcome {
+        spec: *spec,
+        bank: names,
+        record,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tasks::TaskKind;
+
+    #[test]
+    fn experiments_run_every_environment_with_the_four_controllers() {
+        let exp1 = runs(Experiment::Exp1);
+        assert_eq!(exp1.len(), 3 * 4);
+        assert_eq!(exp1[0].stem(), "exp1_carry_carry_standard");
+        let exp2 = runs(Experiment::Exp2);
+        assert_eq!(exp2.len(), 10 * 4);
+        assert_eq!(
+            exp2.iter().filter(|r| r.env.task == TaskKind::Door).count(),
+            20
+        );
+        assert_eq!(exp2[39].stem(), "exp2_door_E5_gml");
+    }
+}

@@ -1,0 +1,135 @@
+//! Which task models Table I trains, and which of them each experiment's controllers get.
+//!
+//! gmL-MPC weighs damping and stiffness over its task models by eq. (7), so a model stands for
+//! one known `(b, κ)`: each door row of Table I splits into one model per `(b, κ)` pair
+//! (`door_b2_k0` …, and `doorf_b2_k0` … for the door with floor friction), trained over its
+//! masses. The push row splits into one model per floor (`push_mu0.2` …), trained over its
+//! masses, so that selection picks the most similar floor (the task weights of Fig. 4);
+//! carrying is one model over its masses.
+//!
+//! Experiment 1 gets the models of carrying, pushing and the frictionless door; experiment 2
+//! the push models for its push environments and the door-with-friction models for its doors
+//! ("the models are trained only for the corresponding task").
+//!
+//! ```
+//! use gmlmpc_sim::experiment::Experiment;
+//! use gmlmpc_sim::experiment::training::{bank, models};
+//! use gmlmpc_sim::tasks::TaskKind;
+//!
+//! let all = models();
+//! assert_eq!(all.len(), 1 + 5 + 8 + 8);
+//! assert_eq!(all[1].name, "push_mu0.2");
+//! assert_eq!(bank(Experiment::Exp1, TaskKind::Door).len(), 14);
+//! assert!(bank(Experiment::Exp2, TaskKind::Door).iter().all(|m| m.starts_with("doorf_")));
+//! ```
+
+use super::Experiment;
+use super::tables::{EnvParams, TABLE_I};
+use crate::tasks::TaskKind;
+
+/// One task model: its name (the `task` of its mixture files), its task, and the Table I
+/// variations it is trained on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelSpec {
+    /// The model's name, e.g. `carry`, `push_mu0.4`, `door_b10_k3`, `doorf_b2_k15`.
+    pub name: String,
+    /// The task whose runs train it.
+    pub task: TaskKind,
+    /// The environments of those runs.
+    pub variations: Vec<EnvParams>,
+}
+
+/// Every task model of Table I's simulation rows, in the table's order (see the module docs).
+pub fn models() -> Vec<ModelSpec> {
+    let mut out: Vec<ModelSpec> = Vec::new();
+    for (row_index, row) in TABLE_I.iter().enumerate() {
+        let friction = TABLE_I[..row_index].iter().any(|r| r.task == row.task);
+        for v in row.variations() {
+            let name = match row.task {
+                TaskKind::Carry => "carry".to_string(),
+                TaskKind::Push => format!("push_mu{}", v.mu),
+                TaskKind::Door => format!(
+                    "{}_b{}_k{}",
+                    if friction { "doorf" } else { "door" },
+                    v.damping,
+                    v.stiffness
+                ),
+            };
+            match out.iter_mut().find(|m| m.name == name) {
+                Some(m) => m.variations.push(v),
+                None => out.push(ModelSpec {
+                    name,
+                    task: row.task,
+                    variations: vec![v],
+                }),
+            }
+        }
+    }
+    out
+}
+
+/// The names of the models the controllers get in `experiment` for a run of `task`.
+pub fn bank(experiment: Experiment, task: TaskKind) -> Vec<String> {
+    let keep = |name: &str| match experiment {
+        Experiment::Exp1 => !name.starts_with("doorf_"),
+        Experiment::Exp2 => match task {
+            TaskKind::Push => name.starts_with("push_"),
+            TaskKind::Door => name.starts_with("doorf_"),
+            TaskKind::Carry => name == "carry",
+        },
+    };
+    models()
+        .into_iter()
+        .map(|m| m.name)
+        .filter(|n| keep(n))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_variation_is_in_exactly_one_model() {
+        let all = models();
+        let total: usize = all.iter().map(|m| m.variations.len()).sum();
+        let table: usize = TABLE_I.iter().map(|r| r.variations().count()).sum();
+        assert_eq!(total, table);
+        assert_eq!(total, 4 + 20 + 32 + 32);
+        let by_name = |n: &str| all.iter().find(|m| m.name == n).unwrap();
+        assert_eq!(by_name("carry").variations.len(), 4);
+        assert_eq!(by_name("push_mu1").variations.len(), 4);
+        let d = by_name("doorf_b10_k9");
+        assert_eq!(d.variations.len(), 4);
+        assert!(
+            d.variations
+                .iter()
+                .all(|v| v.damping == 10.0 && v.stiffness == 9.0)
+        );
+        assert_eq!(d.variations[3].mass, 50.0);
+        // One known (b, κ) per model: eq. (7) weighs them.
+        for m in &all {
+            let v0 = m.variations[0];
+            assert!(
+                m.variations
+                    .iter()
+                    .all(|v| (v.damping, v.stiffness, v.mu) == (v0.damping, v0.stiffness, v0.mu))
+            );
+        }
+    }
+
+    #[test]
+    fn banks_hold_the_respective_tasks_only() {
+        let exp1 = bank(Experiment::Exp1, TaskKind::Carry);
+        assert_eq!(exp1.len(), 1 + 5 + 8);
+        assert_eq!(exp1, bank(Experiment::Exp1, TaskKind::Push));
+        assert_eq!(bank(Experiment::Exp2, TaskKind::Push).len(), 5);
+        assert_eq!(bank(Experiment::Exp2, TaskKind::Door).len(), 8);
+        assert!(
+            bank(Experiment::Exp2, TaskKind::Push)
+                .iter()
+                .all(|n| n.starts_with("push_"))
+        );
+        assert!(exp1.len() <= gmlmpc_core::adapt::MAX_TASKS);
+    }
+}

@@ -35,7 +35,7 @@ use super::{
     Bounds, Error, Estimate, Estimator, MAX_TASKS, Observation, ParamMap, Params, Standard, Status,
     Update, check_inputs, estimate_of,
 };
-use crate::gmm::baked::{self, KnownEnvironment, TaskModels};
+use crate::gmm::baked::{KnownEnvironment, TaskModels};
 use crate::gmm::{GmmError, LoglikWindow, Mixture, Regression};
 
 /// A known task's models: GMM_A for eq. (8), GMM_B for eq. (6), the known b and κ for eq. (7).
@@ -48,11 +48,11 @@ pub trait TaskModel<const EX: usize, const DA: usize> {
     fn known(&self) -> KnownEnvironment;
 }
 
-impl TaskModel<{ baked::EX_DIM }, { baked::A_DIM }> for TaskModels {
-    fn gmm_a(&self) -> &dyn Regression<{ baked::EX_DIM }, { baked::A_DIM }> {
+impl<const EX: usize, const DA: usize> TaskModel<EX, DA> for TaskModels<EX, DA> {
+    fn gmm_a(&self) -> &dyn Regression<EX, DA> {
         self.gmm_a
     }
-    fn gmm_b(&self) -> &dyn Mixture<{ baked::EX_DIM }> {
+    fn gmm_b(&self) -> &dyn Mixture<EX> {
         self.gmm_b
     }
     fn known(&self) -> KnownEnvironment {
@@ -314,6 +314,7 @@ mod tests {
     use super::*;
     use crate::adapt::EeMotion;
     use crate::adapt::test_mixtures::{Bank, KNOWN, config, gaussian, regression};
+    use crate::gmm::baked;
 
     fn at(e_x: [f64; 2]) -> Observation<2> {
         Observation {

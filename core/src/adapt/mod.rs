@@ -62,8 +62,9 @@ use nalgebra::Vector6;
 use crate::contact::SmdEnvironment;
 use crate::gmm::GmmError;
 
-/// Most tasks a [`GmlMpc`] scores (the size of [`Status::weights`]).
-pub const MAX_TASKS: usize = 16;
+/// Most tasks a [`GmlMpc`] scores (the size of [`Status::weights`]): 24 holds every task model
+/// of the paper's Table I (carry, five floors, 2 × 8 door hinges).
+pub const MAX_TASKS: usize = 24;
 
 /// Why an estimator refused an update or a configuration.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -19,15 +19,17 @@ pub struct KnownEnvironment {
     pub stiffness: f64,
 }
 
-/// One known task's models.
+/// One known task's models, over `EX` task errors with `DA` GMR outputs: this build's
+/// [`EX_DIM`] and [`A_DIM`] by default (another crate that bakes mixtures of its own with
+/// the same codegen names its own sizes).
 #[derive(Clone, Copy)]
-pub struct TaskModels {
+pub struct TaskModels<const EX: usize = EX_DIM, const DA: usize = A_DIM> {
     /// Task name, from the model files.
     pub task: &'static str,
     /// GMM_A: E[a | e_x] by GMR (eq. 8).
-    pub gmm_a: &'static dyn Regression<EX_DIM, A_DIM>,
+    pub gmm_a: &'static dyn Regression<EX, DA>,
     /// GMM_B: ln p(e_x) for the task score (eq. 6).
-    pub gmm_b: &'static dyn Mixture<EX_DIM>,
+    pub gmm_b: &'static dyn Mixture<EX>,
     /// The task's known damping and stiffness (eq. 7).
     pub known: KnownEnvironment,
 }

@@ -182,23 +182,24 @@ pub fn bake_source(files: &[PathBuf]) -> Result<String, ModelError> {
     .ok();
     writeln!(
         src,
-        "pub static TASKS: &[gmlmpc_core::gmm::baked::TaskModels] = &[\n{bank}];"
+        "pub static TASKS: &[gmlmpc_core::gmm::baked::TaskModels<EX_DIM, A_DIM>] = &[\n{bank}];"
     )
     .ok();
+    // The mixture's own static first, so that the doc line below documents `SINGLE`.
+    if let Some(l) = &single {
+        emit(&mut src, "SINGLE_GMM", l);
+    }
     writeln!(
         src,
         "/// The single all-task mixture of the lgmmMPC baseline, when baked."
     )
     .ok();
-    match single {
-        Some(l) => {
-            emit(&mut src, "SINGLE_GMM", l);
-            writeln!(src, "pub static SINGLE: Option<&'static dyn gmlmpc_core::gmm::Regression<EX_DIM, A_DIM>> = Some(&SINGLE_GMM);").ok();
-        }
-        None => {
-            writeln!(src, "pub static SINGLE: Option<&'static dyn gmlmpc_core::gmm::Regression<EX_DIM, A_DIM>> = None;").ok();
-        }
-    }
+    let value = if single.is_some() {
+        "Some(&SINGLE_GMM)"
+    } else {
+        "None"
+    };
+    writeln!(src, "pub static SINGLE: Option<&'static dyn gmlmpc_core::gmm::Regression<EX_DIM, A_DIM>> = {value};").ok();
     Ok(src)
 }
 
@@ -367,7 +368,7 @@ mod tests {
             src.contains("pub const EX_DIM: usize = 24;")
                 && src.contains("pub const A_DIM: usize = 7;")
         );
-        assert!(src.contains("TaskModels] = &[\n];") && src.contains("= None;"));
+        assert!(src.contains("TaskModels<EX_DIM, A_DIM>] = &[\n];") && src.contains("= None;"));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

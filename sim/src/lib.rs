@@ -7,8 +7,12 @@
 //! references, metrics, true SMD parameters) and [`closed_loop`] (the controller against the
 //! plant, recorded tick by tick). [`ocp`] builds the reaching optimal-control
 //! problem from a file for a robot loaded at run time and solves it (the `ocp` command).
+//! [`experiment`] holds the paper's environment tables and experiments, [`report`] writes their
+//! results: CSV time series, PNG plots, a markdown RMSE table and `summary.json`.
 
 pub mod closed_loop;
+pub mod experiment;
 pub mod ocp;
 pub mod plant;
+pub mod report;
 pub mod tasks;

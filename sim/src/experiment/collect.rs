@@ -255,7 +255,7 @@ mod tests {
             },
             run: RunConfig {
                 noise: Some(COLLECT_NOISE),
-                ..RunConfig::fast()
+                ..RunConfig::for_task(TaskKind::Carry).fast()
             },
             seed: 7,
         };

@@ -58,10 +58,11 @@ fn spec(subset: &str, ks: Vec<usize>) -> TrainSpec {
     }
 }
 
-/// Restarts per K. More than sklearn's 3: our restarts (k-means in standardised and in raw
-/// units, alternately) land on other local optima than sklearn's seeds, and the check asks
-/// whether this EM reaches sklearn's optima, not whether two lotteries draw alike.
-const N_INIT: usize = 16;
+/// Restarts per K: 8 of each initialisation (`Init::Cycle`: standardised k-means, raw k-means,
+/// random samples). More than sklearn's 3: the check asks whether this EM reaches the optima
+/// sklearn's seed 0 reached, not whether two lotteries draw alike. Of the 49 (subset, K ≥ 2)
+/// entries, 15 restarts leave one below the bound (task1_ex_a K = 5, −0.098), 24 none.
+const N_INIT: usize = 24;
 
 const SUBSETS: [&str; 7] = [
     "all_ex_a",
@@ -132,16 +133,16 @@ fn k1_equals_the_closed_form() {
 /// Train and held-out mean log-likelihoods against sklearn's for every K ≥ 2 and subset; prints
 /// the gaps to sklearn's default run and to `best_known`, and the K that BIC picks.
 ///
-/// The README's one-sided check (`≥ sklearn − 0.05`, sklearn's seed 0) is printed for every
-/// entry. Asserted: the train value is at least the lowest that sklearn's own default reaches
-/// over its seeds (`by_init.kmeans`, seeds 0..5 resp. 0..2) − 0.05 (where sklearn's seeds
-/// disagree by more than 0.05 its seed-0 value is one draw among local optima); the held-out
-/// value likewise for every K up to the one BIC picks (the mixtures that are shipped). Beyond
-/// it, a fit with a higher training likelihood often generalises worse (sklearn's own seeds
-/// differ by up to 2 nats/sample on held-out rows at K ≥ 5 per task), so it is printed only.
+/// Asserted, the README's one-sided check with sklearn's default run (seed 0): the train value
+/// is at least sklearn's − 0.05 for every K ≥ 2 and subset; the held-out value likewise for
+/// every K up to the one BIC picks (the mixtures that are shipped). Beyond it the held-out
+/// check is printed only: there a fit with a higher training likelihood often generalises
+/// worse (the per-task GMM_A at K ≥ 5 have more parameters than the 1782 training rows;
+/// sklearn's own seeds differ by up to 2 nats/sample on held-out rows there, and its
+/// `best_known` train optima score up to 8 nats/sample below its default on held-out rows).
 #[test]
 fn grid_is_at_least_sklearn_on_every_subset() {
-    let (mut strict, mut failures) = (Vec::new(), Vec::new());
+    let (mut failures, mut beyond) = (Vec::new(), Vec::new());
     println!("subset       K  train   Δsk    Δbest   test    Δsk    Δbest  iter");
     for (subset, t) in grids() {
         let fits = fixture()["fits"][*subset].as_array().expect("fits");
@@ -164,30 +165,19 @@ fn grid_is_at_least_sklearn_on_every_subset() {
             if r.k < 2 {
                 continue;
             }
-            let seeds = &f["by_init"]["kmeans"];
-            let min = |key: &str| {
-                seeds[key]
-                    .as_array()
-                    .expect("seeds")
-                    .iter()
-                    .map(num)
-                    .fold(f64::INFINITY, f64::min)
-            };
-            for (what, ours, sk, sk_min) in [
-                (
-                    "train",
-                    r.train_mean_loglik,
-                    sk_train,
-                    min("train_mean_loglik"),
-                ),
-                ("test", test, sk_test, min("test_mean_loglik")),
-            ] {
-                if ours < sk - 0.05 {
-                    strict.push(format!("{subset} K={} {what} {:+.3}", r.k, ours - sk));
-                }
-                let asserted = what == "train" || r.k <= t.file.k;
-                if asserted && ours < sk_min - 0.05 {
-                    failures.push(format!("{subset} K={} {what} {:+.3}", r.k, ours - sk_min));
+            if r.train_mean_loglik < sk_train - 0.05 {
+                failures.push(format!(
+                    "{subset} K={} train {:+.3}",
+                    r.k,
+                    r.train_mean_loglik - sk_train
+                ));
+            }
+            if test < sk_test - 0.05 {
+                let entry = format!("{subset} K={} test {:+.3}", r.k, test - sk_test);
+                if r.k <= t.file.k {
+                    failures.push(entry);
+                } else {
+                    beyond.push(entry);
                 }
             }
         }
@@ -202,16 +192,12 @@ fn grid_is_at_least_sklearn_on_every_subset() {
         );
     }
     println!(
-        "below sklearn seed 0 − 0.05 ({} of 98): {strict:?}",
-        strict.len()
-    );
-    println!(
-        "below sklearn's worst seed − 0.05 ({} of 98): {failures:?}",
-        failures.len()
+        "held-out below sklearn − 0.05 beyond the BIC K (not asserted, {}): {beyond:?}",
+        beyond.len()
     );
     assert!(
         failures.is_empty(),
-        "below sklearn's worst seed − 0.05: {failures:?}"
+        "below sklearn's default run − 0.05: {failures:?}"
     );
 }
 

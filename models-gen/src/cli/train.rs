@@ -19,8 +19,8 @@ Features are standardised (mean 0, standard deviation 1) before fitting; the fil
 scaling and the mixture in the standardised space. --reg-covar keeps scikit-learn's meaning: \
 it is added to every covariance diagonal in RAW units, in every M-step including the initial \
 one (in the standardised space that is reg / s_j^2 on the j-th diagonal entry, exactly). \
-Initialisation: greedy k-means++ seeding and Lloyd iterations (on standardised or raw \
-features, see --init), then one M-step from the hard assignments. Of the --n-init restarts \
+Initialisation (--init): greedy k-means++ seeding and Lloyd iterations on standardised or raw \
+features, or K random samples as means, then one M-step from the hard assignments. Of the --n-init restarts \
 per K the one with the best final lower bound is kept. Log-likelihoods and BIC are reported \
 in raw units. The same seed gives the same file for any number of threads.";
 
@@ -61,9 +61,9 @@ pub struct TrainArgs {
     /// Cap on EM iterations per restart.
     #[arg(long, default_value_t = 100)]
     pub max_iter: usize,
-    /// Where k-means clusters to initialise each restart: standardised features, raw units
-    /// (scikit-learn's default), or both (even restarts standardised, odd ones raw).
-    #[arg(long, value_enum, default_value_t = InitArg::Both)]
+    /// How each restart is initialised: k-means on standardised features, k-means in raw units
+    /// (scikit-learn's default), K random samples as means, or cycle through the three.
+    #[arg(long, value_enum, default_value_t = InitArg::Cycle)]
     pub init: InitArg,
     /// Seed of the initialisation; equal seeds give identical files.
     #[arg(long, default_value_t = 0)]
@@ -104,8 +104,10 @@ pub enum InitArg {
     Standardised,
     /// k-means on raw features.
     Raw,
-    /// Alternate over the restarts, starting standardised.
-    Both,
+    /// K random samples as means (scikit-learn's `random_from_data`).
+    Points,
+    /// Cycle over the restarts: standardised, raw, points.
+    Cycle,
 }
 
 /// `--role`.
@@ -184,7 +186,8 @@ impl TrainArgs {
                 init: match self.init {
                     InitArg::Standardised => Init::Standardised,
                     InitArg::Raw => Init::Raw,
-                    InitArg::Both => Init::Both,
+                    InitArg::Points => Init::Points,
+                    InitArg::Cycle => Init::Cycle,
                 },
             },
             task: self.task.clone(),

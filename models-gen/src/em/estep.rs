@@ -14,6 +14,12 @@ use rayon::prelude::*;
 
 const LN_2PI: f64 = 1.837_877_066_409_345_5;
 
+/// Responsibilities below e^−460 ≈ 1e−200 are set to 0. Their contribution to any M-step sum
+/// is below 1e−200 (the sums they enter are at least scikit-learn's floor 10·ε ≈ 2e−15), but
+/// left in they make the M-step's products subnormal, and subnormal arithmetic takes a
+/// micro-code assist of ~100 cycles per operation on x86: with them the M-step ran 3× slower.
+const LOG_RESP_FLOOR: f64 = -460.0;
+
 /// Fills `resp` (block layout: block `b` holds `k · nb` values, component-major) and returns
 /// `Σ_i log p(z_i)`. Blocks run in parallel; the sum is taken in block order, so the result does
 /// not depend on the number of threads.
@@ -121,7 +127,12 @@ fn block_with<const W: usize, const FMA: bool>(mix: &Mixture, zb: &[f64], rb: &m
         let s: f64 = (0..mix.k).map(|k| (rb[k * nb + i] - max).exp()).sum();
         let lse = max + s.ln();
         for k in 0..mix.k {
-            rb[k * nb + i] = (rb[k * nb + i] - lse).exp();
+            let log_r = rb[k * nb + i] - lse;
+            rb[k * nb + i] = if log_r < LOG_RESP_FLOOR {
+                0.0
+            } else {
+                log_r.exp()
+            };
         }
         total += lse;
     }

@@ -5,37 +5,67 @@
 //! changes by less than `tol`, or `max_iter` rounds. Of `n_init` restarts the one with the
 //! highest final lower bound is kept (ties: the first).
 //!
-//! k-means can cluster in the standardised space or in raw units ([`Init`]): on the fixture's
-//! all-task data the standardised clusters reach optima 2–4 nats/sample higher than raw ones,
-//! while on single-task data the raw ones (dominated by mass and force, i.e. by the parameter
-//! variation) are often better; the default alternates between the two over the restarts.
+//! Each restart starts from one of three initialisations ([`Start`]), and [`Init`] says which
+//! restart uses which. They land on different local optima, and none is best everywhere on the
+//! fixture's data: k-means on standardised features reaches optima 2–4 nats/sample higher than
+//! the others on all-task data; k-means on raw units (scikit-learn's default, clustering on the
+//! large-variance mass and force columns, i.e. on the parameter variation) is often better on
+//! single-task data; K random samples as means (scikit-learn's `random_from_data`) reach
+//! optima that split off whole variations where both k-means partitions cut across them.
+//! The default cycles through the three.
 
 use super::estep::{e_step, log_likelihood};
 use super::kmeans::{kmeans, one_hot};
 use super::mixture::Mixture;
 use super::mstep::m_step;
-use super::samples::Samples;
+use super::samples::{BLOCK, Samples};
 use rand_chacha::ChaCha8Rng;
-use rand_core::SeedableRng;
+use rand_core::{RngCore, SeedableRng};
 
-/// The space k-means initialises in.
+/// How one restart's initial responsibilities are drawn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Start<'a> {
+    /// k-means++ and Lloyd with the distance `Σ_l metric_l (z_l − c_l)²`; the hard clusters
+    /// are the responsibilities.
+    KMeans(&'a [f64]),
+    /// K distinct samples drawn uniformly, each the only member of its component (mean at the
+    /// sample, covariance the regularisation alone; scikit-learn's `random_from_data`).
+    Points,
+}
+
+/// The initialisation of each restart.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Init {
     /// k-means on standardised features (every feature weighs the same).
     Standardised,
     /// k-means on raw features (scikit-learn's default; large-variance columns dominate).
     Raw,
-    /// Alternate: even restarts standardised, odd restarts raw.
-    Both,
+    /// K random samples as means.
+    Points,
+    /// Cycle: restart r uses standardised k-means, raw k-means and random samples for
+    /// r mod 3 = 0, 1, 2.
+    Cycle,
+}
+
+/// What [`Init`] resolves to for one restart.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StartKind {
+    /// k-means in the standardised space.
+    Standardised,
+    /// k-means in raw units.
+    Raw,
+    /// Random samples.
+    Points,
 }
 
 impl Init {
-    /// Whether restart `r` clusters in raw units.
-    pub fn raw_metric(self, r: usize) -> bool {
+    /// The initialisation of restart `r`.
+    pub fn start(self, r: usize) -> StartKind {
         match self {
-            Init::Standardised => false,
-            Init::Raw => true,
-            Init::Both => r % 2 == 1,
+            Init::Standardised => StartKind::Standardised,
+            Init::Raw => StartKind::Raw,
+            Init::Points => StartKind::Points,
+            Init::Cycle => [StartKind::Standardised, StartKind::Raw, StartKind::Points][r % 3],
         }
     }
 }
@@ -66,7 +96,7 @@ impl Default for EmSettings {
             tol: 1e-3,
             max_iter: 100,
             seed: 0,
-            init: Init::Both,
+            init: Init::Cycle,
         }
     }
 }
@@ -99,18 +129,39 @@ pub fn restart_seed(seed: u64, k: usize, r: usize) -> u64 {
     mix64(mix64(mix64(seed) ^ k as u64) ^ r as u64)
 }
 
-/// One EM run from k-means++ (distance `Σ_l metric_l (z_l − c_l)²`) seeded with `seed`; `None` when a covariance stops being positive
-/// definite.
+/// One-hot responsibilities (block layout) of `k` distinct samples drawn uniformly (Floyd's
+/// algorithm), sample `j`-th drawn the only member of component `j`.
+fn random_points(samples: &Samples, k: usize, rng: &mut impl RngCore) -> Vec<f64> {
+    let n = samples.n;
+    let mut chosen: Vec<usize> = Vec::with_capacity(k);
+    for j in n - k.min(n)..n {
+        let t = (rng.next_u64() % (j as u64 + 1)) as usize;
+        chosen.push(if chosen.contains(&t) { j } else { t });
+    }
+    let mut resp = vec![0.0; n * k];
+    for (c, &i) in chosen.iter().enumerate() {
+        let (b, r) = (i / BLOCK, i % BLOCK);
+        let nb = (n - b * BLOCK).min(BLOCK);
+        resp[b * BLOCK * k + c * nb + r] = 1.0;
+    }
+    resp
+}
+
+/// One EM run from `start` seeded with `seed`; `None` when a covariance stops being positive
+/// definite (a [`Start::Points`] run needs `reg` > 0: its initial covariances are `reg` alone).
 pub fn fit_once(
     samples: &Samples,
-    metric: &[f64],
+    start: Start<'_>,
     k: usize,
     reg: &[f64],
     settings: &EmSettings,
     seed: u64,
 ) -> Option<Fit> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut resp = one_hot(&kmeans(samples, metric, k, &mut rng), k);
+    let mut resp = match start {
+        Start::KMeans(metric) => one_hot(&kmeans(samples, metric, k, &mut rng), k),
+        Start::Points => random_points(samples, k, &mut rng),
+    };
     let mut mixture = m_step(samples, &resp, k, reg)?;
     let n = samples.n as f64;
     let mut lower_bound = f64::NEG_INFINITY;
@@ -144,4 +195,43 @@ pub fn best(runs: Vec<Option<Fit>>) -> Option<Fit> {
             Some(b) if b.lower_bound >= f.lower_bound => Some(b),
             _ => Some(f),
         })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use gmlmpc_codegen::gmm_file::Scaling;
+
+    /// K distinct samples, each the only member of its component, in block layout.
+    #[test]
+    fn random_points_are_distinct_one_hot_samples() {
+        let (n, d, k) = (BLOCK + 5, 1, 7);
+        let values: Vec<f64> = (0..n).map(|i| i as f64).collect();
+        let scaling = Scaling {
+            offset: vec![0.0],
+            scale: vec![1.0],
+        };
+        let samples = Samples::new(&values, d, &scaling);
+        for seed in 0..20 {
+            let resp = random_points(&samples, k, &mut ChaCha8Rng::seed_from_u64(seed));
+            let mut members = Vec::new();
+            for (b, chunk) in resp.chunks(BLOCK * k).enumerate() {
+                let nb = chunk.len() / k;
+                for c in 0..k {
+                    for i in 0..nb {
+                        if chunk[c * nb + i] == 1.0 {
+                            members.push((c, b * BLOCK + i));
+                        }
+                    }
+                }
+            }
+            assert_eq!(resp.iter().sum::<f64>(), k as f64, "seed {seed}");
+            members.sort();
+            let comps: Vec<usize> = members.iter().map(|m| m.0).collect();
+            assert_eq!(comps, (0..k).collect::<Vec<_>>(), "seed {seed}");
+            let mut rows: Vec<usize> = members.iter().map(|m| m.1).collect();
+            rows.dedup();
+            assert_eq!(rows.len(), k, "seed {seed}");
+        }
+    }
 }

@@ -6,7 +6,7 @@
 
 use super::error::TrainError;
 use super::estep::log_likelihood;
-use super::fit::{EmSettings, Fit, best, fit_once, restart_seed};
+use super::fit::{EmSettings, Fit, Start, StartKind, best, fit_once, restart_seed};
 use super::samples::Samples;
 use super::scaling::{log_jacobian, scaled_reg};
 use gmlmpc_codegen::gmm_file::Scaling;
@@ -94,14 +94,14 @@ pub fn fit_grid(
     let mut runs: Vec<Option<Fit>> = jobs
         .par_iter()
         .map(|&(k, r)| {
-            let metric = if settings.init.raw_metric(r) {
-                &raw_metric
-            } else {
-                &unit
+            let start = match settings.init.start(r) {
+                StartKind::Standardised => Start::KMeans(&unit),
+                StartKind::Raw => Start::KMeans(&raw_metric),
+                StartKind::Points => Start::Points,
             };
             let f = fit_once(
                 samples,
-                metric,
+                start,
                 k,
                 &reg,
                 settings,

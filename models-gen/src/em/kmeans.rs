@@ -1,6 +1,7 @@
 //! Initialisation: greedy k-means++ seeding (Arthur & Vassilvitskii 2007, with `2 + ⌊ln K⌋`
 //! candidates per centre as in scikit-learn) followed by Lloyd iterations until no assignment
-//! changes or [`LLOYD_MAX_ITER`] rounds, all in the standardised space. The hard assignments
+//! changes, the centres stop moving ([`LLOYD_TOL`]) or [`LLOYD_MAX_ITER`] rounds, all in the
+//! standardised space. The hard assignments
 //! become one-hot responsibilities for the initial M-step.
 
 use super::samples::{BLOCK, Samples};
@@ -9,6 +10,9 @@ use rand_core::RngCore;
 
 /// Cap on Lloyd rounds after seeding.
 pub const LLOYD_MAX_ITER: usize = 100;
+
+/// Lloyd's relative tolerance on the centres' movement (scikit-learn's `KMeans(tol=1e-4)`).
+pub const LLOYD_TOL: f64 = 1e-4;
 
 /// A uniform draw in `[0, 1)` with 53 random bits.
 fn uniform(rng: &mut impl RngCore) -> f64 {
@@ -81,48 +85,110 @@ pub fn kmeans(samples: &Samples, w: &[f64], k: usize, rng: &mut impl RngCore) ->
     lloyd(samples, w, k, centers)
 }
 
-/// Lloyd's algorithm from `centers`; an emptied cluster keeps its centre.
+/// Lloyd's algorithm from `centers`, stopped as scikit-learn's `KMeans` stops: when no
+/// assignment changes, or when the centres move by at most [`LLOYD_TOL`] times the mean feature
+/// variance under the metric (`Σ_c Σ_l w_l Δc_l²`; the standardised features have variance 1,
+/// so the mean is that of `w`), after which the samples are assigned to the final centres.
+/// The cluster sums are updated by the samples that changed cluster only. An emptied cluster
+/// keeps its centre.
 fn lloyd(samples: &Samples, w: &[f64], k: usize, mut centers: Vec<f64>) -> Vec<usize> {
     let (n, d) = (samples.n, samples.d);
+    let tol = LLOYD_TOL * w.iter().sum::<f64>() / d as f64;
     let mut labels = vec![usize::MAX; n];
     let mut next = vec![0; n];
-    let mut best = vec![0.0; n];
-    let mut dist = vec![0.0; n];
+    let mut score = vec![0.0; n];
+    let mut sums = vec![0.0; k * d];
+    let mut counts = vec![0usize; k];
     for _ in 0..LLOYD_MAX_ITER {
-        for c in 0..k {
-            dist2_to(samples, w, &centers[c * d..][..d], &mut dist);
-            for i in 0..n {
-                if c == 0 || dist[i] < best[i] {
-                    best[i] = dist[i];
-                    next[i] = c;
-                }
-            }
-        }
+        assign(samples, w, k, &centers, &mut next, &mut score);
         if next == labels {
             break;
         }
-        labels.copy_from_slice(&next);
-        let mut sums = vec![0.0; k * d];
-        let mut counts = vec![0usize; k];
         for (b, zb) in samples.blocks().enumerate() {
             let nb = zb.len() / d;
-            for i in 0..nb {
-                let c = labels[b * BLOCK + i];
-                counts[c] += 1;
+            let moved = labels[b * BLOCK..][..nb]
+                .iter()
+                .zip(&next[b * BLOCK..][..nb])
+                .enumerate()
+                .filter(|(_, (old, new))| old != new);
+            for (i, (&old, &new)) in moved {
+                if old != usize::MAX {
+                    counts[old] -= 1;
+                    for l in 0..d {
+                        sums[old * d + l] -= zb[l * nb + i];
+                    }
+                }
+                counts[new] += 1;
                 for l in 0..d {
-                    sums[c * d + l] += zb[l * nb + i];
+                    sums[new * d + l] += zb[l * nb + i];
                 }
             }
         }
+        labels.copy_from_slice(&next);
+        let mut shift = 0.0;
         for c in 0..k {
             if counts[c] > 0 {
                 for l in 0..d {
-                    centers[c * d + l] = sums[c * d + l] / counts[c] as f64;
+                    let new = sums[c * d + l] / counts[c] as f64;
+                    shift += w[l] * (new - centers[c * d + l]).powi(2);
+                    centers[c * d + l] = new;
+                }
+            }
+        }
+        if shift <= tol {
+            assign(samples, w, k, &centers, &mut labels, &mut score);
+            break;
+        }
+    }
+    labels
+}
+
+/// Labels of the nearest centre (the first among equals), with `score` (`n` values) as
+/// scratch. The nearest centre minimises `‖c‖²_w − 2 zᵀ(w ⊙ c)` (the distance less the
+/// sample's own `‖z‖²_w`, which all centres share): one multiply-add per sample, feature and
+/// centre. Compiled per instruction set ([`super::kernel`]).
+#[multiversion(targets("x86_64+avx512f+avx512vl+fma", "x86_64+avx2+fma"))]
+fn assign(
+    samples: &Samples,
+    w: &[f64],
+    k: usize,
+    centers: &[f64],
+    labels: &mut [usize],
+    score: &mut [f64],
+) {
+    let d = samples.d;
+    let scaled: Vec<f64> = centers
+        .iter()
+        .enumerate()
+        .map(|(j, c)| -2.0 * w[j % d] * c)
+        .collect();
+    let norms: Vec<f64> = centers
+        .chunks_exact(d)
+        .map(|c| c.iter().zip(w).map(|(c, w)| w * c * c).sum())
+        .collect();
+    let mut acc = [0.0; BLOCK];
+    for (b, zb) in samples.blocks().enumerate() {
+        let nb = zb.len() / d;
+        let (lb, sb) = (
+            &mut labels[b * BLOCK..][..nb],
+            &mut score[b * BLOCK..][..nb],
+        );
+        for c in 0..k {
+            let a = &mut acc[..nb];
+            a.fill(norms[c]);
+            for (l, f) in scaled[c * d..][..d].iter().enumerate() {
+                for (ai, zi) in a.iter_mut().zip(&zb[l * nb..][..nb]) {
+                    *ai += f * zi;
+                }
+            }
+            for ((li, si), ai) in lb.iter_mut().zip(sb.iter_mut()).zip(a.iter()) {
+                if c == 0 || *ai < *si {
+                    *si = *ai;
+                    *li = c;
                 }
             }
         }
     }
-    labels
 }
 
 /// One-hot responsibilities in block layout for `labels`.

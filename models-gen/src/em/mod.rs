@@ -2,7 +2,8 @@
 //!
 //! Pipeline ([`train::train`]): load the selected CSV columns ([`data`], [`columns`]),
 //! standardise them ([`scaling`]), lay them out for streaming ([`samples`]), then for every K
-//! and restart: k-means++ and Lloyd ([`kmeans`]), an initial M-step, and E/M iterations
+//! and restart: an initialisation (k-means++ and Lloyd, [`kmeans`], or random samples,
+//! [`fit::Start`]), an initial M-step, and E/M iterations
 //! ([`estep`], [`mstep`], [`fit`]) until the mean log-likelihood changes by less than `tol`;
 //! keep the best restart, score it in raw units and choose K by BIC or held-out likelihood
 //! ([`grid`]).
@@ -11,8 +12,8 @@
 //! added in **raw units** to every covariance diagonal in every M-step (the initial one too),
 //! `tol` bounds the change of the mean per-sample lower bound. Fitting happens in the
 //! standardised space with the equivalent per-feature regularisation `reg / s_j²`
-//! ([`scaling`]); only the initialisation differs (k-means on standardised features rather than
-//! on raw ones).
+//! ([`scaling`]); only the initialisation differs (k-means also on standardised features, not
+//! only on raw ones, and restarts cycling through three kinds of initialisation, [`fit::Init`]).
 
 pub mod columns;
 pub mod data;

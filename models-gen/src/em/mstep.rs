@@ -14,20 +14,28 @@ use multiversion::multiversion;
 use multiversion::target::match_target;
 use rayon::prelude::*;
 
-/// `Σ_i a_i b_i`, in four independent lanes (vectorises; fixed order; compiled per
-/// instruction set).
+/// `Σ_i a_i b_i`, in 32 independent lanes (four 8-wide vectors of accumulators, so the
+/// multiply-adds do not wait on each other; fixed order; compiled per instruction set).
 #[multiversion(targets("x86_64+avx512f+avx512vl+fma", "x86_64+avx2+fma"))]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let (ca, ra) = a.as_chunks::<4>();
-    let (cb, rb) = b.as_chunks::<4>();
-    let mut acc = [0.0; 4];
+pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    const L: usize = 32;
+    let (ca, ra) = a.as_chunks::<L>();
+    let (cb, rb) = b.as_chunks::<L>();
+    let mut acc = [0.0; L];
     for (x, y) in ca.iter().zip(cb) {
-        for w in 0..4 {
+        for w in 0..L {
             acc[w] += x[w] * y[w];
         }
     }
     let rest: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest
+    let mut width = L;
+    while width > 1 {
+        width /= 2;
+        for w in 0..width {
+            acc[w] += acc[w + width];
+        }
+    }
+    acc[0] + rest
 }
 
 /// Rows `j..j + R` × columns `l0..l0 + W` of `Σ_i rc_i[j..] ⊗ ct_i[l0..]`: `rc` (row stride
@@ -199,8 +207,8 @@ mod tests {
 
     #[test]
     fn dot_matches_the_plain_sum() {
-        let a: Vec<f64> = (0..11).map(|v| v as f64 * 0.5).collect();
-        let b: Vec<f64> = (0..11).map(|v| 3.0 - v as f64).collect();
+        let a: Vec<f64> = (0..75).map(|v| v as f64 * 0.5).collect();
+        let b: Vec<f64> = (0..75).map(|v| 3.0 - v as f64).collect();
         let want: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
         assert!((dot(&a, &b) - want).abs() < 1e-12);
     }

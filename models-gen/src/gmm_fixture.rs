@@ -229,6 +229,7 @@ impl Evaluator for RuntimeEvaluator {
             &mut point,
             &mut whitened,
             &mut out.gmr_log_weights,
+            &mut vec![0.0; k],
             &mut comp_means,
             &mut out.gmr_mean,
             &mut out.gmr_cov,

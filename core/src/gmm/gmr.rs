@@ -157,7 +157,7 @@ impl<const DI: usize, const DO: usize, const K: usize> Gmr<DI, DO, K> {
     /// Conditions on the raw input: prediction, GMR weights and marginal log-density.
     pub fn condition(&self, x_in: &[f64; DI]) -> Result<Conditional<DO, K>, GmmError> {
         let (mut point, mut whitened) = ([0.0; DI], [[0.0; DI]; K]);
-        let mut log_weights = [0.0; K];
+        let (mut log_weights, mut weights) = ([0.0; K], [0.0; K]);
         let mut comp_means = [[0.0; DO]; K];
         let mut mean = [0.0; DO];
         let mut cov = [[0.0; DO]; DO];
@@ -166,6 +166,7 @@ impl<const DI: usize, const DO: usize, const K: usize> Gmr<DI, DO, K> {
             &mut point,
             whitened.as_flattened_mut(),
             &mut log_weights,
+            &mut weights,
             comp_means.as_flattened_mut(),
             &mut mean,
             cov.as_flattened_mut(),

@@ -286,6 +286,19 @@ fn norm_sq(w: &[f64]) -> f64 {
 /// rest summed with `log1p`. Returns −∞ for an empty slice or all-−∞ terms.
 #[inline]
 pub fn log_sum_exp(values: &[f64]) -> f64 {
+    let (max, rest) = exp_terms(values, |_, _| ());
+    if max.is_finite() {
+        max + libm::log1p(rest)
+    } else {
+        max
+    }
+}
+
+/// The largest value m of `values` and Σ_{k ≠ argmax} exp(v_k − m), handing every term
+/// exp(v_k − m) to `term` (1 for the largest) so that normalised weights need no second `exp`.
+/// When m is not finite, no term is computed and the sum is 0.
+#[inline]
+fn exp_terms(values: &[f64], mut term: impl FnMut(usize, f64)) -> (f64, f64) {
     let (arg, max) =
         values
             .iter()
@@ -295,15 +308,19 @@ pub fn log_sum_exp(values: &[f64]) -> f64 {
                 if v > best.1 { (k, v) } else { best }
             });
     if !max.is_finite() {
-        return max;
+        return (max, 0.0);
     }
-    let rest: f64 = values
-        .iter()
-        .enumerate()
-        .filter(|&(k, _)| k != arg)
-        .map(|(_, &v)| libm::exp(v - max))
-        .sum();
-    max + libm::log1p(rest)
+    let mut rest = 0.0;
+    for (k, &v) in values.iter().enumerate() {
+        if k == arg {
+            term(k, 1.0);
+        } else {
+            let e = libm::exp(v - max);
+            term(k, e);
+            rest += e;
+        }
+    }
+    (max, rest)
 }
 
 /// A borrowed mixture regression (GMR) of an output block given the input block.
@@ -412,8 +429,12 @@ impl<'a> RegressionRef<'a> {
     /// Conditions on the raw input `x_in` (eq. 8): writes the GMR log-weights ln h_k(x_in) into
     /// `log_weights` (K), E[y | x_in] into `mean` (p) and the conditional mixture's covariance
     /// Σ_k h_k (C_k + (m_k − m)(m_k − m)ᵀ) row-major into `cov` (p·p), both in raw units, and
-    /// returns the marginal ln p(x_in). `point` holds q values, `whitened` K·q and `comp_means` K·p (the
-    /// per-component conditional means m_k = μ_k,out + A_k (x_in − μ_k,in), scaled).
+    /// returns the marginal ln p(x_in). `point` holds q values, `whitened` K·q, `weights` K
+    /// (the weights h_k, left there) and `comp_means` K·p (the per-component conditional means
+    /// m_k = μ_k,out + A_k (x_in − μ_k,in), scaled).
+    ///
+    /// The weights come from the same exponentials as the log-sum-exp of ln p(x_in): K − 1
+    /// calls of `exp` and one of `log1p` in all.
     #[inline]
     pub fn condition(
         &self,
@@ -421,12 +442,14 @@ impl<'a> RegressionRef<'a> {
         point: &mut [f64],
         whitened: &mut [f64],
         log_weights: &mut [f64],
+        weights: &mut [f64],
         comp_means: &mut [f64],
         mean: &mut [f64],
         cov: &mut [f64],
     ) -> Result<f64, GmmError> {
         let (k, q, p) = (self.input.components(), self.input.dim(), self.out_dim);
         if log_weights.len() != k
+            || weights.len() != k
             || comp_means.len() != k * p
             || mean.len() != p
             || cov.len() != p * p
@@ -452,43 +475,82 @@ impl<'a> RegressionRef<'a> {
                 }
             }
         })?;
-        let log_p = log_sum_exp(log_weights);
-        log_weights.iter_mut().for_each(|l| *l -= log_p);
+        Ok(mix_conditionals(
+            log_weights,
+            weights,
+            comp_means,
+            self.cond_cov,
+            self.out_offset,
+            self.out_scale,
+            mean,
+            cov,
+        ))
+    }
+}
 
-        mean.fill(0.0);
-        for (&lh, m) in log_weights.iter().zip(comp_means.chunks_exact(p)) {
-            let h = libm::exp(lh);
-            mean.iter_mut().zip(m).for_each(|(y, &mk)| *y += h * mk);
+/// The end of every GMR (eq. 8): from each component's ln π_k N_k(x_in) in `log_weights` and
+/// its scaled conditional mean m_k in `comp_means` (K·p), turns `log_weights` into ln h_k,
+/// writes h_k into `weights`, E[y | x_in] = Σ_k h_k m_k into `mean` and
+/// Σ_k h_k (C_k + (m_k − m)(m_k − m)ᵀ) into `cov` (row-major), both in raw units, and returns
+/// ln p(x_in). The weights come from the exponentials of the log-sum-exp.
+#[inline]
+pub(crate) fn mix_conditionals(
+    log_weights: &mut [f64],
+    weights: &mut [f64],
+    comp_means: &[f64],
+    cond_cov: &[f64],
+    out_offset: &[f64],
+    out_scale: &[f64],
+    mean: &mut [f64],
+    cov: &mut [f64],
+) -> f64 {
+    let p = mean.len();
+    weights.fill(0.0);
+    let (max, rest) = exp_terms(log_weights, |k, e| {
+        if let Some(h) = weights.get_mut(k) {
+            *h = e;
         }
-        cov.fill(0.0);
-        for ((&lh, m), c) in log_weights
-            .iter()
-            .zip(comp_means.chunks_exact(p))
-            .zip(self.cond_cov.chunks_exact(p * p))
+    });
+    let log_p = if max.is_finite() {
+        max + libm::log1p(rest)
+    } else {
+        max
+    };
+    log_weights.iter_mut().for_each(|l| *l -= log_p);
+    let inv_total = 1.0 / (1.0 + rest);
+    weights.iter_mut().for_each(|h| *h *= inv_total);
+
+    mean.fill(0.0);
+    for (&h, m) in weights.iter().zip(comp_means.chunks_exact(p)) {
+        mean.iter_mut().zip(m).for_each(|(y, &mk)| *y += h * mk);
+    }
+    cov.fill(0.0);
+    for ((&h, m), c) in weights
+        .iter()
+        .zip(comp_means.chunks_exact(p))
+        .zip(cond_cov.chunks_exact(p * p))
+    {
+        for (((row, c_row), &ma), &ya) in cov
+            .chunks_exact_mut(p)
+            .zip(c.chunks_exact(p))
+            .zip(m)
+            .zip(mean.iter())
         {
-            let h = libm::exp(lh);
-            for (((row, c_row), &ma), &ya) in cov
-                .chunks_exact_mut(p)
-                .zip(c.chunks_exact(p))
-                .zip(m)
-                .zip(mean.iter())
-            {
-                let da = ma - ya;
-                for (((v, &cab), &mb), &yb) in row.iter_mut().zip(c_row).zip(m).zip(mean.iter()) {
-                    *v += h * (cab + da * (mb - yb));
-                }
+            let da = ma - ya;
+            for (((v, &cab), &mb), &yb) in row.iter_mut().zip(c_row).zip(m).zip(mean.iter()) {
+                *v += h * (cab + da * (mb - yb));
             }
         }
-        for (row, &sa) in cov.chunks_exact_mut(p).zip(self.out_scale) {
-            row.iter_mut()
-                .zip(self.out_scale)
-                .for_each(|(v, &sb)| *v *= sa * sb);
-        }
-        for ((y, &o), &s) in mean.iter_mut().zip(self.out_offset).zip(self.out_scale) {
-            *y = o + s * *y;
-        }
-        Ok(log_p)
     }
+    for (row, &sa) in cov.chunks_exact_mut(p).zip(out_scale) {
+        row.iter_mut()
+            .zip(out_scale)
+            .for_each(|(v, &sb)| *v *= sa * sb);
+    }
+    for ((y, &o), &s) in mean.iter_mut().zip(out_offset).zip(out_scale) {
+        *y = o + s * *y;
+    }
+    log_p
 }
 
 #[cfg(test)]

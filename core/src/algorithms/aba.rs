@@ -8,20 +8,14 @@ use crate::spatial::{Force, Motion};
 use super::kinematics::{kinematic_step, world_inertia};
 use super::rnea::minus_gravity;
 
-/// The shared pass of [`aba`] and [`aba_fext`].
-///
-/// World-frame ABA: with `S_i` the world motion subspaces, `v_i = v_λ + S_i q̇_i`,
-/// `c_i = v_λ × S_i q̇_i`; backward `U = IA S`, `D = Sᵀ U`, `u = τ − Sᵀ pA`,
-/// `IA_λ += IA − U Uᵀ / D`, `pA_λ += pA + (IA − U Uᵀ/D) c + U u / D`; forward
-/// `a = a_λ + c`, `q̈ = (u − Uᵀ a) / D`, `a += S q̈`, with `a_root = −g`.
+/// The first pass of ABA (see [`aba_passes`]): kinematics, velocities, body inertias and bias
+/// forces without external forces.
 #[inline(always)]
-fn aba_impl<const NV: usize>(
+fn aba_kinematics<const NV: usize>(
     model: &Model<NV>,
     data: &mut Data<NV>,
     q: &SVector<f64, NV>,
     v: &SVector<f64, NV>,
-    tau: &SVector<f64, NV>,
-    fext: Option<&[Force; NV]>,
 ) {
     for i in 0..NV {
         let parent = kinematic_step(model, data, i, q[i]);
@@ -32,16 +26,31 @@ fn aba_impl<const NV: usize>(
         let s = data.os[i];
         let ov = vp + s * v[i];
         let y = world_inertia(&model.joints[i], &data.omi[i]);
-        let mut pa = ov.cross_force(&y.apply(&ov));
-        if let Some(fext) = fext {
-            pa -= data.omi[i].act_force(&fext[i]);
-        }
+        let pa = ov.cross_force(&y.apply(&ov));
         data.ov[i] = ov;
         data.c[i] = vp.cross(&s) * v[i];
         data.oinertia[i] = y;
         data.ia[i] = y.to_matrix();
         data.pa[i] = pa.to_vector();
     }
+}
+
+/// The external forces (joint-local) taken off the bias forces, in the world frame.
+#[inline(always)]
+fn aba_external_forces<const NV: usize>(data: &mut Data<NV>, fext: &[Force; NV]) {
+    for i in 0..NV {
+        data.pa[i] -= data.omi[i].act_force(&fext[i]).to_vector();
+    }
+}
+
+/// The backward and forward passes of ABA after [`aba_kinematics`].
+///
+/// World-frame ABA: with `S_i` the world motion subspaces, `v_i = v_λ + S_i q̇_i`,
+/// `c_i = v_λ × S_i q̇_i`; backward `U = IA S`, `D = Sᵀ U`, `u = τ − Sᵀ pA`,
+/// `IA_λ += IA − U Uᵀ / D`, `pA_λ += pA + (IA − U Uᵀ/D) c + U u / D`; forward
+/// `a = a_λ + c`, `q̈ = (u − Uᵀ a) / D`, `a += S q̈`, with `a_root = −g`.
+#[inline(always)]
+fn aba_passes<const NV: usize>(model: &Model<NV>, data: &mut Data<NV>, tau: &SVector<f64, NV>) {
     for i in (0..NV).rev() {
         let s = data.os[i].to_vector();
         let u = data.ia[i] * s;
@@ -82,7 +91,8 @@ pub fn aba<'d, const NV: usize>(
     v: &SVector<f64, NV>,
     tau: &SVector<f64, NV>,
 ) -> &'d SVector<f64, NV> {
-    aba_impl(model, data, q, v, tau, None);
+    aba_kinematics(model, data, q, v);
+    aba_passes(model, data, tau);
     &data.ddq
 }
 
@@ -97,8 +107,30 @@ pub fn aba_fext<'d, const NV: usize>(
     tau: &SVector<f64, NV>,
     fext: &[Force; NV],
 ) -> &'d SVector<f64, NV> {
-    aba_impl(model, data, q, v, tau, Some(fext));
+    aba_kinematics(model, data, q, v);
+    aba_external_forces(data, fext);
+    aba_passes(model, data, tau);
     &data.ddq
+}
+
+/// [`aba_fext`] with external forces that depend on the state: `fext` computes them (and a
+/// by-product `T`, which is returned) from ABA's own kinematic pass, with `limi`, `omi`, `os`
+/// and `ov` at `(q, v)` (e.g. a contact wrench that depends on a frame's placement and
+/// twist), so they need no kinematic pass of their own. The result is in `data.ddq`; an
+/// error of `fext` is returned as it is.
+pub fn aba_state_fext<T, E, const NV: usize>(
+    model: &Model<NV>,
+    data: &mut Data<NV>,
+    q: &SVector<f64, NV>,
+    v: &SVector<f64, NV>,
+    tau: &SVector<f64, NV>,
+    fext: impl FnOnce(&Data<NV>) -> Result<(T, [Force; NV]), E>,
+) -> Result<T, E> {
+    aba_kinematics(model, data, q, v);
+    let (by_product, forces) = fext(data)?;
+    aba_external_forces(data, &forces);
+    aba_passes(model, data, tau);
+    Ok(by_product)
 }
 
 #[cfg(test)]
@@ -125,6 +157,14 @@ mod tests {
             let mut data = Box::new(Data::<N>::new());
             let ddq = *aba_fext(&TREE, &mut data, &q, &v, &tau, &f);
             prop_assert!(rel_err(rnea_fext(&TREE, &mut data, &q, &v, &ddq, &f), &tau) < 1e-11);
+            // The state-dependent form sees the kinematics at (q, v) and, handed the same
+            // forces, is the same computation.
+            let mut fresh = Box::new(Data::<N>::new());
+            let by = aba_state_fext(&TREE, &mut fresh, &q, &v, &tau, |d| {
+                Ok::<_, ()>((d.omi == data.omi && d.ov == data.ov, f))
+            });
+            prop_assert_eq!(by, Ok(true));
+            prop_assert!(fresh.ddq == ddq);
         }
     }
 }

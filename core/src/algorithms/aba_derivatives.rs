@@ -13,17 +13,16 @@ use crate::spatial::{Force, Motion};
 
 use super::Error;
 use super::minv::invert_mass_matrix;
-use super::rnea_derivatives::{derivatives_composites, derivatives_entries, derivatives_forward};
+use super::rnea_derivatives::{
+    derivatives_composites, derivatives_entries, derivatives_external_forces, derivatives_forward,
+};
 
-fn aba_derivatives_impl<const NV: usize>(
+/// Everything after the forward pass (with the external forces taken off).
+fn aba_derivatives_passes<const NV: usize>(
     model: &Model<NV>,
     data: &mut Data<NV>,
-    q: &SVector<f64, NV>,
-    v: &SVector<f64, NV>,
     tau: &SVector<f64, NV>,
-    fext: Option<&[Force; NV]>,
 ) -> Result<(), Error> {
-    derivatives_forward(model, data, q, v, None, fext);
     derivatives_composites(model, data);
     data.nle = data.tau;
     invert_mass_matrix(data)?;
@@ -69,7 +68,8 @@ pub fn aba_derivatives<const NV: usize>(
     v: &SVector<f64, NV>,
     tau: &SVector<f64, NV>,
 ) -> Result<(), Error> {
-    aba_derivatives_impl(model, data, q, v, tau, None)
+    derivatives_forward(model, data, q, v, None);
+    aba_derivatives_passes(model, data, tau)
 }
 
 /// [`aba_derivatives`] with external forces `fext[i]` in the joints' local frames, held fixed
@@ -82,7 +82,33 @@ pub fn aba_derivatives_fext<const NV: usize>(
     tau: &SVector<f64, NV>,
     fext: &[Force; NV],
 ) -> Result<(), Error> {
-    aba_derivatives_impl(model, data, q, v, tau, Some(fext))
+    derivatives_forward(model, data, q, v, None);
+    derivatives_external_forces(data, fext);
+    aba_derivatives_passes(model, data, tau)
+}
+
+/// [`aba_derivatives_fext`] with external forces that depend on the state: `fext` computes
+/// them (and a by-product `T`, which is returned) from the algorithm's own kinematic pass, with
+/// `limi`, `omi`, `os` and `ov` at `(q, v)`, so they need no kinematic pass of their own (see
+/// [`aba_state_fext`](super::aba_state_fext)). The derivatives hold the forces fixed in the
+/// joints' local frames: their own dependence on the state is the caller's to add (e.g.
+/// [`EeContact::add_forward_dynamics_derivatives`](crate::contact::EeContact::add_forward_dynamics_derivatives)).
+pub fn aba_derivatives_state_fext<T, E, const NV: usize>(
+    model: &Model<NV>,
+    data: &mut Data<NV>,
+    q: &SVector<f64, NV>,
+    v: &SVector<f64, NV>,
+    tau: &SVector<f64, NV>,
+    fext: impl FnOnce(&Data<NV>) -> Result<(T, [Force; NV]), E>,
+) -> Result<T, E>
+where
+    E: From<Error>,
+{
+    derivatives_forward(model, data, q, v, None);
+    let (by_product, forces) = fext(data)?;
+    derivatives_external_forces(data, &forces);
+    aba_derivatives_passes(model, data, tau)?;
+    Ok(by_product)
 }
 
 #[cfg(test)]
@@ -123,6 +149,15 @@ mod tests {
                 prop_assert!(rel_err(&ddq, aba_fext(&TREE, &mut data, &q, &v, &tau, &fext)) < 1e-12);
                 prop_assert!(rel_err(&minv, compute_minverse(&TREE, &mut data, &q).unwrap()) < 1e-12);
             }
+            // The state-dependent form sees the kinematics at (q, v) and, handed the same
+            // forces, is the same computation.
+            let (dq, dv) = (data.ddq_dq, data.ddq_dv);
+            let mut fresh = Box::new(Data::<N>::new());
+            let by = aba_derivatives_state_fext(&TREE, &mut fresh, &q, &v, &tau, |d| {
+                Ok::<_, Error>((d.omi == data.omi && d.os == data.os && d.ov == data.ov, f))
+            });
+            prop_assert_eq!(by, Ok(true));
+            prop_assert!(fresh.ddq_dq == dq && fresh.ddq_dv == dv);
             aba_derivatives(&TREE, &mut data, &q, &v, &tau).unwrap();
             let dq = data.ddq_dq;
             aba_derivatives_fext(&TREE, &mut data, &q, &v, &tau, &[Force::ZERO; N]).unwrap();

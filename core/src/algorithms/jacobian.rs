@@ -23,8 +23,21 @@ pub fn frame_jacobian<'d, const NV: usize>(
     frame_id: usize,
     rf: ReferenceFrame,
 ) -> Result<&'d nalgebra::SMatrix<f64, 6, NV>, Error> {
-    let f = frame_of(model, frame_id)?;
+    frame_of(model, frame_id)?;
     forward_kinematics(model, data, q);
+    frame_jacobian_from_placements(model, data, frame_id, rf)
+}
+
+/// [`frame_jacobian`] from the joint placements `omi` of a previous kinematic pass
+/// ([`forward_kinematics`], `aba`, `aba_derivatives`, `rnea`, …) instead of a pass of its own;
+/// fills the supporting `os` and `jacobian`.
+pub fn frame_jacobian_from_placements<'d, const NV: usize>(
+    model: &Model<NV>,
+    data: &'d mut Data<NV>,
+    frame_id: usize,
+    rf: ReferenceFrame,
+) -> Result<&'d nalgebra::SMatrix<f64, 6, NV>, Error> {
+    let f = frame_of(model, frame_id)?;
     let omf = data.omi[f.joint] * Se3::from_placement(&f.placement);
     let p = omf.translation;
     data.jacobian.fill(0.0);
@@ -98,6 +111,10 @@ mod tests {
             }
             // Joint 2 is on another branch than the tip.
             prop_assert!(lwa.column(2).amax() == 0.0);
+            // After any kinematic pass at q, the placements give the same Jacobian.
+            crate::algorithms::aba(&TREE, &mut data, &q, &q, &q);
+            let after = *frame_jacobian_from_placements(&TREE, &mut data, TIP, ReferenceFrame::LocalWorldAligned).unwrap();
+            prop_assert!(after == lwa);
         }
     }
 

@@ -21,12 +21,12 @@ mod rnea_derivatives;
 #[cfg(test)]
 pub(crate) mod test_model;
 
-pub use aba::{aba, aba_fext};
-pub use aba_derivatives::{aba_derivatives, aba_derivatives_fext};
+pub use aba::{aba, aba_fext, aba_state_fext};
+pub use aba_derivatives::{aba_derivatives, aba_derivatives_fext, aba_derivatives_state_fext};
 pub use crba::crba;
 pub use frame_velocity_derivatives::frame_velocity_derivatives;
 pub use frames::{frame_classical_acceleration, frame_placement, frame_velocity};
-pub use jacobian::frame_jacobian;
+pub use jacobian::{frame_jacobian, frame_jacobian_from_placements};
 pub use kinematics::{forward_kinematics, forward_kinematics_acc, joint_placement};
 pub use minv::compute_minverse;
 pub use rnea::{generalized_gravity, nonlinear_effects, rnea, rnea_fext};

@@ -44,14 +44,14 @@ fn body_variation(
 }
 
 /// Forward pass: kinematics, world velocities and accelerations (`a = None` means zero),
-/// body inertias, body forces, body inertia variations, `dvdq` and `dadq`.
+/// body inertias, body forces (without external forces, see [`derivatives_external_forces`]),
+/// body inertia variations, `dvdq` and `dadq`.
 pub(crate) fn derivatives_forward<const NV: usize>(
     model: &Model<NV>,
     data: &mut Data<NV>,
     q: &SVector<f64, NV>,
     v: &SVector<f64, NV>,
     a: Option<&SVector<f64, NV>>,
-    fext: Option<&[Force; NV]>,
 ) {
     let a_root = minus_gravity(model);
     for i in 0..NV {
@@ -69,10 +69,7 @@ pub(crate) fn derivatives_forward<const NV: usize>(
         }
         let y = world_inertia(&model.joints[i], &data.omi[i]);
         let h = y.apply(&ov);
-        let mut f = y.apply(&oa) + ov.cross_force(&h);
-        if let Some(fext) = fext {
-            f -= data.omi[i].act_force(&fext[i]);
-        }
+        let f = y.apply(&oa) + ov.cross_force(&h);
         data.ov[i] = ov;
         data.oa_gf[i] = oa;
         data.oinertia[i] = y;
@@ -81,6 +78,17 @@ pub(crate) fn derivatives_forward<const NV: usize>(
         data.dvdq[i] = dvdq;
         data.dadq[i] = ap.cross(&s) + vp.cross(&dvdq);
         data.obcrb[i] = body_variation(&y, &ov, &h);
+    }
+}
+
+/// The external forces (joint-local) taken off the body forces of [`derivatives_forward`], in
+/// the world frame.
+pub(crate) fn derivatives_external_forces<const NV: usize>(
+    data: &mut Data<NV>,
+    fext: &[Force; NV],
+) {
+    for i in 0..NV {
+        data.of[i] -= data.omi[i].act_force(&fext[i]);
     }
 }
 
@@ -149,7 +157,10 @@ fn rnea_derivatives_impl<const NV: usize>(
     a: &SVector<f64, NV>,
     fext: Option<&[Force; NV]>,
 ) {
-    derivatives_forward(model, data, q, v, Some(a), fext);
+    derivatives_forward(model, data, q, v, Some(a));
+    if let Some(fext) = fext {
+        derivatives_external_forces(data, fext);
+    }
     derivatives_composites(model, data);
     derivatives_entries(model, data);
 }

@@ -15,7 +15,7 @@
 use nalgebra::{SMatrix, SVector, Vector3, Vector6};
 
 use super::smd::{PdGains, SmdEnvironment};
-use super::task_error::{FrameErrors, FrameReference, FrameState};
+use super::task_error::{FrameErrors, FrameMotion, FrameReference, FrameState, TrackingErrors};
 use super::{Error, finite};
 use crate::algorithms::{Error as AlgorithmError, forward_kinematics_acc};
 use crate::multibody::{Data, Model};
@@ -51,16 +51,32 @@ fn world_wrench(placement: &Se3, lambda: &Vector6<f64>) -> Force {
     Force::new(f, n + placement.translation.cross(&f))
 }
 
+/// What the contact terms of the forward-dynamics derivatives need at one state: the frame's
+/// state, its errors with their derivatives, and `λ_c`
+/// ([`EeContact::linearise_from_data`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactLinearisation<const NV: usize> {
+    /// The contact frame's motion, Jacobian and `∂ν/∂q`.
+    pub frame: FrameState<NV>,
+    /// Its pose and twist errors and their derivatives.
+    pub errors: FrameErrors<NV>,
+    /// The wrench `λ_c` of eq. (3).
+    pub lambda: Vector6<f64>,
+}
+
 /// The SMD environment of eq. (3) acting at an operational frame of a robot, with the PD
 /// surrogate of eq. (4).
 ///
-/// In an action model: [`calc`](Self::calc) at `(q, v)` gives `fext`, then
-/// `aba_fext(q, v, τ, fext)`; for derivatives, `aba_derivatives_fext(q, v, τ, fext)` and then
-/// [`add_forward_dynamics_derivatives`](Self::add_forward_dynamics_derivatives). `∂q̈/∂τ = M⁻¹`
-/// is unchanged (the wrench depends on the state only).
+/// The wrench depends on the frame's placement and twist only, so it can be evaluated on the
+/// kinematic pass of the dynamics algorithm itself: in an action model,
+/// [`aba_state_fext`] with [`calc_from_data`](Self::calc_from_data) gives `q̈`, and
+/// [`aba_derivatives_state_fext`] with [`linearise_from_data`](Self::linearise_from_data)
+/// followed by [`add_forward_dynamics_derivatives`](Self::add_forward_dynamics_derivatives)
+/// its derivatives. `∂q̈/∂τ = M⁻¹` is unchanged (the wrench depends on the state only).
+/// [`calc`](Self::calc) runs a kinematic pass of its own.
 ///
 /// ```
-/// # use gmlmpc_core::algorithms::{aba_derivatives_fext, aba_fext, forward_kinematics, frame_placement};
+/// # use gmlmpc_core::algorithms::{aba_derivatives_state_fext, aba_state_fext, forward_kinematics, frame_placement};
 /// # use gmlmpc_core::contact::{EeContact, FrameReference, PdGains, SmdEnvironment};
 /// # use gmlmpc_core::multibody::Data;
 /// # use gmlmpc_core::robots::MOBILE_IIWA14;
@@ -76,14 +92,21 @@ fn world_wrench(placement: &Se3, lambda: &Vector6<f64>) -> Force {
 /// let (q, v, tau) = (SVector::zeros(), SVector::zeros(), SVector::zeros());
 /// forward_kinematics(&MOBILE_IIWA14, &mut data, &q);
 /// let reference = FrameReference::at_rest(frame_placement(&MOBILE_IIWA14, &data, ee)?);
-/// let (lambda, fext) = contact.calc(&mut data, &q, &v, &reference)?;
-/// let a = *aba_fext(&MOBILE_IIWA14, &mut data, &q, &v, &tau, &fext);
-/// aba_derivatives_fext(&MOBILE_IIWA14, &mut data, &q, &v, &tau, &fext)?;
-/// contact.add_forward_dynamics_derivatives(&mut data, &reference)?;
+/// let lambda = aba_state_fext(&MOBILE_IIWA14, &mut data, &q, &v, &tau, |d| {
+///     contact.calc_from_data(d, &reference)
+/// })?;
+/// let a = data.ddq;
+/// let at = aba_derivatives_state_fext(&MOBILE_IIWA14, &mut data, &q, &v, &tau, |d| {
+///     contact.linearise_from_data(d, &reference)
+/// })?;
+/// contact.add_forward_dynamics_derivatives(&mut data, &at)?;
 /// // data.ddq_dq, data.ddq_dv: total derivatives of q̈; data.minv: ∂q̈/∂τ.
-/// # assert!(lambda[2] > 0.0 && a.iter().all(|x| x.is_finite()));
+/// # assert!(lambda[2] > 0.0 && at.lambda == lambda && a.iter().all(|x| x.is_finite()));
 /// # Ok::<(), gmlmpc_core::contact::Error>(())
 /// ```
+///
+/// [`aba_state_fext`]: crate::algorithms::aba_state_fext
+/// [`aba_derivatives_state_fext`]: crate::algorithms::aba_derivatives_state_fext
 #[derive(Clone, Copy, Debug)]
 pub struct EeContact<'m, const NV: usize> {
     /// The robot.
@@ -109,40 +132,85 @@ impl<const NV: usize> EeContact<'_, NV> {
         finite(q)?;
         finite(v)?;
         forward_kinematics_acc(self.model, data, q, v, &SVector::zeros());
-        let state = FrameState::from_data(self.model, data, self.frame_id)?;
-        let errors = FrameErrors::new(&state, reference)?;
+        self.calc_from_data(data, reference)
+    }
+
+    /// `(λ_c, fext)` from `data` after a pass at `(q, v)` that fills `omi` and `ov` (the
+    /// kinematic pass of [`aba_state_fext`](crate::algorithms::aba_state_fext), or
+    /// [`forward_kinematics_acc`]).
+    pub fn calc_from_data(
+        &self,
+        data: &Data<NV>,
+        reference: &FrameReference,
+    ) -> Result<(Vector6<f64>, [Force; NV]), Error> {
+        let motion = FrameMotion::from_data(self.model, data, self.frame_id)?;
+        let errors = TrackingErrors::new(&motion, reference)?;
         let lambda = self
             .environment
-            .wrench(&self.gains, &state, &errors, reference)?;
-        let fext = contact_fext(self.model, data, self.frame_id, &state.placement, &lambda)?;
+            .wrench(&self.gains, &motion, &errors, reference)?;
+        let fext = contact_fext(self.model, data, self.frame_id, &motion.placement, &lambda)?;
         Ok((lambda, fext))
     }
 
-    /// Adds the contact terms to `data.ddq_dq` and `data.ddq_dv`, which must hold
-    /// `aba_derivatives_fext(q, v, τ, fext)` with `fext` from [`calc`](Self::calc) at the same
-    /// `(q, v)` and `reference`; afterwards they are the total derivatives of
-    /// `q̈(q, v) = aba(q, v, τ, fext(q, v))`. Returns `λ_c`.
+    /// The [`ContactLinearisation`] and `fext` from `data` after a pass at `(q, v)` that
+    /// fills `omi`, `os` and `ov` (the kinematic pass of
+    /// [`aba_derivatives_state_fext`](crate::algorithms::aba_derivatives_state_fext)).
+    pub fn linearise_from_data(
+        &self,
+        data: &Data<NV>,
+        reference: &FrameReference,
+    ) -> Result<(ContactLinearisation<NV>, [Force; NV]), Error> {
+        let frame = FrameState::from_data(self.model, data, self.frame_id)?;
+        let errors = FrameErrors::new(&frame, reference)?;
+        let lambda =
+            self.environment
+                .wrench(&self.gains, &frame.motion, &errors.value, reference)?;
+        let fext = contact_fext(
+            self.model,
+            data,
+            self.frame_id,
+            &frame.motion.placement,
+            &lambda,
+        )?;
+        let at = ContactLinearisation {
+            frame,
+            errors,
+            lambda,
+        };
+        Ok((at, fext))
+    }
+
+    /// Adds the contact terms to `data.ddq_dq` and `data.ddq_dv`, which must hold the
+    /// derivatives of `aba(q, v, τ, fext)` with `fext` held fixed (as
+    /// [`aba_derivatives_state_fext`](crate::algorithms::aba_derivatives_state_fext) leaves
+    /// them) and `at` from [`linearise_from_data`](Self::linearise_from_data) at the same
+    /// `(q, v)`; afterwards they are the total derivatives of
+    /// `q̈(q, v) = aba(q, v, τ, fext(q, v))`.
     pub fn add_forward_dynamics_derivatives(
         &self,
         data: &mut Data<NV>,
-        reference: &FrameReference,
-    ) -> Result<Vector6<f64>, Error> {
-        let state = FrameState::from_data(self.model, data, self.frame_id)?;
-        let errors = FrameErrors::new(&state, reference)?;
-        let env = &self.environment;
-        let lambda = env.wrench(&self.gains, &state, &errors, reference)?;
-        let (dl_dq, dl_dv) = env.wrench_derivatives(&self.gains, &state, &errors)?;
-        let wrench = world_wrench(&state.placement, &lambda);
+        at: &ContactLinearisation<NV>,
+    ) -> Result<(), Error> {
+        let (state, placement) = (&at.frame, &at.frame.motion.placement);
+        let (dl_dq, dl_dv) = self
+            .environment
+            .wrench_derivatives(&self.gains, state, &at.errors)?;
+        let wrench = world_wrench(placement, &at.lambda);
         // Generalized-force derivatives −J_wᵀ (∂F/∂x − s_j ×* F) over the supporting joints.
         let mut dq_force = SMatrix::<f64, NV, NV>::zeros();
         let mut dv_force = SMatrix::<f64, NV, NV>::zeros();
-        let joint = self.model.frames[self.frame_id].joint;
+        let joint = self
+            .model
+            .frames
+            .get(self.frame_id)
+            .ok_or(AlgorithmError::UnknownFrame)?
+            .joint;
         for j in 0..NV {
             let dl = Vector6::from(dl_dq.column(j));
             let jv = state.jacobian.fixed_view::<3, 1>(0, j).into_owned();
-            let mut dq_wrench = world_wrench(&state.placement, &dl);
+            let mut dq_wrench = world_wrench(placement, &dl);
             dq_wrench.angular += jv.cross(&wrench.linear);
-            let dv_wrench = world_wrench(&state.placement, &Vector6::from(dl_dv.column(j)));
+            let dv_wrench = world_wrench(placement, &Vector6::from(dl_dv.column(j)));
             let mut next = Some(joint);
             while let Some(k) = next {
                 let s = data.os[k];
@@ -165,6 +233,6 @@ impl<const NV: usize> EeContact<'_, NV> {
         data.ddq_dv += data.minv * dv_force;
         finite(&data.ddq_dq)?;
         finite(&data.ddq_dv)?;
-        Ok(lambda)
+        Ok(())
     }
 }

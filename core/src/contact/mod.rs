@@ -26,9 +26,9 @@ pub mod task_error;
 #[cfg(test)]
 mod tests;
 
-pub use fext::{EeContact, contact_fext};
+pub use fext::{ContactLinearisation, EeContact, contact_fext};
 pub use smd::{PdGains, SmdEnvironment};
-pub use task_error::{FrameErrors, FrameReference, FrameState};
+pub use task_error::{FrameErrors, FrameMotion, FrameReference, FrameState, TrackingErrors};
 
 use core::fmt;
 
@@ -64,7 +64,7 @@ impl fmt::Display for Error {
 pub(crate) fn finite<const R: usize, const C: usize>(
     x: &nalgebra::SMatrix<f64, R, C>,
 ) -> Result<(), Error> {
-    if x.iter().all(|v| v.is_finite()) {
+    if x.as_slice().iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
         Err(Error::NonFinite)

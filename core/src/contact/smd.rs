@@ -1,10 +1,10 @@
 //! The spring–mass–damper environment of eq. (3) and the PD acceleration surrogate of
-//! eq. (4), as functions of the end-effector [`FrameState`] and [`FrameErrors`], with their
-//! derivatives with respect to `(q, v)`.
+//! eq. (4), as functions of the end-effector [`FrameMotion`] and [`TrackingErrors`], with their
+//! derivatives with respect to `(q, v)` from the [`FrameState`] and [`FrameErrors`].
 
 use nalgebra::{Matrix3, SMatrix, Vector3, Vector6};
 
-use super::task_error::{FrameErrors, FrameReference, FrameState};
+use super::task_error::{FrameErrors, FrameMotion, FrameReference, FrameState, TrackingErrors};
 use super::{Error, finite};
 
 /// The diagonal gains of eq. (4), `ẍ_ee = ẍ_d + K_D ė + K_P e` (all entries > 0).
@@ -32,10 +32,10 @@ impl PdGains {
     }
 
     /// The surrogate end-effector acceleration of eq. (4).
-    pub fn acceleration<const NV: usize>(
+    pub fn acceleration(
         &self,
         reference: &FrameReference,
-        errors: &FrameErrors<NV>,
+        errors: &TrackingErrors,
     ) -> Vector6<f64> {
         reference.acceleration.to_vector()
             + self.kd.component_mul(&errors.twist)
@@ -124,19 +124,19 @@ impl SmdEnvironment {
     /// The wrench of eq. (3) that the robot applies on the environment,
     /// `λ_c = H_env ẍ_ee + B_env ν + K_env e + λ_s`, with `ẍ_ee` from eq. (4) and `ν` the
     /// end-effector twist, LOCAL_WORLD_ALIGNED.
-    pub fn wrench<const NV: usize>(
+    pub fn wrench(
         &self,
         gains: &PdGains,
-        state: &FrameState<NV>,
-        errors: &FrameErrors<NV>,
+        motion: &FrameMotion,
+        errors: &TrackingErrors,
         reference: &FrameReference,
     ) -> Result<Vector6<f64>, Error> {
         let lambda = self
             .inertia
             .component_mul(&gains.acceleration(reference, errors))
-            + self.damping.component_mul(&state.twist.to_vector())
+            + self.damping.component_mul(&motion.twist.to_vector())
             + self.stiffness.component_mul(&errors.pose)
-            + self.static_wrench(&state.placement.rotation);
+            + self.static_wrench(&motion.placement.rotation);
         finite(&lambda)?;
         Ok(lambda)
     }
@@ -154,7 +154,7 @@ impl SmdEnvironment {
         let hkp = self.inertia.component_mul(&gains.kp);
         let mut dq = SMatrix::<f64, 6, NV>::zeros();
         let mut dv = SMatrix::<f64, 6, NV>::zeros();
-        let r = state.placement.rotation * self.static_offset;
+        let r = state.motion.placement.rotation * self.static_offset;
         for j in 0..NV {
             for i in 0..6 {
                 dq[(i, j)] = hkd[i] * errors.twist_dq[(i, j)]

@@ -63,14 +63,44 @@ pub fn jlog3(w: &nalgebra::Vector3<f64>) -> Matrix3<f64> {
     Matrix3::identity() + skew(w) * 0.5 + skew_square(w) * coef
 }
 
-/// The kinematic state of a frame and its first-order variation: world placement,
-/// LOCAL_WORLD_ALIGNED twist `ν = J(q) v`, its Jacobian `J` and `∂ν/∂q`.
+/// The motion of a frame: its world placement and LOCAL_WORLD_ALIGNED twist.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FrameState<const NV: usize> {
+pub struct FrameMotion {
     /// World placement `oMf`.
     pub placement: Se3,
     /// Twist `(ṗ, ω)` in world axes.
     pub twist: Motion,
+}
+
+impl FrameMotion {
+    /// The motion of frame `frame_id` from `data` after a pass that fills `omi` and `ov`
+    /// ([`forward_kinematics_acc`](crate::algorithms::forward_kinematics_acc), `aba`,
+    /// `aba_derivatives`, `rnea`); [`Error::NonFinite`] unless finite.
+    pub fn from_data<const NV: usize>(
+        model: &Model<NV>,
+        data: &Data<NV>,
+        frame_id: usize,
+    ) -> Result<Self, Error> {
+        let f = model
+            .frames
+            .get(frame_id)
+            .ok_or(AlgorithmError::UnknownFrame)?;
+        let placement = data.omi[f.joint] * Se3::from_placement(&f.placement);
+        let body = data.ov[f.joint];
+        let p = placement.translation;
+        let twist = Motion::new(body.linear + body.angular.cross(&p), body.angular);
+        finite(&twist.to_vector())?;
+        finite(&p)?;
+        Ok(FrameMotion { placement, twist })
+    }
+}
+
+/// The kinematic state of a frame and its first-order variation: its [`FrameMotion`], the
+/// Jacobian `J` of the twist `ν = J(q) v` and `∂ν/∂q`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameState<const NV: usize> {
+    /// Placement and twist.
+    pub motion: FrameMotion,
     /// LOCAL_WORLD_ALIGNED Jacobian `J` (rows: linear, angular).
     pub jacobian: SMatrix<f64, 6, NV>,
     /// `∂ν/∂q` at fixed `v`.
@@ -86,17 +116,13 @@ impl<const NV: usize> FrameState<NV> {
     /// of its supporting joints, `∂V/∂q_j = s_j × (V − V_λ(j))`; then `ṗ = V_v + V_ω × p`
     /// gives `∂ṗ/∂q_j = ∂V_v/∂q_j + ∂V_ω/∂q_j × p + ω × J_v,j`.
     pub fn from_data(model: &Model<NV>, data: &Data<NV>, frame_id: usize) -> Result<Self, Error> {
-        let f = model
-            .frames
-            .get(frame_id)
-            .ok_or(AlgorithmError::UnknownFrame)?;
-        let placement = data.omi[f.joint] * Se3::from_placement(&f.placement);
-        let p = placement.translation;
-        let body = data.ov[f.joint];
-        let twist = Motion::new(body.linear + body.angular.cross(&p), body.angular);
+        let motion = FrameMotion::from_data(model, data, frame_id)?;
+        let joint = model.frames[frame_id].joint;
+        let p = motion.placement.translation;
+        let body = data.ov[joint];
         let mut jacobian = SMatrix::<f64, 6, NV>::zeros();
         let mut twist_dq = SMatrix::<f64, 6, NV>::zeros();
-        let mut next = Some(f.joint);
+        let mut next = Some(joint);
         while let Some(j) = next {
             let s = data.os[j];
             let parent = model.joints[j].parent;
@@ -112,28 +138,46 @@ impl<const NV: usize> FrameState<NV> {
             col.fixed_rows_mut::<3>(3).copy_from(&dv.angular);
             next = parent;
         }
-        let state = FrameState {
-            placement,
-            twist,
+        finite(&jacobian)?;
+        finite(&twist_dq)?;
+        Ok(FrameState {
+            motion,
             jacobian,
             twist_dq,
-        };
-        finite(&state.jacobian)?;
-        finite(&state.twist_dq)?;
-        finite(&twist.to_vector())?;
-        finite(&p)?;
-        Ok(state)
+        })
     }
 }
 
-/// The pose and twist errors of a frame and their derivatives with respect to `(q, v)`
-/// (the pose error does not depend on `v`).
+/// The pose error `e = [p_d − p; log3(R_d Rᵀ)]` and twist error `ė = ν_d − ν` of a frame
+/// with respect to its reference.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FrameErrors<const NV: usize> {
+pub struct TrackingErrors {
     /// `e = [p_d − p; log3(R_d Rᵀ)]`.
     pub pose: Vector6<f64>,
     /// `ė = ν_d − ν`.
     pub twist: Vector6<f64>,
+}
+
+impl TrackingErrors {
+    /// The errors of `motion` with respect to `reference`; [`Error::NonFinite`] for a
+    /// non-finite reference.
+    pub fn new(motion: &FrameMotion, reference: &FrameReference) -> Result<Self, Error> {
+        let errors = TrackingErrors {
+            pose: pose_error(&motion.placement, &reference.placement),
+            twist: twist_error(&motion.twist, &reference.twist),
+        };
+        finite(&errors.pose)?;
+        finite(&errors.twist)?;
+        Ok(errors)
+    }
+}
+
+/// The [`TrackingErrors`] of a frame and their derivatives with respect to `(q, v)` (the pose
+/// error does not depend on `v`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameErrors<const NV: usize> {
+    /// `e` and `ė`.
+    pub value: TrackingErrors,
     /// `∂e/∂q = −[J_v; Jlog3(e_R) J_ω]`.
     pub pose_dq: SMatrix<f64, 6, NV>,
     /// `∂ė/∂q = −∂ν/∂q`.
@@ -146,22 +190,17 @@ impl<const NV: usize> FrameErrors<NV> {
     /// The errors of `state` with respect to `reference`; [`Error::NonFinite`] for a
     /// non-finite reference or an orientation error at `θ = π` (where `Jlog3` is singular).
     pub fn new(state: &FrameState<NV>, reference: &FrameReference) -> Result<Self, Error> {
-        let pose = pose_error(&state.placement, &reference.placement);
-        let twist = twist_error(&state.twist, &reference.twist);
-        let jlog = jlog3(&pose.fixed_rows::<3>(3).into_owned());
+        let value = TrackingErrors::new(&state.motion, reference)?;
+        let jlog = jlog3(&value.pose.fixed_rows::<3>(3).into_owned());
         let mut pose_dq = -state.jacobian;
         let angular = -(jlog * state.jacobian.fixed_rows::<3>(3));
         pose_dq.fixed_rows_mut::<3>(3).copy_from(&angular);
-        let errors = FrameErrors {
-            pose,
-            twist,
+        finite(&pose_dq)?;
+        Ok(FrameErrors {
+            value,
             pose_dq,
             twist_dq: -state.twist_dq,
             twist_dv: -state.jacobian,
-        };
-        finite(&errors.pose)?;
-        finite(&errors.twist)?;
-        finite(&errors.pose_dq)?;
-        Ok(errors)
+        })
     }
 }

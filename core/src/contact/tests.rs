@@ -9,8 +9,8 @@ use super::task_error::{jlog3, pose_error};
 use super::*;
 use crate::algorithms::test_model::{TIP, TREE, rel_err};
 use crate::algorithms::{
-    ReferenceFrame, aba_derivatives_fext, aba_fext, forward_kinematics_acc, frame_jacobian,
-    generalized_gravity, rnea_fext,
+    ReferenceFrame, aba_derivatives_fext, aba_derivatives_state_fext, aba_fext, aba_state_fext,
+    forward_kinematics_acc, frame_jacobian, generalized_gravity, rnea_fext,
 };
 use crate::multibody::{Data, Model};
 use crate::robots::{MOBILE_IIWA14, MOBILE_PANDA};
@@ -88,8 +88,8 @@ fn sample<const NV: usize>(
     let mut data = Box::new(Data::<NV>::new());
     let s = state_at(model, &mut data, frame, &q, &v);
     let placement = Se3::new(
-        exp3(&rng.vector::<3>(0.3)) * s.placement.rotation,
-        s.placement.translation + rng.vector::<3>(0.3),
+        exp3(&rng.vector::<3>(0.3)) * s.motion.placement.rotation,
+        s.motion.placement.translation + rng.vector::<3>(0.3),
     );
     let reference = FrameReference {
         placement,
@@ -130,25 +130,25 @@ fn check_derivatives<const NV: usize>(model: &Model<NV>, frame: usize, seed: u64
         .unwrap();
         assert!(rel_err(&s.jacobian, &j) < 1e-12);
         let twist = |q: &SVector<f64, NV>, v: &SVector<f64, NV>, d: &mut Data<NV>| {
-            state_at(model, d, frame, q, v).twist.to_vector()
+            state_at(model, d, frame, q, v).motion.twist.to_vector()
         };
         let fd_twist = fd(&q, |x| twist(x, &v, &mut scratch));
         assert!(rel_err(&s.twist_dq, &fd_twist) < TOL, "∂ν/∂q");
         let errors = |q: &SVector<f64, NV>, v: &SVector<f64, NV>, d: &mut Data<NV>| {
             FrameErrors::new(&state_at(model, d, frame, q, v), &reference).unwrap()
         };
-        let fd_pose = fd(&q, |x| errors(x, &v, &mut scratch).pose);
+        let fd_pose = fd(&q, |x| errors(x, &v, &mut scratch).value.pose);
         assert!(rel_err(&err.pose_dq, &fd_pose) < TOL, "∂e/∂q");
-        let fd_de_q = fd(&q, |x| errors(x, &v, &mut scratch).twist);
-        let fd_de_v = fd(&v, |x| errors(&q, x, &mut scratch).twist);
+        let fd_de_q = fd(&q, |x| errors(x, &v, &mut scratch).value.twist);
+        let fd_de_v = fd(&v, |x| errors(&q, x, &mut scratch).value.twist);
         assert!(rel_err(&err.twist_dq, &fd_de_q) < TOL, "∂ė/∂q");
         assert!(rel_err(&err.twist_dv, &fd_de_v) < TOL, "∂ė/∂v");
         // The wrench.
         let (dl_dq, dl_dv) = env.wrench_derivatives(&pd, &s, &err).unwrap();
         let wrench = |q: &SVector<f64, NV>, v: &SVector<f64, NV>, d: &mut Data<NV>| {
             let s = state_at(model, d, frame, q, v);
-            let e = FrameErrors::new(&s, &reference).unwrap();
-            env.wrench(&pd, &s, &e, &reference).unwrap()
+            let e = TrackingErrors::new(&s.motion, &reference).unwrap();
+            env.wrench(&pd, &s.motion, &e, &reference).unwrap()
         };
         let fd_l_q = fd(&q, |x| wrench(x, &v, &mut scratch));
         let fd_l_v = fd(&v, |x| wrench(&q, x, &mut scratch));
@@ -163,14 +163,26 @@ fn check_derivatives<const NV: usize>(model: &Model<NV>, frame: usize, seed: u64
         };
         let (lambda, fext) = c.calc(&mut data, &q, &v, &reference).unwrap();
         aba_derivatives_fext(model, &mut data, &q, &v, &tau, &fext).unwrap();
-        let back = c
-            .add_forward_dynamics_derivatives(&mut data, &reference)
-            .unwrap();
-        assert!(rel_err(&back, &lambda) < 1e-12);
+        let (at, fext_there) = c.linearise_from_data(&data, &reference).unwrap();
+        assert!(at.lambda == lambda && fext_there == fext);
+        c.add_forward_dynamics_derivatives(&mut data, &at).unwrap();
         let fd_a_q = fd(&q, |x| qdd(x, &v, &mut scratch));
         let fd_a_v = fd(&v, |x| qdd(&q, x, &mut scratch));
         assert!(rel_err(&data.ddq_dq, &fd_a_q) < TOL, "∂q̈/∂q");
         assert!(rel_err(&data.ddq_dv, &fd_a_v) < TOL, "∂q̈/∂v");
+        // The same on the algorithms' own kinematic pass, to the bit.
+        let (dq, dv) = (data.ddq_dq, data.ddq_dv);
+        let mut fresh = Box::new(Data::<NV>::new());
+        let at = aba_derivatives_state_fext(model, &mut fresh, &q, &v, &tau, |d| {
+            c.linearise_from_data(d, &reference)
+        })
+        .unwrap();
+        c.add_forward_dynamics_derivatives(&mut fresh, &at).unwrap();
+        assert!(at.lambda == lambda && fresh.ddq_dq == dq && fresh.ddq_dv == dv);
+        let by = aba_state_fext(model, &mut fresh, &q, &v, &tau, |d| {
+            c.calc_from_data(d, &reference)
+        });
+        assert!(by == Ok(lambda) && fresh.ddq == qdd(&q, &v, &mut scratch));
     }
 }
 
@@ -239,7 +251,7 @@ fn static_force_maps_to_jacobian_transpose_torques() {
         let (q, v, reference) = sample(model, frame, &mut Rng(seed));
         let mut data = Box::new(Data::new());
         let (lambda, fext) = c.calc(&mut data, &q, &v, &reference).unwrap();
-        let rotation = FrameState::from_data(model, &data, frame)
+        let rotation = FrameMotion::from_data(model, &data, frame)
             .unwrap()
             .placement
             .rotation;
@@ -296,7 +308,7 @@ fn payload_at_rest_equals_payload_on_the_last_body() {
         let z = SVector::zeros();
         let mut data = Box::new(Data::new());
         forward_kinematics_acc(model, &mut data, &q, &z, &z);
-        let here = FrameState::from_data(model, &data, frame)
+        let here = FrameMotion::from_data(model, &data, frame)
             .unwrap()
             .placement;
         let (_, fext) = c

@@ -6,7 +6,7 @@
 
 use nalgebra::SVector;
 
-use crate::contact::FrameErrors;
+use crate::contact::TrackingErrors;
 
 /// Length of the full task-error layout.
 pub const E_X_LEN: usize = 18;
@@ -37,7 +37,7 @@ impl TaskErrors {
     /// The errors from the end-effector errors and the desired and actual joint state, whose
     /// first three joints are the planar base (x, y, yaw).
     pub fn new<const NV: usize>(
-        ee: &FrameErrors<NV>,
+        ee: &TrackingErrors,
         q_d: &SVector<f64, NV>,
         v_d: &SVector<f64, NV>,
         q: &SVector<f64, NV>,

@@ -10,7 +10,9 @@ use super::status::{Counters, Fault, Status, TickTimes};
 use super::task_errors::TaskErrors;
 use crate::adapt::{EeMotion, Estimator, Observation};
 use crate::algorithms::{forward_kinematics_acc, generalized_gravity, rnea_fext};
-use crate::contact::{EeContact, Error as ContactError, FrameErrors, FrameState, SmdEnvironment};
+use crate::contact::{
+    EeContact, Error as ContactError, FrameMotion, SmdEnvironment, TrackingErrors,
+};
 use crate::multibody::{Data, Model};
 use crate::ocp::{
     ControlRegularisation, FramePlacement, FreeFwdEuler, Integrator, NodeContact, Problem,
@@ -254,9 +256,9 @@ where
         }
         // Task errors and end-effector motion at the measured state.
         forward_kinematics_acc(self.model, &mut self.data, &m.q, &m.v, &SVector::zeros());
-        let ee = FrameState::from_data(self.model, &self.data, self.frame_id)
+        let ee = FrameMotion::from_data(self.model, &self.data, self.frame_id)
             .map_err(Fault::TaskErrors)?;
-        let errors = FrameErrors::new(&ee, &now.ee).map_err(Fault::TaskErrors)?;
+        let errors = TrackingErrors::new(&ee, &now.ee).map_err(Fault::TaskErrors)?;
         *task_errors = TaskErrors::new(&errors, &now.q, &now.v, &m.q, &m.v);
         let observation = Observation {
             e_x: self.config.columns.select(task_errors),

@@ -7,7 +7,11 @@
 //! A node may carry a [`NodeContact`]: the spring–mass–damper environment of the paper's
 //! eq. (3) at the end effector, whose wrench enters the dynamics as an external force
 //! (`M q̈ + C v + g = τ − J_eeᵀ λ_c`, the paper's eq. (2); [`crate::contact`] gives the sign), with
-//! its contribution to `∂q̈/∂(q, v)` from [`EeContact::add_forward_dynamics_derivatives`].
+//! its contribution to `∂q̈/∂(q, v)` from [`EeContact::add_forward_dynamics_derivatives`]. The
+//! wrench is evaluated on the dynamics algorithms' own kinematic pass ([`aba_state_fext`],
+//! [`aba_derivatives_state_fext`]), and the end-effector Jacobian of the costs comes from the
+//! placements the derivatives leave, so a node runs one kinematic pass per `calc` and one per
+//! `calc_diff`, contact or not.
 
 use nalgebra::{SMatrix, SVector};
 
@@ -16,8 +20,8 @@ use super::action::{
 };
 use super::cost::{Cost, CostInput, FrameKinematics};
 use crate::algorithms::{
-    Error, ReferenceFrame, aba, aba_derivatives, aba_derivatives_fext, aba_fext,
-    forward_kinematics, frame_jacobian, frame_placement,
+    Error, ReferenceFrame, aba, aba_derivatives, aba_derivatives_state_fext, aba_state_fext,
+    forward_kinematics, frame_jacobian, frame_jacobian_from_placements, frame_placement,
 };
 use crate::contact::{EeContact, Error as ContactError, FrameReference};
 use crate::multibody::{Data, Model};
@@ -79,7 +83,7 @@ fn split<const NV: usize, const NX: usize>(
 }
 
 fn finite<const R: usize>(x: &SVector<f64, R>) -> Result<(), ModelError> {
-    if x.iter().all(|v| v.is_finite()) {
+    if x.as_slice().iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
         Err(ModelError::NonFinite)
@@ -135,14 +139,18 @@ impl<C, const NV: usize, const NX: usize, const NU: usize> FreeFwdEuler<'_, C, N
         q: &SVector<f64, NV>,
         v: &SVector<f64, NV>,
         tau: &SVector<f64, NV>,
-    ) -> Result<SVector<f64, NV>, ModelError> {
-        Ok(match &self.contact {
-            None => *aba(self.model, data, q, v, tau),
-            Some(c) => {
-                let (_, fext) = c.model.calc(data, q, v, &c.reference)?;
-                *aba_fext(self.model, data, q, v, tau, &fext)
+    ) -> Result<(), ModelError> {
+        match &self.contact {
+            None => {
+                aba(self.model, data, q, v, tau);
             }
-        })
+            Some(c) => {
+                aba_state_fext(self.model, data, q, v, tau, |d| {
+                    c.model.calc_from_data(d, &c.reference)
+                })?;
+            }
+        }
+        Ok(())
     }
 
     /// `∂q̈/∂(q, v, τ)` into `data.ddq_dq`, `data.ddq_dv`, `data.minv`, contact included.
@@ -156,10 +164,10 @@ impl<C, const NV: usize, const NX: usize, const NU: usize> FreeFwdEuler<'_, C, N
         match &self.contact {
             None => aba_derivatives(self.model, data, q, v, tau)?,
             Some(c) => {
-                let (_, fext) = c.model.calc(data, q, v, &c.reference)?;
-                aba_derivatives_fext(self.model, data, q, v, tau, &fext)?;
-                c.model
-                    .add_forward_dynamics_derivatives(data, &c.reference)?;
+                let at = aba_derivatives_state_fext(self.model, data, q, v, tau, |d| {
+                    c.model.linearise_from_data(d, &c.reference)
+                })?;
+                c.model.add_forward_dynamics_derivatives(data, &at)?;
             }
         }
         Ok(())
@@ -191,7 +199,8 @@ where
         finite(u)?;
         let (q, v) = split::<NV, NX>(x);
         let tau = SVector::<f64, NV>::from_fn(|i, _| u[i]);
-        let a = self.forward_dynamics(&mut data.multibody, &q, &v, &tau)?;
+        self.forward_dynamics(&mut data.multibody, &q, &v, &tau)?;
+        let a = data.multibody.ddq;
         finite(&a)?;
         update_frame(self.model, data, self.frame_id)?;
         let cost = self.dt
@@ -226,10 +235,9 @@ where
         let (q, v) = split::<NV, NX>(x);
         let tau = SVector::<f64, NV>::from_fn(|i, _| u[i]);
         self.forward_dynamics_derivatives(&mut data.multibody, &q, &v, &tau)?;
-        data.frame.jacobian = *frame_jacobian(
+        data.frame.jacobian = *frame_jacobian_from_placements(
             self.model,
             &mut data.multibody,
-            &q,
             self.frame_id,
             ReferenceFrame::LocalWorldAligned,
         )?;

@@ -14,7 +14,7 @@ use crate::ocp::{ActionModel, Problem, TerminalModel};
 pub(super) struct BackwardFailure;
 
 fn is_finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {
-    m.iter().all(|v| v.is_finite())
+    m.as_slice().iter().all(|v| v.is_finite())
 }
 
 impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX, NU, H> {

@@ -328,7 +328,12 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
         cost += problem
             .terminal
             .calc(&mut problem.terminal_data, &self.traj.x_terminal)?;
-        if !cost.is_finite() || !self.xnext.iter().all(|x| x.iter().all(|v| v.is_finite())) {
+        if !cost.is_finite()
+            || !self
+                .xnext
+                .iter()
+                .all(|x| x.as_slice().iter().all(|v| v.is_finite()))
+        {
             return Err(SolverError::Model(crate::ocp::ModelError::NonFinite));
         }
         Ok(cost)
@@ -423,7 +428,7 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
                 .calc(&mut problem.running_data[t], &x, &u)
                 .map_err(|_| ())?;
             cost += c;
-            if !cost.is_finite() || !xn.iter().all(|v| v.is_finite()) {
+            if !cost.is_finite() || !xn.as_slice().iter().all(|v| v.is_finite()) {
                 return Err(());
             }
             self.trial.xs[t] = x;

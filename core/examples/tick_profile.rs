@@ -1,0 +1,59 @@
+//! Profiling driver for the controller tick: the `controller` bench's set-up (`MOBILE_IIWA14`,
+//! T = 50, 1 iteration, closed on the controller's own prediction), `SETTLE` ticks and then
+//! `N` ticks with the standard-MPC estimator, the known 12 kg payload or gmL-MPC. Meant for
+//! instruction counts, which are repeatable on a loaded machine where times are not:
+//!
+//! `valgrind --tool=callgrind target/release/examples/tick_profile payload 100`
+//!
+//! (the count of the `N` ticks is the difference to a run with `N = 0`). Prints the median
+//! and p99 tick time and the last torque and predicted state in full, so that two builds can
+//! be checked for the same results.
+
+use std::time::Instant;
+
+use gmlmpc_core::adapt::{Estimator, Standard};
+use gmlmpc_sim::ocp::InstantClock;
+
+#[path = "../benches/controller/setup.rs"]
+#[allow(dead_code)]
+mod setup;
+use setup::{EX, fixed_payload, gml_models, gml_mpc, gml_tasks, run, settled};
+
+fn profile<E: Estimator<EX>>(estimator: E, n: usize) {
+    let clock = InstantClock(Instant::now());
+    let (mut ctrl, reference, mut state) = settled(estimator, &clock);
+    let mut times: Vec<u64> = run(&mut ctrl, &reference, &mut state, n, &clock)
+        .iter()
+        .map(|t| t.total_ns)
+        .collect();
+    times.sort_unstable();
+    if let (Some(median), Some(p99)) = (
+        times.get(times.len() / 2),
+        times.get((times.len().saturating_sub(1) * 99) / 100),
+    ) {
+        println!(
+            "{n} ticks: median {:.1} µs, p99 {:.1} µs",
+            *median as f64 / 1e3,
+            *p99 as f64 / 1e3
+        );
+    }
+    println!("u0 = {:?}", ctrl.solver().trajectory().us[0].as_slice());
+    println!("x1 = {:?}", state.0.as_slice());
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let n = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(100);
+    match args.get(1).map(String::as_str) {
+        Some("standard") => profile(Standard, n),
+        Some("gml") => {
+            let models = gml_models();
+            profile(gml_mpc(&gml_tasks(&models)), n)
+        }
+        Some("payload") | None => profile(fixed_payload(), n),
+        Some(other) => {
+            eprintln!("error: unknown estimator `{other}` (standard, payload or gml)");
+            std::process::exit(2);
+        }
+    }
+}

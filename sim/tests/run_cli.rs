@@ -91,7 +91,7 @@ fn bad_input_is_one_line_and_exit_code_2() {
     ]
     .into_iter()
     // With the pretrained models baked, gmL-MPC runs: the refusal is for a build without.
-    .filter(|(args, _)| !(args.contains(&"gml") && !gmlmpc_core::gmm::baked::TASKS.is_empty()))
+    .filter(|(args, _)| !args.contains(&"gml") || gmlmpc_core::gmm::baked::TASKS.is_empty())
     {
         let out = run(&args);
         let stderr = String::from_utf8_lossy(&out.stderr);

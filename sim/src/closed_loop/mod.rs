@@ -9,7 +9,8 @@
 //! use gmlmpc_sim::tasks::{Task, TaskKind, Timing};
 //!
 //! let task = Task::new(TaskKind::Carry, Environment::Payload { mass: 12.0 }, Timing::DEFAULT)?;
-//! let record = run(&task, ControllerKind::Oracle, &RunConfig::default(), None)?;
+//! let config = RunConfig::for_task(TaskKind::Carry);
+//! let record = run(&task, ControllerKind::Oracle, &config, None)?;
 //! println!("rmse {:.4} rad, last third {:.4} rad", record.summary.rmse,
 //!          record.summary.rmse_last_third);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
@@ -20,7 +21,6 @@ mod controller_kind;
 mod csv;
 mod error;
 mod mixtures;
-mod oracle;
 mod record;
 mod runner;
 #[cfg(test)]
@@ -29,6 +29,6 @@ mod tests;
 pub use config::{HORIZONS, RunConfig};
 pub use controller_kind::{ACMPC_GAINS, ControllerKind};
 pub use error::RunError;
-pub use mixtures::{GML_CONFIG, GML_WINDOW, MixtureBank};
+pub use mixtures::{GML_CONFIG, GML_WINDOW, MixtureBank, SINGLE_UPDATE, STATIC_OFFSET};
 pub use record::{EnvironmentParams, Estimates, RunRecord, Sample, SolverSample, Summary};
-pub use runner::run;
+pub use runner::{run, run_with_mixtures};

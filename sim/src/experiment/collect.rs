@@ -47,25 +47,42 @@ pub const A_COLUMNS: [&str; 7] = ["mass", "ixx", "iyy", "izz", "fs_x", "fs_y", "
 /// How the training runs are made.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CollectSettings {
-    /// The reference's timing of every run.
-    pub timing: Timing,
-    /// The closed loop's settings (its `noise` seed is replaced per run).
-    pub run: RunConfig,
+    /// The reference's timing of every run; `None`: each task's own ([`Timing::for_task`]).
+    pub timing: Option<Timing>,
+    /// The MPC's horizon; `None`: [`RunConfig::for_task`]'s.
+    pub horizon: Option<usize>,
+    /// The sensor noise (its seed is replaced per run).
+    pub noise: Option<SensorNoise>,
     /// Seed of the sensor noise; run `n` uses `seed · 2⁶⁴/φ + n` (Weyl sequence).
     pub seed: u64,
 }
 
 impl CollectSettings {
-    /// The experiments' timing and closed loop, with the sensor noise [`COLLECT_NOISE`].
+    /// The experiments' timing and closed loop of each task, with the sensor noise
+    /// [`COLLECT_NOISE`].
     pub fn new(seed: u64) -> Self {
         CollectSettings {
-            timing: Timing::DEFAULT,
-            run: RunConfig {
-                noise: Some(COLLECT_NOISE),
-                ..RunConfig::default()
-            },
+            timing: None,
+            horizon: None,
+            noise: Some(COLLECT_NOISE),
             seed,
         }
+    }
+
+    /// The timing and closed-loop settings of run `n` of `task`.
+    fn of_run(&self, task: TaskKind, n: u64) -> (Timing, RunConfig) {
+        let mut config = RunConfig::for_task(task);
+        if let Some(h) = self.horizon {
+            config.horizon = h;
+        }
+        config.noise = self.noise.map(|noise| SensorNoise {
+            seed: self
+                .seed
+                .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                .wrapping_add(n),
+            ..noise
+        });
+        (self.timing.unwrap_or(Timing::for_task(task)), config)
     }
 }
 
@@ -147,7 +164,8 @@ pub fn collect(
                 .variations
                 .first()
                 .ok_or(ExperimentError::Internal("a model without variations"))?;
-            let task = Task::new(spec.task, first.environment(spec.task), settings.timing)?;
+            let (timing, _) = settings.of_run(spec.task, 0);
+            let task = Task::new(spec.task, first.environment(spec.task), timing)?;
             let p = task.truth().params;
             Ok(ManifestEntry {
                 name: spec.name.clone(),
@@ -169,18 +187,8 @@ fn one_run(
     settings: &CollectSettings,
 ) -> Result<Vec<Vec<f64>>, ExperimentError> {
     let params = spec.variations[v];
-    let task = Task::new(spec.task, params.environment(spec.task), settings.timing)?;
-    let noise = settings.run.noise.map(|noise| SensorNoise {
-        seed: settings
-            .seed
-            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
-            .wrapping_add(n),
-        ..noise
-    });
-    let config = RunConfig {
-        noise,
-        ..settings.run
-    };
+    let (timing, config) = settings.of_run(spec.task, n);
+    let task = Task::new(spec.task, params.environment(spec.task), timing)?;
     let record = run(&task, ControllerKind::Standard, &config, None)?;
     if record.summary.diverged {
         return Err(ExperimentError::Diverged(format!(
@@ -248,15 +256,13 @@ mod tests {
             variations: vec![EnvParams::mass_mu(0.0, 0.0), EnvParams::mass_mu(3.0, 0.0)],
         }];
         let settings = CollectSettings {
-            timing: Timing {
+            timing: Some(Timing {
                 start: 0.05,
                 motion: 0.2,
                 hold: 0.05,
-            },
-            run: RunConfig {
-                noise: Some(COLLECT_NOISE),
-                ..RunConfig::fast()
-            },
+            }),
+            horizon: Some(10),
+            noise: Some(COLLECT_NOISE),
             seed: 7,
         };
         let hidden = ProgressBar::hidden();

@@ -71,22 +71,13 @@ pub fn runs(experiment: Experiment) -> Vec<RunSpec> {
 }
 
 /// The settings every run of an experiment shares.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ExperimentSettings {
-    /// The reference's timing.
-    pub timing: Timing,
-    /// The closed loop.
-    pub run: RunConfig,
-}
-
-impl Default for ExperimentSettings {
-    /// The experiments' timing and closed loop, exact measurements (the paper's simulation).
-    fn default() -> Self {
-        ExperimentSettings {
-            timing: Timing::DEFAULT,
-            run: RunConfig::default(),
-        }
-    }
+    /// The reference's timing; `None` (the default): each task's own ([`Timing::for_task`]).
+    pub timing: Option<Timing>,
+    /// The MPC's horizon; `None` (the default): [`RunConfig::for_task`]'s. Measurements are
+    /// exact (the paper's simulation).
+    pub horizon: Option<usize>,
 }
 
 /// A finished run: what was asked, the names of the task models its controller had, and the
@@ -160,11 +151,13 @@ pub fn execute(
 }
 
 fn execute_one(spec: &RunSpec, settings: &ExperimentSettings) -> Result<Outcome, ExperimentError> {
-    let task = Task::new(
-        spec.env.task,
-        spec.env.params.environment(spec.env.task),
-        settings.timing,
-    )?;
+    let kind = spec.env.task;
+    let timing = settings.timing.unwrap_or(Timing::for_task(kind));
+    let mut config = RunConfig::for_task(kind);
+    if let Some(h) = settings.horizon {
+        config.horizon = h;
+    }
+    let task = Task::new(kind, spec.env.params.environment(kind), timing)?;
     let names = bank(spec.experiment, spec.env.task);
     let (record, names) = if spec.controller.needs_mixtures() {
         let base = MixtureBank::baked_full_layout().ok_or_else(|| {
@@ -179,13 +172,10 @@ fn execute_one(spec: &RunSpec, settings: &ExperimentSettings) -> Result<Outcome,
             tasks: &models,
             ..base
         };
-        let record = run(&task, spec.controller, &settings.run, Some(&mixtures))?;
+        let record = run(&task, spec.controller, &config, Some(&mixtures))?;
         (record, names)
     } else {
-        (
-            run(&task, spec.controller, &settings.run, None)?,
-            Vec::new(),
-        )
+        (run(&task, spec.controller, &config, None)?, Vec::new())
     };
     Ok(Outcome {
         spec: *spec,

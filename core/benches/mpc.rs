@@ -8,7 +8,7 @@
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group};
 use gmlmpc_core::ocp::ActionModel;
 use gmlmpc_core::robots::MOBILE_IIWA14;
 use gmlmpc_core::solver::{
@@ -109,4 +109,18 @@ fn box_fddp(c: &mut Criterion) {
 }
 
 criterion_group!(benches, fddp, box_fddp);
-criterion_main!(benches);
+
+/// `criterion_main!` on a thread with room for the problems: a `Problem` of `H` nodes holds
+/// `H` multibody workspaces (19 kB each) and is built by value before it is boxed, which at
+/// T = 100 overflowed the main thread's 8 MiB.
+fn main() {
+    std::thread::Builder::new()
+        .stack_size(256 << 20)
+        .spawn(|| {
+            benches();
+            Criterion::default().configure_from_args().final_summary();
+        })
+        .expect("the benchmark thread")
+        .join()
+        .expect("the benchmarks");
+}

@@ -35,6 +35,24 @@ pub struct Weights<const NV: usize> {
     pub terminal_ee_placement: f64,
 }
 
+impl<const NV: usize> Default for Weights<NV> {
+    /// A starting point for a mobile manipulator tracking its end effector: state
+    /// regularisation 1 (activations 10 on `q`, 1 on `v`), control 10⁻³, end-effector placement
+    /// 100 (10 and 1000 terminal), every placement axis alike.
+    fn default() -> Self {
+        Weights {
+            state: 1.0,
+            state_q: SVector::repeat(10.0),
+            state_v: SVector::repeat(1.0),
+            control: 1e-3,
+            ee_placement: 100.0,
+            ee_activation: Vector6::repeat(1.0),
+            terminal_state: 10.0,
+            terminal_ee_placement: 1000.0,
+        }
+    }
+}
+
 impl<const NV: usize> Weights<NV> {
     fn is_valid(&self) -> bool {
         let ok = |w: &f64| w.is_finite() && *w >= 0.0;

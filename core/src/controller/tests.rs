@@ -32,16 +32,7 @@ fn ee() -> usize {
 
 fn config() -> Config<NV, EX> {
     Config {
-        weights: Weights {
-            state: 1.0,
-            state_q: SVector::repeat(10.0),
-            state_v: SVector::repeat(1.0),
-            control: 1e-3,
-            ee_placement: 100.0,
-            ee_activation: Vector6::repeat(1.0),
-            terminal_state: 10.0,
-            terminal_ee_placement: 1000.0,
-        },
+        weights: Weights::default(),
         gains: PdGains::new(Vector6::repeat(100.0), Vector6::repeat(20.0)).unwrap(),
         torque_limits: Config::<NV, EX>::effort_limits(&MOBILE_IIWA14),
         node_dt: 0.02,

@@ -5,31 +5,21 @@
 //!
 //! `cargo bench -p gmlmpc-core --bench mpc`
 
-use std::path::Path;
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group};
 use gmlmpc_core::ocp::ActionModel;
-use gmlmpc_core::robots::MOBILE_IIWA14;
 use gmlmpc_core::solver::{
     BoxFddpVariant, FddpVariant, IterationInfo, PhaseTimes, Solver, Trajectory, Variant,
 };
-use gmlmpc_sim::ocp::{InstantClock, ProblemFile, ReachingProblem};
+use gmlmpc_sim::ocp::{InstantClock, ReachingProblem, reference_problem};
 
 const NX: usize = 20;
 const NU: usize = 10;
 
 /// The reference problem, read by `gmlmpc-sim`'s problem-file loader.
 fn problem<const H: usize>() -> Box<ReachingProblem<'static, H>> {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../tests/fixtures/ocp/mobile_iiwa14_ocp.json"
-    );
-    let file = ProblemFile::load(Path::new(path)).expect("the reference problem file");
-    let model = &MOBILE_IIWA14;
-    let frame = model.frame_index(&file.ee_frame).expect("the ee frame");
-    file.problem(model, frame, file.task.bounds)
-        .expect("a valid problem")
+    reference_problem::<H>().expect("the reference problem")
 }
 
 fn bench_horizon<V: Variant, const H: usize>(c: &mut Criterion, solver_name: &str) {

@@ -7,6 +7,6 @@ pub mod solve;
 
 pub use problem_file::{
     InstantClock, MovingTarget, ProblemFile, ProblemFileError, ReachingProblem, ReachingRunning,
-    ReachingTerminal,
+    ReachingTerminal, reference_problem,
 };
 pub use solve::{HORIZONS, MpcReport, MpcRun, Options, Report, RunError, SolverKind, run};

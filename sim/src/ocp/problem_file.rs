@@ -133,6 +133,17 @@ impl Clock for InstantClock {
     }
 }
 
+/// The project's reference problem (`tests/fixtures/ocp/mobile_iiwa14_ocp.json`) at horizon
+/// `H` on the built-in mobile iiwa14, as the MPC bench and the profiling example solve it.
+pub fn reference_problem<const H: usize>() -> Result<Box<ReachingProblem<'static, H>>, String> {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../tests/fixtures/ocp/mobile_iiwa14_ocp.json"
+    );
+    let file = ProblemFile::load(Path::new(path)).map_err(|e| e.to_string())?;
+    file.problem_on(&gmlmpc_core::robots::MOBILE_IIWA14)
+}
+
 impl ProblemFile {
     /// Reads and checks a problem file.
     pub fn load(path: &Path) -> Result<Self, ProblemFileError> {
@@ -178,6 +189,20 @@ impl ProblemFile {
             task.terminal(model, frame_id),
         );
         Ok(Box::new(Problem::new(self.x0, [running; H], terminal)?))
+    }
+
+    /// The problem at horizon `H` on `model` as the file states it: its `ee_frame` and its
+    /// default control bounds. `Err` names what is wrong: no such frame on `model`, or an
+    /// invalid problem.
+    pub fn problem_on<'m, const H: usize>(
+        &self,
+        model: &'m Model<NV>,
+    ) -> Result<Box<ReachingProblem<'m, H>>, String> {
+        let frame_id = model
+            .frame_index(&self.ee_frame)
+            .ok_or_else(|| format!("ee_frame: the model has no frame {:?}", self.ee_frame))?;
+        self.problem(model, frame_id, self.task.bounds)
+            .map_err(|e| format!("the problem is invalid: {e:?}"))
     }
 
     /// The bounds of a variant (`None`: the default `control_bounds`).

@@ -28,3 +28,4 @@ pub mod ocp;
 pub mod robots;
 pub mod solver;
 pub mod spatial;
+mod zero;

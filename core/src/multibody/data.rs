@@ -6,9 +6,10 @@
 //! propagation a plain sum and every composite inertia an entry-wise sum. Each algorithm's
 //! documentation lists the fields it fills.
 
-use nalgebra::{ArrayStorage, Matrix3, Matrix6, SMatrix, SVector, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, SMatrix, SVector, Vector3, Vector6};
 
 use crate::spatial::{Force, InertiaAtOrigin, Motion, Se3};
+use crate::zero::{matrix, vector};
 
 /// The derivative of the body momentum force `Y a + v ×* (Y v)` with respect to a velocity
 /// perturbation `δv` that is not a rigid motion of the body (the inertia-variation term of
@@ -167,14 +168,6 @@ impl<const NV: usize> Default for Data<NV> {
     fn default() -> Self {
         Self::new()
     }
-}
-
-const fn matrix<const R: usize, const C: usize>() -> SMatrix<f64, R, C> {
-    SMatrix::from_array_storage(ArrayStorage([[0.0; R]; C]))
-}
-
-const fn vector<const R: usize>() -> SVector<f64, R> {
-    matrix::<R, 1>()
 }
 
 #[cfg(test)]

@@ -5,6 +5,8 @@
 
 use nalgebra::{SMatrix, SVector};
 
+use crate::zero::{matrix, vector};
+
 /// Why an action model could not be evaluated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ModelError {
@@ -81,16 +83,16 @@ pub struct ActionDerivatives<const NX: usize, const NU: usize> {
 }
 
 impl<const NX: usize, const NU: usize> ActionDerivatives<NX, NU> {
-    /// All derivatives zero.
-    pub fn zeros() -> Self {
+    /// All derivatives zero (`const`).
+    pub const fn zeros() -> Self {
         ActionDerivatives {
-            fx: SMatrix::zeros(),
-            fu: SMatrix::zeros(),
-            lx: SVector::zeros(),
-            lu: SVector::zeros(),
-            lxx: SMatrix::zeros(),
-            lxu: SMatrix::zeros(),
-            luu: SMatrix::zeros(),
+            fx: matrix(),
+            fu: matrix(),
+            lx: vector(),
+            lu: vector(),
+            lxx: matrix(),
+            lxu: matrix(),
+            luu: matrix(),
         }
     }
 }
@@ -105,11 +107,11 @@ pub struct TerminalDerivatives<const NX: usize> {
 }
 
 impl<const NX: usize> TerminalDerivatives<NX> {
-    /// All derivatives zero.
-    pub fn zeros() -> Self {
+    /// All derivatives zero (`const`).
+    pub const fn zeros() -> Self {
         TerminalDerivatives {
-            lx: SVector::zeros(),
-            lxx: SMatrix::zeros(),
+            lx: vector(),
+            lxx: matrix(),
         }
     }
 }

@@ -5,6 +5,7 @@
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 use super::action::ActionDerivatives;
+use crate::zero::matrix;
 
 /// End-effector kinematics at the node's configuration, computed once per node and shared by
 /// every term.
@@ -19,12 +20,12 @@ pub struct FrameKinematics<const NV: usize> {
 }
 
 impl<const NV: usize> FrameKinematics<NV> {
-    /// Identity placement, zero Jacobian.
-    pub fn zeros() -> Self {
+    /// Identity placement, zero Jacobian; `const`, so a workspace can be a `static`.
+    pub const fn zeros() -> Self {
         FrameKinematics {
-            translation: Vector3::zeros(),
-            rotation: Matrix3::identity(),
-            jacobian: SMatrix::zeros(),
+            translation: Vector3::new(0.0, 0.0, 0.0),
+            rotation: Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+            jacobian: matrix(),
         }
     }
 }

@@ -43,6 +43,22 @@ pub struct FreeFwdData<const NV: usize> {
     pub frame: FrameKinematics<NV>,
 }
 
+impl<const NV: usize> FreeFwdData<NV> {
+    /// A zeroed scratch; `const`, so a problem's scratch can be a `static`.
+    pub const fn new() -> Self {
+        FreeFwdData {
+            multibody: Data::new(),
+            frame: FrameKinematics::zeros(),
+        }
+    }
+}
+
+impl<const NV: usize> Default for FreeFwdData<NV> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 impl From<Error> for ModelError {
     fn from(e: Error) -> Self {
         match e {
@@ -183,10 +199,7 @@ where
 
     fn create_data(&self) -> Self::Data {
         const { assert!(NX == 2 * NV && NU == NV, "x = (q, v) and u = τ") };
-        FreeFwdData {
-            multibody: Data::new(),
-            frame: FrameKinematics::zeros(),
-        }
+        FreeFwdData::new()
     }
 
     fn calc(
@@ -321,10 +334,7 @@ where
 
     fn create_data(&self) -> Self::Data {
         const { assert!(NX == 2 * NV, "x = (q, v)") };
-        FreeFwdData {
-            multibody: Data::new(),
-            frame: FrameKinematics::zeros(),
-        }
+        FreeFwdData::new()
     }
 
     fn calc(&self, data: &mut Self::Data, x: &SVector<f64, NX>) -> Result<f64, ModelError> {

@@ -58,18 +58,32 @@ where
 
     /// A problem from its initial state and nodes; checks `x0` and the control bounds.
     pub fn new(x0: SVector<f64, NX>, running: [M; H], terminal: T) -> Result<Self, ProblemError> {
-        let () = Self::NONEMPTY;
         let running_data = core::array::from_fn(|t| running[t].create_data());
         let terminal_data = terminal.create_data();
-        let problem = Problem {
+        let problem = Self::from_parts(x0, running, terminal, running_data, terminal_data);
+        problem.validate()?;
+        Ok(problem)
+    }
+
+    /// A problem from its initial state, nodes and the nodes' scratch (as
+    /// [`create_data`](ActionModel::create_data) makes it), unchecked: `const`, so that a
+    /// problem can be built at compile time (a `static` on a microcontroller). Every solve
+    /// [`validate`](Self::validate)s the problem first.
+    pub const fn from_parts(
+        x0: SVector<f64, NX>,
+        running: [M; H],
+        terminal: T,
+        running_data: [M::Data; H],
+        terminal_data: T::Data,
+    ) -> Self {
+        let () = Self::NONEMPTY;
+        Problem {
             x0,
             running,
             terminal,
             running_data,
             terminal_data,
-        };
-        problem.validate()?;
-        Ok(problem)
+        }
     }
 
     /// Checks that `x0` is finite and that every node's control bounds are ordered.

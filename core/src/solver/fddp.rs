@@ -12,6 +12,7 @@ use super::{
     Trajectory,
 };
 use crate::ocp::{ActionDerivatives, ActionModel, Problem, TerminalDerivatives, TerminalModel};
+use crate::zero::{matrix, vector};
 
 /// What distinguishes FDDP from BoxFDDP.
 pub trait Variant {
@@ -88,27 +89,28 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
         Self::with_settings(V::default_settings())
     }
 
-    /// A solver with the given settings and a zero trajectory.
-    pub fn with_settings(settings: Settings) -> Self {
-        let zero = Trajectory::constant(SVector::zeros(), SVector::zeros());
+    /// A solver with the given settings and a zero trajectory; `const`, so the solver (and a
+    /// controller holding it) can be a `static`.
+    pub const fn with_settings(settings: Settings) -> Self {
+        let zero = Trajectory::constant(vector(), vector());
         Solver {
             settings,
             traj: zero,
             trial: zero,
-            xnext: [SVector::zeros(); H],
-            xnext_try: [SVector::zeros(); H],
+            xnext: [vector(); H],
+            xnext_try: [vector(); H],
             deriv: [ActionDerivatives::zeros(); H],
             deriv_terminal: TerminalDerivatives::zeros(),
-            fs: [SVector::zeros(); H],
-            f_terminal: SVector::zeros(),
-            vx: [SVector::zeros(); H],
-            vxx: [SMatrix::zeros(); H],
-            vx_terminal: SVector::zeros(),
-            vxx_terminal: SMatrix::zeros(),
-            qu: [SVector::zeros(); H],
-            quuk: [SVector::zeros(); H],
-            k: [SVector::zeros(); H],
-            gain: [SMatrix::zeros(); H],
+            fs: [vector(); H],
+            f_terminal: vector(),
+            vx: [vector(); H],
+            vxx: [matrix(); H],
+            vx_terminal: vector(),
+            vxx_terminal: matrix(),
+            qu: [vector(); H],
+            quuk: [vector(); H],
+            k: [vector(); H],
+            gain: [matrix(); H],
             cost: 0.0,
             preg: settings.reg_min,
             is_feasible: false,

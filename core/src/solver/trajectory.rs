@@ -14,8 +14,9 @@ pub struct Trajectory<const NX: usize, const NU: usize, const H: usize> {
 }
 
 impl<const NX: usize, const NU: usize, const H: usize> Trajectory<NX, NU, H> {
-    /// Every state `x`, every control `u` (e.g. the robot at rest under gravity compensation).
-    pub fn constant(x: SVector<f64, NX>, u: SVector<f64, NU>) -> Self {
+    /// Every state `x`, every control `u` (e.g. the robot at rest under gravity compensation);
+    /// `const`.
+    pub const fn constant(x: SVector<f64, NX>, u: SVector<f64, NU>) -> Self {
         Trajectory {
             xs: [x; H],
             x_terminal: x,

@@ -58,7 +58,7 @@ fn bench_estimator<E: Estimator<EX>>(c: &mut Criterion, name: &str, estimator: E
         us(percentile(&errors, 0.5)),
         us(percentile(&estimator, 0.5)),
         us(percentile(&solver, 0.5)),
-        ctrl.estimator().estimate().status.task,
+        ctrl.estimator().and_then(|e| e.estimate().status.task),
     );
 }
 

@@ -11,6 +11,7 @@ use super::task_errors::ErrorColumns;
 use crate::contact::PdGains;
 use crate::multibody::Model;
 use crate::ocp::{ControlBounds, ProblemError};
+use crate::zero::vector;
 
 /// Weights of the tracking costs (each `weight · ½ Σ_j w_j r_j²`; running terms are scaled by
 /// the node's `dt`).
@@ -99,6 +100,38 @@ pub struct Config<const NV: usize, const EX: usize> {
 }
 
 impl<const NV: usize, const EX: usize> Config<NV, EX> {
+    /// What a blank controller holds until it is configured: every number zero (so its safe
+    /// command, clamped to zero torque limits, is zero torque); not a valid configuration.
+    pub(crate) const BLANK: Self = Config {
+        weights: Weights {
+            state: 0.0,
+            state_q: vector(),
+            state_v: vector(),
+            control: 0.0,
+            ee_placement: 0.0,
+            ee_activation: vector(),
+            terminal_state: 0.0,
+            terminal_ee_placement: 0.0,
+        },
+        gains: PdGains {
+            kp: vector(),
+            kd: vector(),
+        },
+        torque_limits: ControlBounds {
+            lower: vector(),
+            upper: vector(),
+        },
+        node_dt: 0.0,
+        period: 0.0,
+        max_iterations: 0,
+        cold_iterations: 0,
+        jump: JumpLimits {
+            position: 0.0,
+            velocity: 0.0,
+        },
+        columns: ErrorColumns::PLACEHOLDER,
+    };
+
     /// The torque limits `±effort` of the model's joints.
     pub fn effort_limits(model: &Model<NV>) -> ControlBounds<NV> {
         let effort = SVector::<f64, NV>::from_fn(|i, _| model.joints[i].limits.effort);

@@ -26,6 +26,9 @@ pub enum Fault {
     Solver(SolverError),
     /// The solved torque is not finite.
     NonFiniteCommand,
+    /// The controller is blank: [`Controller::configure`](super::Controller::configure) has not
+    /// succeeded yet.
+    Unconfigured,
 }
 
 impl fmt::Display for Fault {
@@ -38,12 +41,13 @@ impl fmt::Display for Fault {
             Fault::Estimator(e) => write!(f, "estimator: {e}"),
             Fault::Solver(e) => write!(f, "solver: {e}"),
             Fault::NonFiniteCommand => f.write_str("non-finite solved torque"),
+            Fault::Unconfigured => f.write_str("controller not configured"),
         }
     }
 }
 
 /// Counters since the controller was built.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Counters {
     /// Ticks run.
     pub ticks: u64,
@@ -59,6 +63,25 @@ pub struct Counters {
     pub rejected_estimates: u32,
     /// Ticks whose solved torque had to be clamped to the limits.
     pub torque_clamps: u64,
+}
+
+impl Default for Counters {
+    fn default() -> Self {
+        Self::ZERO
+    }
+}
+
+impl Counters {
+    /// Every counter zero.
+    pub const ZERO: Counters = Counters {
+        ticks: 0,
+        faults: 0,
+        rejected_measurements: 0,
+        estimator_failures: 0,
+        solver_failures: 0,
+        rejected_estimates: 0,
+        torque_clamps: 0,
+    };
 }
 
 /// Time spent in each part of a tick, in nanoseconds of the supplied clock (zero without one).

@@ -71,6 +71,10 @@ impl ErrorColumns<E_X_LEN> {
 }
 
 impl<const EX: usize> ErrorColumns<EX> {
+    /// Column 0 `EX` times: what a blank controller holds until it is configured, never used
+    /// to select (and no valid choice for `EX > 1`).
+    pub(crate) const PLACEHOLDER: Self = ErrorColumns([0; EX]);
+
     /// The columns `indices` of the full layout (each below [`E_X_LEN`], none twice).
     ///
     /// ```

@@ -203,6 +203,53 @@ fn bad_configurations_are_refused() {
     assert_eq!(c.map(|_| ()).err(), Some(ConfigError::UnknownFrame));
 }
 
+/// A blank controller (`const`: a `static` on a microcontroller) gives zero torque and
+/// [`Fault::Unconfigured`] until it is configured in place; configured, it ticks bit for bit as
+/// one built by `new`; a refused configuration leaves it unconfigured.
+#[test]
+fn a_blank_controller_is_configured_in_place() {
+    let payload = || {
+        let p = Params {
+            mass: 3.0,
+            static_force: [0.0, 0.0, 30.0],
+            ..Params::ZERO
+        };
+        Fixed::new(p, Vector3::zeros(), &Bounds::DEFAULT).unwrap()
+    };
+    let reference = hold(&q_home());
+    let mut blank: Box<Ctrl<Fixed>> = Box::new(Controller::blank(&MOBILE_IIWA14));
+    let out = blank.step(&at_rest(q_home(), 0.0), &reference);
+    assert_eq!(out.status.fault, Some(Fault::Unconfigured));
+    assert_eq!(out.tau, SVector::<f64, NV>::zeros());
+    let mut bad = config();
+    bad.period = 0.0;
+    assert_eq!(
+        blank.configure(ee(), bad, payload()),
+        Err(ConfigError::TimeStep)
+    );
+    assert!(blank.estimator().is_none());
+    blank.configure(ee(), config(), payload()).unwrap();
+    let mut built = controller(config(), payload());
+    let mut q = q_home();
+    for k in 0..3 {
+        let m = at_rest(q, k as f64 / 150.0);
+        let (a, b) = (blank.step(&m, &reference), built.step(&m, &reference));
+        assert_eq!(a.status.fault, None);
+        assert_eq!(a.tau, b.tau);
+        assert_eq!(blank.solver().trajectory(), built.solver().trajectory());
+        q = blank.solver().trajectory().xs[1]
+            .fixed_rows::<NV>(0)
+            .into_owned();
+    }
+    assert_eq!((blank.counters().ticks, blank.counters().faults), (4, 1));
+    assert_eq!(
+        blank.configure(999, config(), payload()),
+        Err(ConfigError::UnknownFrame)
+    );
+    let out = blank.step(&at_rest(q, 0.1), &reference);
+    assert_eq!(out.status.fault, Some(Fault::Unconfigured));
+}
+
 /// With the true payload handed to the controller, the plan at rest on the reference holds the
 /// robot and the payload: `τ₀ = g(q) + J_linᵀ (0, 0, m g)`, computed here independently of the
 /// contact model. A wrench of the wrong sign would need the opposite correction.

@@ -1,6 +1,6 @@
 //! [`Controller`]: one control tick, measurement and reference in, torque out.
 
-use nalgebra::SVector;
+use nalgebra::{ArrayStorage, SVector};
 
 use super::config::{Config, ConfigError};
 use super::measurement::Measurement;
@@ -8,17 +8,19 @@ use super::reference::{NodeReference, Reference};
 use super::safe::safe_command;
 use super::status::{Counters, Fault, Status, TickTimes};
 use super::task_errors::TaskErrors;
-use crate::adapt::{EeMotion, Estimator, Observation};
+use crate::adapt::{EeMotion, Estimator, Observation, Standard};
 use crate::algorithms::{forward_kinematics_acc, generalized_gravity, rnea_fext};
 use crate::contact::{
     EeContact, Error as ContactError, FrameMotion, SmdEnvironment, TrackingErrors,
 };
 use crate::multibody::{Data, Model};
 use crate::ocp::{
-    ControlRegularisation, FramePlacement, FreeFwdEuler, Integrator, NodeContact, Problem,
-    StateRegularisation, TerminalCosts,
+    ControlRegularisation, FramePlacement, FreeFwdData, FreeFwdEuler, Integrator, NodeContact,
+    Problem, StateRegularisation, TerminalCosts,
 };
 use crate::solver::{BoxFddp, Clock, NoClock, Settings, Trajectory};
+use crate::spatial::Se3;
+use crate::zero::vector;
 
 /// Running costs of the tracking problem: state regularisation toward `x_d`, control
 /// regularisation toward the holding torque, end-effector placement toward its reference.
@@ -67,13 +69,14 @@ pub struct Command<const NV: usize> {
 /// [`Fault`], and the next tick starts cold.
 ///
 /// Every array is inside (about 1.9 MB at `NV = 10`, `H = 50`; 19 kB of multibody data and
-/// 17 kB of solver workspace per node), so keep it in a `Box` on a host and in a `static` on a
-/// microcontroller.
+/// 17 kB of solver workspace per node), so keep it in a `Box` on a host ([`new`](Self::new))
+/// and in a `static` on a microcontroller: [`blank`](Self::blank) is `const`, and
+/// [`configure`](Self::configure) fills it in place (`new` is the two together).
 pub struct Controller<'m, E, const NV: usize, const NX: usize, const EX: usize, const H: usize> {
     model: &'m Model<NV>,
     frame_id: usize,
     config: Config<NV, EX>,
-    estimator: E,
+    estimator: Option<E>,
     problem: TrackingProblem<'m, NV, NX, H>,
     solver: BoxFddp<NX, NV, H>,
     data: Data<NV>,
@@ -87,49 +90,129 @@ impl<'m, E, const NV: usize, const NX: usize, const EX: usize, const H: usize>
 where
     E: Estimator<EX>,
 {
-    /// A controller for the end-effector frame `frame_id` of `model`.
+    /// A blank controller on `model`: every workspace zeroed, no configuration and no
+    /// estimator, so every [`step`](Self::step) gives zero torque and [`Fault::Unconfigured`]
+    /// until [`configure`](Self::configure) succeeds. `const`, so a microcontroller can hold
+    /// the controller in a `static` (initialised at compile time, configured in place):
+    ///
+    /// ```
+    /// use gmlmpc_core::adapt::Standard;
+    /// use gmlmpc_core::controller::Controller;
+    /// use gmlmpc_core::robots::MOBILE_PANDA;
+    ///
+    /// static BLANK: Controller<'static, Standard, 10, 20, 6, 2> = Controller::blank(&MOBILE_PANDA);
+    /// assert!(BLANK.estimator().is_none());
+    /// ```
+    pub const fn blank(model: &'m Model<NV>) -> Self {
+        const { assert!(NX == 2 * NV, "x = (q, v)") };
+        let config = Config::BLANK;
+        let (running, terminal) = Self::nodes(model, 0, &config);
+        Controller {
+            model,
+            frame_id: 0,
+            config,
+            estimator: None,
+            problem: Problem::from_parts(
+                vector(),
+                [running; H],
+                terminal,
+                [const { FreeFwdData::new() }; H],
+                FreeFwdData::new(),
+            ),
+            solver: BoxFddp::with_settings(Settings::box_fddp()),
+            data: Data::new(),
+            previous: None,
+            warm: false,
+            counters: Counters::ZERO,
+        }
+    }
+
+    /// Configures the controller in place for the end-effector frame `frame_id` of its model,
+    /// with `config` and `estimator`: checks them, writes the nodes of the problem and starts
+    /// over as [`reset`](Self::reset) does (the next tick starts cold; the counters keep
+    /// counting). On an error the controller is left unconfigured.
+    pub fn configure(
+        &mut self,
+        frame_id: usize,
+        config: Config<NV, EX>,
+        estimator: E,
+    ) -> Result<(), ConfigError> {
+        self.estimator = None;
+        config.validate()?;
+        self.model
+            .frames
+            .get(frame_id)
+            .ok_or(ConfigError::UnknownFrame)?;
+        if !self.solver.settings.is_valid() {
+            return Err(ConfigError::SolverSettings);
+        }
+        let (running, terminal) = Self::nodes(self.model, frame_id, &config);
+        for node in self.problem.running_mut() {
+            *node = running;
+        }
+        *self.problem.terminal_mut() = terminal;
+        self.problem
+            .set_x0(vector())
+            .map_err(ConfigError::Problem)?;
+        self.problem.validate().map_err(ConfigError::Problem)?;
+        self.frame_id = frame_id;
+        self.config = config;
+        self.estimator = Some(estimator);
+        self.previous = None;
+        self.warm = false;
+        Ok(())
+    }
+
+    /// A controller for the end-effector frame `frame_id` of `model`: a
+    /// [`blank`](Self::blank) one, [`configure`](Self::configure)d.
     pub fn new(
         model: &'m Model<NV>,
         frame_id: usize,
         config: Config<NV, EX>,
         estimator: E,
     ) -> Result<Self, ConfigError> {
-        const { assert!(NX == 2 * NV, "x = (q, v)") };
-        config.validate()?;
-        model
-            .frames
-            .get(frame_id)
-            .ok_or(ConfigError::UnknownFrame)?;
+        let mut controller = Self::blank(model);
+        controller.configure(frame_id, config, estimator)?;
+        Ok(controller)
+    }
+
+    /// The running and terminal nodes of the problem for `config` on frame `frame_id`; every
+    /// reference zero (each tick sets them).
+    const fn nodes(
+        model: &'m Model<NV>,
+        frame_id: usize,
+        config: &Config<NV, EX>,
+    ) -> (RunningNode<'m, NV, NX>, TerminalNode<'m, NV, NX>) {
         let w = &config.weights;
-        let activation = SVector::<f64, NX>::from_fn(|i, _| {
-            if i < NV {
-                w.state_q[i]
-            } else {
-                w.state_v[i - NV]
-            }
-        });
-        let state = |weight| StateRegularisation {
-            weight,
-            reference: SVector::zeros(),
-            activation,
-        };
-        let placement = |weight| FramePlacement {
-            weight,
-            reference: crate::spatial::Se3::IDENTITY,
-            activation: w.ee_activation,
-        };
+        // The activation on x = (q, v).
+        let mut activation = [0.0; NX];
+        let mut i = 0;
+        while i < NV {
+            activation[i] = w.state_q.data.0[0][i];
+            activation[NV + i] = w.state_v.data.0[0][i];
+            i += 1;
+        }
+        let activation = SVector::from_array_storage(ArrayStorage([activation]));
         let running = FreeFwdEuler {
             model,
             frame_id,
             dt: config.node_dt,
             integrator: Integrator::SemiImplicitEuler,
             costs: (
-                state(w.state),
+                StateRegularisation {
+                    weight: w.state,
+                    reference: vector(),
+                    activation,
+                },
                 ControlRegularisation {
                     weight: w.control,
-                    reference: SVector::zeros(),
+                    reference: vector(),
                 },
-                placement(w.ee_placement),
+                FramePlacement {
+                    weight: w.ee_placement,
+                    reference: Se3::IDENTITY,
+                    activation: w.ee_activation,
+                },
             ),
             bounds: Some(config.torque_limits),
             contact: None,
@@ -137,26 +220,20 @@ where
         let terminal = TerminalCosts {
             model,
             frame_id,
-            costs: (state(w.terminal_state), placement(w.terminal_ee_placement)),
+            costs: (
+                StateRegularisation {
+                    weight: w.terminal_state,
+                    reference: vector(),
+                    activation,
+                },
+                FramePlacement {
+                    weight: w.terminal_ee_placement,
+                    reference: Se3::IDENTITY,
+                    activation: w.ee_activation,
+                },
+            ),
         };
-        let problem =
-            Problem::new(SVector::zeros(), [running; H], terminal).map_err(ConfigError::Problem)?;
-        let solver = BoxFddp::with_settings(Settings::box_fddp());
-        if !solver.settings.is_valid() {
-            return Err(ConfigError::SolverSettings);
-        }
-        Ok(Controller {
-            model,
-            frame_id,
-            config,
-            estimator,
-            problem,
-            solver,
-            data: Data::new(),
-            previous: None,
-            warm: false,
-            counters: Counters::default(),
-        })
+        (running, terminal)
     }
 
     /// One tick (no timings); see [`step_with_clock`](Self::step_with_clock).
@@ -202,7 +279,7 @@ where
                     Fault::Solver(_) | Fault::NonFiniteCommand => {
                         self.counters.solver_failures += 1
                     }
-                    Fault::NonFiniteReference | Fault::TaskErrors(_) => {}
+                    Fault::NonFiniteReference | Fault::TaskErrors(_) | Fault::Unconfigured => {}
                 }
                 // After a jump the new reading is suspect: hold the last believed one.
                 let q = match fault {
@@ -210,7 +287,11 @@ where
                     _ => Some(&measurement.q),
                 };
                 let tau = safe_command(self.model, &mut self.data, q, &self.config.torque_limits);
-                (tau, Some(fault), self.estimator.estimate())
+                let estimate = self
+                    .estimator
+                    .as_ref()
+                    .map_or(Standard::ESTIMATE, |e| e.estimate());
+                (tau, Some(fault), estimate)
             }
         };
         if measurement.is_finite() {
@@ -242,6 +323,9 @@ where
         stats: &mut Option<crate::solver::Stats>,
     ) -> Result<(SVector<f64, NV>, crate::adapt::Estimate), Fault> {
         let t0 = clock.now_ns();
+        if self.estimator.is_none() {
+            return Err(Fault::Unconfigured);
+        }
         if !m.is_finite() {
             return Err(Fault::NonFiniteMeasurement);
         }
@@ -271,8 +355,10 @@ where
         };
         let t1 = clock.now_ns();
         time.errors_ns = t1.saturating_sub(t0);
-        let estimate = self
-            .estimator
+        let Some(estimator) = self.estimator.as_mut() else {
+            return Err(Fault::Unconfigured);
+        };
+        let estimate = estimator
             .update(&observation, self.config.period)
             .map_err(Fault::Estimator)?;
         let t2 = clock.now_ns();
@@ -378,17 +464,19 @@ where
     pub fn reset(&mut self) {
         self.previous = None;
         self.warm = false;
-        self.estimator.reset();
+        if let Some(estimator) = self.estimator.as_mut() {
+            estimator.reset();
+        }
     }
 
-    /// The configuration.
+    /// The configuration (all zeros while the controller is blank).
     pub fn config(&self) -> &Config<NV, EX> {
         &self.config
     }
 
-    /// The estimator.
-    pub fn estimator(&self) -> &E {
-        &self.estimator
+    /// The estimator; `None` while the controller is blank.
+    pub fn estimator(&self) -> Option<&E> {
+        self.estimator.as_ref()
     }
 
     /// The solver: the planned trajectory and the feedback gains of the last solve.

@@ -1,9 +1,9 @@
 //! # gmlmpc-firmware
 //!
-//! A firmware-style example, not a product: one full [`Controller::step`] of standard MPC on
-//! [`MOBILE_PANDA`] (task errors, estimator update, the contact-free model, a BoxFDDP solve
-//! over a horizon of [`H`] nodes, torque out), with the controller and its workspace in a
-//! `static`, linked as a `#![no_std]`, `#![no_main]` image for `thumbv7em-none-eabihf`
+//! A firmware-style example, not a product: one full [`Controller::step`] of gmL-MPC on
+//! [`MOBILE_PANDA`] with the baked mixtures (task errors, the gmL-MPC estimator scoring every
+//! task of the bank, the contact model of its estimate, a BoxFDDP solve over a horizon of [`H`]
+//! nodes, torque out), linked as a `#![no_std]`, `#![no_main]` image for `thumbv7em-none-eabihf`
 //! (Cortex-M4F/M7F):
 //!
 //! ```text
@@ -11,52 +11,123 @@
 //! size target/thumbv7em-none-eabihf/release/gmlmpc-firmware
 //! ```
 //!
-//! No mixtures are baked into the default build, so the estimator is [`Standard`]; with baked
-//! models the same code takes `GmlMpc` over `gmm::baked::TASKS`.
+//! **In place.** The controller and its workspace are a `static`, initialised at compile time
+//! by the `const` [`Controller::blank`] and configured in place by [`Controller::configure`]
+//! (the path [`Controller::new`] takes too), so nothing of the controller's size is ever on the
+//! stack.
 //!
-//! Footprint of the release image (`size`, rustc 1.95, fat LTO): 369 kB of `.text` and 5 kB of
-//! `.rodata` (flash), 447 kB of `.bss` for the static (19 kB of multibody data and 17 kB of
-//! solver workspace per node), no `.data`. A tick needs about 70 kB of stack (the backward
-//! pass's frame alone is 40 kB). Construction does not yet happen in place: `_start` reserves
-//! 764 kB of stack for the temporaries of `Controller::new` before they are moved into the
-//! static, which a real board could not give; a `const`-constructible workspace is the way
-//! out. The image has a bare `_start` and no
-//! vector table or stack set-up, so it is meant to be linked, not flashed; if anything in
-//! `gmlmpc-core` pulled in `std` or `alloc`, or left a symbol unresolved, the build fails. On
-//! the host the same code is an ordinary program that prints its result, so `cargo test
-//! --workspace` and clippy cover it too.
+//! **The models.** The estimator scores [`BANK`], the bank `gmlmpc-core` baked from
+//! `models/gmm/` (`gmm::baked::TASKS`: carry, five push and sixteen door task models over all
+//! 18 e_x columns). Those mixtures were trained on closed-loop data of the mobile **iiwa14**
+//! (`sim`'s robot), not of the Panda: the e_x columns (end-effector pose and twist errors, base
+//! errors) mean the same on both robots, so the estimator runs, but its likelihoods and
+//! predictions are the iiwa14's. Switching to a bank trained on the Panda is the one line
+//! that defines [`BANK`] (and [`EX`], [`DA`] if its sizes differ).
+//!
+//! **Footprint** of the release image (`llvm-size -A`, rustc 1.95, fat LTO, `opt-level = 3`):
+//!
+//! | section | bytes | holds | in |
+//! |---|---:|---|---|
+//! | `.text` | 415 814 | the code | flash |
+//! | `.rodata` | 897 936 | mostly the baked bank: 22 task models' GMM_A and GMM_B over 18 dimensions | flash |
+//! | `.data` | 454 648 | the `static` (controller, estimator, workspaces: 19 kB of multibody data and 17 kB of solver workspace per node) | RAM, its initial image in flash |
+//! | `.bss` | 0 | | |
+//!
+//! So 1.77 MB of flash and 455 kB of RAM besides the stack. The static is in `.data`, not
+//! `.bss`, because the blank controller is not all zero bytes (it holds the model's address
+//! in every node, identity rotations, the solver settings): the start-up code a board's runtime
+//! provides copies its image from flash. (Built at run time by value into an uninitialised
+//! static, as before, it was `.bss`, but `_start` then needed 764 kB of stack.)
+//!
+//! **Stack.** Configuring and one tick need about 68 kB on `thumbv7em-none-eabihf`: the
+//! deepest chain of direct calls from `_start` in the release image is `_start` (16.9 kB: the
+//! estimator, configuration, measurement and command it holds), `Solver::solve_with`
+//! (10.6 kB), `backward_pass` (40.1 kB), then the box QP and a matrix product (68 144 bytes in
+//! all; frame sizes from the prologues of `llvm-objdump -d`, calls from its `bl`s, no recursion).
+//! The estimator's branch, whose calls into the mixtures are indirect, reaches about 20 kB. On
+//! the host (x86-64, release) the same configuration and tick pass on a thread of 66 784 bytes
+//! and overflow at 66 280 (bisection with `gmlmpc-firmware BYTES`).
+//!
+//! The image has a bare `_start` and no vector table or stack set-up, so it is meant to be
+//! linked, not flashed; if anything in `gmlmpc-core` pulled in `std` or `alloc`, or left a
+//! symbol unresolved, the build fails. On the host the same code is an ordinary program that
+//! prints its result (with a stack size in bytes as argument it runs the configuration and
+//! the tick on a thread of that stack, the measurement above), so `cargo test --workspace` and
+//! clippy cover it too.
 #![cfg_attr(target_os = "none", no_std)]
 #![cfg_attr(target_os = "none", no_main)]
 
-use gmlmpc_core::adapt::Standard;
+use core::fmt;
+
+use gmlmpc_core::adapt::{
+    Bounds, Error as EstimatorError, GmlMpc, GmlMpcConfig, ParamMap, Selection, Update,
+};
 use gmlmpc_core::contact::PdGains;
 use gmlmpc_core::controller::{
-    Command, Config, ConfigError, Controller, ErrorColumns, JumpLimits, Measurement, NodeReference,
-    Weights,
+    Command, Config, ConfigError, Controller, E_X_LEN, ErrorColumns, JumpLimits, Measurement,
+    NodeReference, Weights,
 };
+use gmlmpc_core::gmm::baked::{self, TaskModels};
 use gmlmpc_core::multibody::Data;
 use gmlmpc_core::robots::{MOBILE_PANDA, MOBILE_PANDA_NV};
-use nalgebra::{SVector, Vector6};
+use nalgebra::{SVector, Vector3, Vector6};
 
 const NV: usize = MOBILE_PANDA_NV;
 const NX: usize = 2 * NV;
-/// Task-error columns the estimator observes: the end-effector pose error.
-const EX: usize = 6;
-/// The columns of the end-effector pose error (checked at compile time).
-const COLUMNS: ErrorColumns<EX> = match ErrorColumns::new([0, 1, 2, 3, 4, 5]) {
-    Ok(c) => c,
-    Err(_) => panic!("the end-effector pose columns are in the layout"),
-};
+/// Task-error columns of the bank's mixtures.
+const EX: usize = baked::EX_DIM;
+/// GMR outputs of the bank's GMM_A (`a = [m, I, f_s]`).
+const DA: usize = baked::A_DIM;
+/// The task models gmL-MPC scores: the bank baked into `gmlmpc-core` (the one line to change
+/// for another bank over the same columns).
+static BANK: &[TaskModels<EX, DA>] = baked::TASKS;
+/// The columns of the bank: the whole e_x layout in order (it does not compile unless
+/// `EX == E_X_LEN`).
+const COLUMNS: ErrorColumns<EX> = ErrorColumns::<E_X_LEN>::ALL;
+/// Length of the eq. (6) window: 0.2 s at 150 Hz.
+const WINDOW: usize = 30;
 /// Horizon: 10 nodes of 20 ms.
 const H: usize = 10;
 
+/// The estimator of this firmware: gmL-MPC over [`BANK`].
+type Estimator = GmlMpc<'static, TaskModels<EX, DA>, EX, DA, WINDOW>;
+
 /// The controller of this firmware.
-type Ctrl = Controller<'static, Standard, NV, NX, EX, H>;
+type Ctrl = Controller<'static, Estimator, NV, NX, EX, H>;
 
 /// Everything the firmware keeps: the controller and a multibody workspace for the reference.
 struct Firmware {
     controller: Ctrl,
     data: Data<NV>,
+}
+
+impl Firmware {
+    /// Blank, as the `static` starts.
+    const BLANK: Firmware = Firmware {
+        controller: Controller::blank(&MOBILE_PANDA),
+        data: Data::new(),
+    };
+}
+
+/// Why the firmware could not configure its controller.
+#[derive(Clone, Copy, Debug)]
+enum SetupError {
+    /// The robot has no `ee` frame.
+    NoEndEffector,
+    /// The estimator refused its bank or settings (an empty bank: no baked models).
+    Estimator(EstimatorError),
+    /// The controller refused its configuration.
+    Controller(ConfigError),
+}
+
+impl fmt::Display for SetupError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SetupError::NoEndEffector => f.write_str("MOBILE_PANDA has no frame `ee`"),
+            SetupError::Estimator(e) => write!(f, "gmL-MPC estimator: {e}"),
+            SetupError::Controller(e) => write!(f, "controller: {e}"),
+        }
+    }
 }
 
 /// The controller's configuration: the Panda's effort limits, one iteration per tick from a
@@ -81,15 +152,29 @@ fn config() -> Config<NV, EX> {
     }
 }
 
-/// The firmware's state, built once.
-fn build() -> Result<Firmware, ConfigError> {
+/// gmL-MPC's settings, those of the experiments (`gmlmpc_sim::closed_loop::GML_CONFIG`): the
+/// baked models' parameter map, default bounds, τ = 0.3 s, a task selected after leading for 15
+/// ticks by 1 nat, `f_s` at the centre of a 0.1 m object on the flange.
+const GML_CONFIG: GmlMpcConfig<DA> = GmlMpcConfig {
+    map: ParamMap::A,
+    bounds: Bounds::DEFAULT,
+    update: Update { tau: 0.3 },
+    selection: Selection {
+        consecutive: 15,
+        margin: 1.0,
+    },
+    static_offset: Vector3::new(0.0, 0.0, 0.05),
+};
+
+/// Configures the blank firmware in place.
+fn configure(fw: &mut Firmware) -> Result<(), SetupError> {
     let ee = MOBILE_PANDA
         .frame_index("ee")
-        .ok_or(ConfigError::UnknownFrame)?;
-    Ok(Firmware {
-        controller: Controller::new(&MOBILE_PANDA, ee, config(), Standard)?,
-        data: Data::new(),
-    })
+        .ok_or(SetupError::NoEndEffector)?;
+    let estimator = GmlMpc::new(BANK, GML_CONFIG).map_err(SetupError::Estimator)?;
+    fw.controller
+        .configure(ee, config(), estimator)
+        .map_err(SetupError::Controller)
 }
 
 /// One tick at rest in the middle of the joint limits, holding that configuration.
@@ -111,21 +196,19 @@ fn tick(fw: &mut Firmware) -> Option<Command<NV>> {
 
 #[cfg(target_os = "none")]
 mod bare_metal {
-    use core::mem::MaybeUninit;
+    use super::{Firmware, configure, tick};
 
-    use super::{Firmware, build, tick};
-
-    /// The controller and its workspace: in `.bss`, not on the stack.
-    static mut FIRMWARE: MaybeUninit<Firmware> = MaybeUninit::uninit();
+    /// The controller and its workspace: a `static` initialised at compile time, configured in
+    /// place.
+    static mut FIRMWARE: Firmware = Firmware::BLANK;
 
     /// The entry point the linker keeps (and with it everything a tick needs).
     #[allow(unsafe_code)] // an unmangled entry symbol, and the one access to the static
     #[unsafe(no_mangle)]
     pub extern "C" fn _start() -> ! {
-        // SAFETY: `_start` runs once, on one core, before anything else touches FIRMWARE.
-        let slot = unsafe { &mut *core::ptr::addr_of_mut!(FIRMWARE) };
-        if let Ok(fw) = build() {
-            let fw = slot.write(fw);
+        // SAFETY: `_start` runs once, on one core, and is the only code that touches FIRMWARE.
+        let fw = unsafe { &mut *core::ptr::addr_of_mut!(FIRMWARE) };
+        if configure(fw).is_ok() {
             core::hint::black_box(tick(fw));
         }
         loop {
@@ -141,24 +224,44 @@ mod bare_metal {
     }
 }
 
+/// Configures `fw` and runs one tick, on a thread of `stack` bytes if given.
+#[cfg(not(target_os = "none"))]
+fn run(mut fw: Box<Firmware>, stack: Option<usize>) -> Result<Command<NV>, SetupError> {
+    let mut work = move || {
+        configure(&mut fw)?;
+        tick(&mut fw).ok_or(SetupError::NoEndEffector)
+    };
+    match stack {
+        None => work(),
+        Some(bytes) => std::thread::Builder::new()
+            .stack_size(bytes)
+            .spawn(work)
+            .expect("the host can start a thread")
+            .join()
+            .expect("the tick does not panic"),
+    }
+}
+
 #[cfg(not(target_os = "none"))]
 fn main() {
-    let mut fw = match build() {
-        Ok(fw) => Box::new(fw),
-        Err(e) => {
-            eprintln!("error: {e}");
-            std::process::exit(1);
+    let stack = match std::env::args().nth(1).map(|a| a.parse::<usize>()) {
+        None => None,
+        Some(Ok(bytes)) => Some(bytes),
+        Some(Err(_)) => {
+            eprintln!("error: the argument is a stack size in bytes");
+            std::process::exit(2);
         }
     };
-    match tick(&mut fw) {
-        Some(out) => println!(
-            "tau = {:?}, fault = {:?}, solver = {:?}",
+    match run(Box::new(Firmware::BLANK), stack) {
+        Ok(out) => println!(
+            "tau = {:?}, fault = {:?}, solver = {:?}, task weights = {:?}",
             out.tau.as_slice(),
             out.status.fault,
             out.status.solver.map(|s| (s.iterations, s.cost)),
+            &out.status.estimate.status.weights[..BANK.len()],
         ),
-        None => {
-            eprintln!("error: MOBILE_PANDA has no frame `ee`");
+        Err(e) => {
+            eprintln!("error: {e}");
             std::process::exit(1);
         }
     }
@@ -169,11 +272,11 @@ mod tests {
     use super::*;
 
     #[test]
-    fn one_tick_holds_the_arm_within_the_limits() {
-        // The controller is large: build it on a thread with room for it.
+    fn one_gml_tick_holds_the_arm_within_the_limits() {
+        // The blank firmware is built on a thread with room for it, then lives on the heap.
         let out = std::thread::Builder::new()
             .stack_size(16 << 20)
-            .spawn(|| tick(&mut Box::new(build().unwrap())).unwrap())
+            .spawn(|| run(Box::new(Firmware::BLANK), None).unwrap())
             .unwrap()
             .join()
             .unwrap();
@@ -183,5 +286,27 @@ mod tests {
         // shoulder carries the arm's weight.
         assert!(out.tau.rows(0, 3).amax() < 1.0, "{}", out.tau);
         assert!(out.tau[4].abs() > 1.0, "{}", out.tau);
+        // gmL-MPC scored every baked task (eq. 7's weights over the bank sum to one) and,
+        // with one sample in its windows, selected none.
+        let weights = &out.status.estimate.status.weights;
+        let sum: f64 = weights[..BANK.len()].iter().sum();
+        assert!((sum - 1.0).abs() < 1e-12, "{weights:?}");
+        assert_eq!(out.status.estimate.status.task, None);
+    }
+
+    #[test]
+    fn the_blank_firmware_commands_nothing() {
+        let mut fw = std::thread::Builder::new()
+            .stack_size(16 << 20)
+            .spawn(|| Box::new(Firmware::BLANK))
+            .unwrap()
+            .join()
+            .unwrap();
+        let out = tick(&mut fw).unwrap();
+        assert_eq!(
+            out.status.fault,
+            Some(gmlmpc_core::controller::Fault::Unconfigured)
+        );
+        assert_eq!(out.tau, SVector::<f64, NV>::zeros());
     }
 }

@@ -42,9 +42,11 @@
 //! **Stack.** Configuring and one tick need about 68 kB on `thumbv7em-none-eabihf`: the
 //! deepest chain of direct calls from `_start` in the release image is `_start` (16.9 kB: the
 //! estimator, configuration, measurement and command it holds), `Solver::solve_with`
-//! (10.6 kB), `backward_pass` (40.1 kB), then the box QP and a matrix product (68 144 bytes in
-//! all; frame sizes from the prologues of `llvm-objdump -d`, calls from its `bl`s, no recursion).
-//! The estimator's branch, whose calls into the mixtures are indirect, reaches about 20 kB. On
+//! (10.6 kB), `backward_pass` (40.1 kB), then the box QP and a matrix product, 68 192 bytes in
+//! all (`scripts/firmware-stack ELF`: frames from the prologues of `llvm-objdump -d`, calls
+//! from its `bl`s, no recursion). The estimator's branch, whose calls into the `dyn` mixtures
+//! go through a pointer, is shallower: its update takes 2.2 kB with its direct calls and a
+//! mixture's log-density at most 1.7 kB, about 21 kB in all from `_start` on. On
 //! the host (x86-64, release) the same configuration and tick pass on a thread of 66 784 bytes
 //! and overflow at 66 280 (bisection with `gmlmpc-firmware BYTES`).
 //!

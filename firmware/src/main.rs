@@ -28,7 +28,7 @@
 //!
 //! | section | bytes | holds | in |
 //! |---|---:|---|---|
-//! | `.text` | 415 814 | the code | flash |
+//! | `.text` | 418 126 | the code | flash |
 //! | `.rodata` | 897 936 | mostly the baked bank: 22 task models' GMM_A and GMM_B over 18 dimensions | flash |
 //! | `.data` | 454 648 | the `static` (controller, estimator, workspaces: 19 kB of multibody data and 17 kB of solver workspace per node) | RAM, its initial image in flash |
 //! | `.bss` | 0 | | |
@@ -39,16 +39,17 @@
 //! provides copies its image from flash. (Built at run time by value into an uninitialised
 //! static, as before, it was `.bss`, but `_start` then needed 764 kB of stack.)
 //!
-//! **Stack.** Configuring and one tick need about 68 kB on `thumbv7em-none-eabihf`: the
-//! deepest chain of direct calls from `_start` in the release image is `_start` (16.9 kB: the
-//! estimator, configuration, measurement and command it holds), `Solver::solve_with`
-//! (10.6 kB), `backward_pass` (40.1 kB), then the box QP and a matrix product, 68 192 bytes in
-//! all (`scripts/firmware-stack ELF`: frames from the prologues of `llvm-objdump -d`, calls
-//! from its `bl`s, no recursion). The estimator's branch, whose calls into the `dyn` mixtures
-//! go through a pointer, is shallower: its update takes 2.2 kB with its direct calls and a
-//! mixture's log-density at most 1.7 kB, about 21 kB in all from `_start` on. On
-//! the host (x86-64, release) the same configuration and tick pass on a thread of 66 784 bytes
-//! and overflow at 66 280 (bisection with `gmlmpc-firmware BYTES`).
+//! **Stack.** Configuring and one tick need about 57 kB on `thumbv7em-none-eabihf`: the
+//! deepest chain of direct calls from `_start` in the release image is `_start` (5.8 kB: the
+//! measurement, reference and command it holds), `Solver::solve_with` (10.6 kB),
+//! `backward_pass` (40.1 kB), then the box QP and a matrix product, 57 120 bytes in all
+//! (`scripts/firmware-stack ELF`: frames from the prologues of `llvm-objdump -d`, calls from
+//! its `bl`s, no recursion). The configuration, not inlined, reaches 13.8 kB below `_start`
+//! (the estimator it builds and moves into the static); the estimator's update, whose calls
+//! into the `dyn` mixtures go through a pointer, 2.2 kB with its direct calls, plus at most
+//! 1.7 kB for a mixture's log-density. On the host (x86-64, release) the same configuration
+//! and tick pass on a thread of 55 948 bytes and overflow at 55 696 (bisection with
+//! `gmlmpc-firmware BYTES`).
 //!
 //! The image has a bare `_start` and no vector table or stack set-up, so it is meant to be
 //! linked, not flashed; if anything in `gmlmpc-core` pulled in `std` or `alloc`, or left a
@@ -168,7 +169,9 @@ const GML_CONFIG: GmlMpcConfig<DA> = GmlMpcConfig {
     static_offset: Vector3::new(0.0, 0.0, 0.05),
 };
 
-/// Configures the blank firmware in place.
+/// Configures the blank firmware in place. Not inlined, so that its frame (the estimator it
+/// builds and moves into the static) is gone before the tick's.
+#[inline(never)]
 fn configure(fw: &mut Firmware) -> Result<(), SetupError> {
     let ee = MOBILE_PANDA
         .frame_index("ee")

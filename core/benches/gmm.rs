@@ -134,12 +134,13 @@ fn bench(c: &mut Criterion) {
                 damping: j as f64,
                 stiffness: 2.0 * j as f64,
             },
+            task: "door",
         })
         .collect();
     let config = GmlMpcConfig {
         map: ParamMap::A,
         bounds: Bounds::DEFAULT,
-        update: Update { tau: 0.1 },
+        update: Update::Filter { tau: 0.1 },
         selection: Selection {
             consecutive: 1,
             margin: 0.0,

@@ -31,6 +31,8 @@ fn the_bank_holds_the_baked_task() {
     assert_eq!((task.known.damping, task.known.stiffness), (12.5, 3.0));
     assert_eq!((task.gmm_a.components(), task.gmm_b.components()), (4, 4));
     assert!(baked::SINGLE.is_some());
+    let singles: Vec<&str> = baked::SINGLES.iter().map(|s| s.task).collect();
+    assert_eq!(singles, ["all"]);
 }
 
 #[test]

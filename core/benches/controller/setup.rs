@@ -182,10 +182,12 @@ pub fn gml_tasks(models: &[TaskModels]) -> Vec<Task<'_, EX, DA>> {
     models
         .iter()
         .zip(known)
-        .map(|((a, b), (damping, stiffness))| Task {
+        .zip(["carry", "push", "door"])
+        .map(|(((a, b), (damping, stiffness)), task)| Task {
             gmm_a: &**a,
             gmm_b: &**b,
             known: KnownEnvironment { damping, stiffness },
+            task,
         })
         .collect()
 }
@@ -197,7 +199,7 @@ pub fn gml_mpc<'a>(tasks: &'a [Task<'a, EX, DA>]) -> GmlMpc<'a, Task<'a, EX, DA>
         GmlMpcConfig {
             map: ParamMap::A,
             bounds: Bounds::DEFAULT,
-            update: Update { tau: 0.1 },
+            update: Update::Filter { tau: 0.1 },
             selection: Selection {
                 consecutive: 5,
                 margin: 0.0,

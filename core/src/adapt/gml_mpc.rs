@@ -7,30 +7,36 @@
 //!    `log(exp(mean log))` is that mean). A sample of −∞ (a density that underflows, or a point
 //!    so far out that the Mahalanobis distance overflows) makes the score −∞ until it has left
 //!    the window, N samples later.
-//! 2. **Selection (eq. 6's argmax with a convergence rule).** The most likely task j* is
-//!    *selected* once, for [`Selection::consecutive`] ticks in a row, it has a full window and
-//!    leads the runner-up by at least [`Selection::margin`] (nats of mean log-likelihood; a
-//!    runner-up at −∞ is an infinite lead). A selected task stays selected until another task
-//!    passes the same test, so one noisy tick cannot flip it (while the selected task itself
-//!    scores −∞ its GMM_A usually cannot predict either, and `â` is held). When **every** task
-//!    scores −∞,
+//! 2. **Selection of a task (eq. 6's argmax with a convergence rule).** A bank holds several
+//!    models per task — one per variation of Table I whose known b and κ eq. (7) weighs, e.g.
+//!    the eight door hinges — and eq. (6) picks "the most probable task": the models are
+//!    grouped by their [`TaskModel::task`], and a task scores the best score of its models
+//!    (Fig. 2: "the most similar models for each task"). The most likely task is *selected*
+//!    once, for [`Selection::consecutive`] ticks in a row, it has a full window and leads the
+//!    runner-up *task* by at least [`Selection::margin`] (nats of mean log-likelihood; a
+//!    runner-up at −∞, or none, is an infinite lead). Models of the same task, nearly alike,
+//!    never have to out-score one another. A selected task stays selected until another task
+//!    passes the same test, so one noisy tick cannot flip it. When **every** model scores −∞,
 //!    nothing explains the errors: the selection is dropped and the estimator is back to
 //!    standard MPC (λ_c = 0, â = 0).
-//! 3. **Damping and stiffness (eq. 7).** `b̂ = Σ w_i b_i`, `κ̂ = Σ w_i κ_i` over the tasks whose
+//! 3. **Damping and stiffness (eq. 7).** `b̂ = Σ w_i b_i`, `κ̂ = Σ w_i κ_i` over the models whose
 //!    score is not −∞, with `w_i = exp(S_i − max S) / Σ_k exp(S_k − max S)`: the paper's
 //!    "normalized log-exp-log likelihood" read as the softmax of the scores S_i, i.e. the
 //!    likelihoods exp(S_i) normalised to sum to 1 (normalising the log-scores themselves would
 //!    give weights of either sign). Subtracting the maximum keeps it finite.
-//! 4. **Mass, inertia, static force (eq. 8).** `â` follows `E[a | e_x]` of the selected task's
-//!    GMM_A by the first-order update of [`Update`]. A non-finite or out-of-bounds prediction is
-//!    rejected and counted, and `â` kept.
+//! 4. **Mass, inertia, static force (eq. 8).** `â` is updated from `E[a | e_x]` of GMM_A*, the
+//!    GMM_A of the selected task's most likely model this tick ("the model from the set GMM_A
+//!    with the highest log-exp-log likelihood"), by the law of [`Update`]. A non-finite or
+//!    out-of-bounds prediction is rejected and counted, and `â` kept (while every model of the
+//!    selected task scores −∞ its GMM_A usually cannot predict either).
 //!
 //! Before a task is selected the estimate is standard MPC's (λ_c = 0); the weights are reported
-//! all along.
+//! all along. [`Status::task`] names the selected task by the bank index of its first model,
+//! [`Status::model`] the model GMM_A* of this tick.
 
 use nalgebra::Vector3;
 
-use super::single_gmm::gmr_target;
+use super::single_gmm::gmr_step;
 use super::{
     Bounds, Error, Estimate, Estimator, MAX_TASKS, Observation, ParamMap, Params, Standard, Status,
     Update, check_inputs, estimate_of,
@@ -38,7 +44,20 @@ use super::{
 use crate::gmm::baked::{KnownEnvironment, TaskModels};
 use crate::gmm::{GmmError, LoglikWindow, Mixture, Regression};
 
-/// A known task's models: GMM_A for eq. (8), GMM_B for eq. (6), the known b and κ for eq. (7).
+/// The task a model's name belongs to: the part before the first `_` (`push_mu0.2` → `push`,
+/// `door_b2_k15` → `door`, `doorf_b2_k0` → `doorf`, the door with floor friction; `carry` →
+/// `carry`), the naming of the trained models (`models/gmm/README.md`).
+///
+/// ```
+/// assert_eq!(gmlmpc_core::adapt::task_of("push_mu0.2"), "push");
+/// assert_eq!(gmlmpc_core::adapt::task_of("carry"), "carry");
+/// ```
+pub fn task_of(model: &str) -> &str {
+    model.split('_').next().unwrap_or(model)
+}
+
+/// One model of a known task: GMM_A for eq. (8), GMM_B for eq. (6), the known b and κ for
+/// eq. (7), and the task it is a variation of (eq. 6 selects a task).
 pub trait TaskModel<const EX: usize, const DA: usize> {
     /// GMM_A, the regression `E[a | e_x]`.
     fn gmm_a(&self) -> &dyn Regression<EX, DA>;
@@ -46,6 +65,8 @@ pub trait TaskModel<const EX: usize, const DA: usize> {
     fn gmm_b(&self) -> &dyn Mixture<EX>;
     /// The task's damping and stiffness.
     fn known(&self) -> KnownEnvironment;
+    /// The task the model belongs to; models with the same task form one group of eq. (6).
+    fn task(&self) -> &str;
 }
 
 impl<const EX: usize, const DA: usize> TaskModel<EX, DA> for TaskModels<EX, DA> {
@@ -58,6 +79,9 @@ impl<const EX: usize, const DA: usize> TaskModel<EX, DA> for TaskModels<EX, DA> 
     fn known(&self) -> KnownEnvironment {
         self.known
     }
+    fn task(&self) -> &str {
+        task_of(self.task)
+    }
 }
 
 /// A task's models by reference (mixtures built at run time or in tests).
@@ -69,6 +93,8 @@ pub struct Task<'a, const EX: usize, const DA: usize> {
     pub gmm_b: &'a dyn Mixture<EX>,
     /// Known b and κ (eq. 7).
     pub known: KnownEnvironment,
+    /// The task this model is a variation of (eq. 6).
+    pub task: &'a str,
 }
 
 impl<const EX: usize, const DA: usize> TaskModel<EX, DA> for Task<'_, EX, DA> {
@@ -81,6 +107,9 @@ impl<const EX: usize, const DA: usize> TaskModel<EX, DA> for Task<'_, EX, DA> {
     fn known(&self) -> KnownEnvironment {
         self.known
     }
+    fn task(&self) -> &str {
+        self.task
+    }
 }
 
 /// The convergence rule of the task selection (see the module docs).
@@ -88,7 +117,7 @@ impl<const EX: usize, const DA: usize> TaskModel<EX, DA> for Task<'_, EX, DA> {
 pub struct Selection {
     /// Consecutive ticks a task must lead before it is selected (≥ 1).
     pub consecutive: u32,
-    /// Lead over the runner-up's score required on each of those ticks (nats, ≥ 0).
+    /// Lead over the runner-up task's score required on each of those ticks (nats, ≥ 0).
     pub margin: f64,
 }
 
@@ -113,10 +142,15 @@ pub struct GmlMpcConfig<const DA: usize> {
 pub struct GmlMpc<'a, M, const EX: usize, const DA: usize, const N: usize> {
     tasks: &'a [M],
     config: GmlMpcConfig<DA>,
+    /// For each model, the bank index of the first model of its task (its group's id).
+    group: [usize; MAX_TASKS],
     windows: [LoglikWindow<N>; MAX_TASKS],
     /// Ticks until the last −∞ sample leaves task j's window (0: none inside).
     neg_inf_left: [usize; MAX_TASKS],
+    /// The selected task (its group's id).
     selected: Option<usize>,
+    /// GMM_A* of the last update (a model of the selected task).
+    model: Option<usize>,
     candidate: Option<usize>,
     streak: u32,
     weights: [f64; MAX_TASKS],
@@ -152,12 +186,18 @@ impl<'a, M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize>
         if !valid {
             return Err(Error::InvalidConfig);
         }
+        let group = core::array::from_fn(|j| match tasks.get(j) {
+            Some(t) => tasks.iter().position(|o| o.task() == t.task()).unwrap_or(j),
+            None => j,
+        });
         Ok(GmlMpc {
             tasks,
             config,
+            group,
             windows: core::array::from_fn(|_| LoglikWindow::new()),
             neg_inf_left: [0; MAX_TASKS],
             selected: None,
+            model: None,
             candidate: None,
             streak: 0,
             weights: [0.0; MAX_TASKS],
@@ -190,12 +230,36 @@ impl<'a, M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize>
         }
     }
 
-    /// The convergence rule on this tick's scores.
+    /// The score of every task, at its group's id: the best score of its models (−∞
+    /// elsewhere).
+    fn task_scores(&self, scores: &[f64; MAX_TASKS]) -> [f64; MAX_TASKS] {
+        let mut by_task = [f64::NEG_INFINITY; MAX_TASKS];
+        for (j, &s) in scores.iter().enumerate().take(self.tasks.len()) {
+            let g = self.group[j];
+            by_task[g] = by_task[g].max(s);
+        }
+        by_task
+    }
+
+    /// The most likely model of task `g` (the first of its models on a tie, or when all
+    /// score −∞).
+    fn best_model(&self, g: usize, scores: &[f64; MAX_TASKS]) -> usize {
+        let mut best = g;
+        for (j, &s) in scores.iter().enumerate().take(self.tasks.len()) {
+            if self.group[j] == g && s > scores[best] {
+                best = j;
+            }
+        }
+        best
+    }
+
+    /// The convergence rule on this tick's model scores, over tasks.
     fn select(&mut self, scores: &[f64; MAX_TASKS]) {
+        let by_task = self.task_scores(scores);
         let (mut best, mut best_s, mut second) = (0, f64::NEG_INFINITY, f64::NEG_INFINITY);
-        for (j, &s) in scores.iter().enumerate() {
+        for (g, &s) in by_task.iter().enumerate() {
             if s > best_s {
-                (best, best_s, second) = (j, s, best_s);
+                (best, best_s, second) = (g, s, best_s);
             } else if s > second {
                 second = s;
             }
@@ -220,6 +284,7 @@ impl<'a, M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize>
     fn status(&self) -> Status {
         Status {
             task: self.selected,
+            model: self.selected.and(self.model),
             weights: self.weights,
             rejected: self.rejected,
         }
@@ -257,13 +322,16 @@ impl<M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize> Est
         if scores.iter().all(|s| *s == f64::NEG_INFINITY) {
             // Nothing explains the errors: standard MPC.
             (self.selected, self.candidate, self.streak) = (None, None, 0);
+            self.model = None;
             self.params = Params::ZERO;
             return Ok(self.estimate());
         }
         self.select(&scores);
-        let Some(j) = self.selected else {
+        let Some(g) = self.selected else {
             return Ok(self.estimate());
         };
+        let j = self.best_model(g, &scores);
+        self.model = Some(j);
         let (mut b, mut k) = (0.0, 0.0);
         for (w, task) in self.weights.iter().zip(self.tasks) {
             let known = task.known();
@@ -271,12 +339,12 @@ impl<M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize> Est
             k += w * known.stiffness;
         }
         let cfg = &self.config;
-        let target = match self.tasks.get(j) {
-            Some(t) => gmr_target(t.gmm_a(), &cfg.map, &cfg.bounds, e_x, &self.params),
-            None => None,
-        };
-        let mut next = match target {
-            Some(target) => cfg.update.step(&self.params, &target, dt),
+        let step = self.tasks.get(j).and_then(|t| {
+            let (map, bounds) = (&cfg.map, &cfg.bounds);
+            gmr_step(t.gmm_a(), map, bounds, &cfg.update, e_x, &self.params, dt)
+        });
+        let mut next = match step {
+            Some(next) => next,
             None => {
                 self.rejected = self.rejected.saturating_add(1);
                 self.params
@@ -303,6 +371,7 @@ impl<M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize> Est
         self.windows.iter_mut().for_each(LoglikWindow::clear);
         self.neg_inf_left = [0; MAX_TASKS];
         (self.selected, self.candidate, self.streak) = (None, None, 0);
+        self.model = None;
         self.weights = [0.0; MAX_TASKS];
         self.params = Params::ZERO;
         self.rejected = 0;
@@ -313,8 +382,9 @@ impl<M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize> Est
 mod tests {
     use super::*;
     use crate::adapt::EeMotion;
-    use crate::adapt::test_mixtures::{Bank, KNOWN, config, gaussian, regression};
+    use crate::adapt::test_mixtures::{Bank, KNOWN, config, gaussian, regression, regression_at};
     use crate::gmm::baked;
+    use crate::gmm::{Gmm, Gmr};
 
     fn at(e_x: [f64; 2]) -> Observation<2> {
         Observation {
@@ -460,6 +530,97 @@ mod tests {
     }
 
     #[test]
+    fn the_literal_integral_law_adds_dt_times_the_gmr_mean_each_tick() {
+        let bank = Bank::new();
+        let tasks = bank.tasks();
+        let mut cfg = config();
+        cfg.update = Update::PAPER;
+        let mut est = GmlMpc::<_, 2, 7, 2>::new(&tasks, cfg).unwrap();
+        let (x, dt) = ([1.2, 0.0], 0.01);
+        // Selected at tick 3 as above; E[m | e_x] = 3.4 kg, f_sz = 9.81·3.4 N, every tick.
+        let masses: [f64; 8] =
+            core::array::from_fn(|_| est.update(&at(x), dt).unwrap().params.mass);
+        assert_eq!(masses[..3], [0.0; 3]);
+        for (n, m) in masses[3..].iter().enumerate() {
+            assert!((m - (n + 1) as f64 * dt * 3.4).abs() < 1e-12, "{masses:?}");
+        }
+        let p = Estimator::<2>::estimate(&est).params;
+        assert!((p.static_force[2] - 5.0 * dt * 9.81 * 3.4).abs() < 1e-10);
+    }
+
+    /// Three models of two tasks: carry around (1, 0); two door variations 0.1 apart around
+    /// (−1, ±0.05) with their own b, κ and GMM_A (10 kg and 20 kg).
+    fn two_doors() -> ([Gmr<2, 7, 1>; 3], [Gmm<2, 1>; 3]) {
+        let bank = Bank::new();
+        let [carry_a, door_a] = bank.a;
+        let door2_a = regression_at(
+            [-1.0, -0.05],
+            [20.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0; 7],
+        );
+        let b = [
+            gaussian([1.0, 0.0], 0.5),
+            gaussian([-1.0, 0.05], 0.5),
+            gaussian([-1.0, -0.05], 0.5),
+        ];
+        ([carry_a, door_a, door2_a], b)
+    }
+
+    #[test]
+    fn selects_a_task_among_near_identical_variations_and_its_most_likely_model() {
+        let (a, b) = two_doors();
+        let known = [
+            KNOWN[0],
+            KNOWN[1],
+            KnownEnvironment {
+                damping: 6.0,
+                stiffness: 3.0,
+            },
+        ];
+        let names = ["carry", "door", "door"];
+        let tasks: [Task<'_, 2, 7>; 3] = core::array::from_fn(|j| Task {
+            gmm_a: &a[j],
+            gmm_b: &b[j],
+            known: known[j],
+            task: names[j],
+        });
+        let mut est = GmlMpc::<_, 2, 7, 5>::new(&tasks, config()).unwrap();
+        // At (−1, −0.05) the second door leads the first by only 0.4·0.05 = 0.02 nats, far
+        // below the 1-nat margin; the door task leads carry by 8 nats.
+        let x = [-1.0, -0.05];
+        let mut selected_at = None;
+        for k in 0..200 {
+            let e = est.update(&at(x), 0.01).unwrap();
+            if e.status.task.is_some() && selected_at.is_none() {
+                selected_at = Some(k);
+            }
+        }
+        assert_eq!(selected_at, Some(6));
+        let e = Estimator::<2>::estimate(&est);
+        // The task is named by its first model; GMM_A* is the door model that scores best.
+        assert_eq!((e.status.task, e.status.model), (Some(1), Some(2)));
+        let s = est.scores();
+        assert!((s[2] - s[1] - 0.02).abs() < 1e-12, "{s:?}");
+        // Eq. (7) weighs the models, not the tasks.
+        let w2 = 1.0 / (1.0 + (-0.02_f64).exp());
+        assert!(
+            (e.status.weights[2] - w2).abs() < 1e-3,
+            "{:?}",
+            e.status.weights
+        );
+        let b_hat = e.status.weights[1] * 2.0 + e.status.weights[2] * 6.0;
+        assert!((e.params.damping - b_hat).abs() < 1e-12);
+        // Eq. (8) from the second door's GMM_A (20 kg), the filter having settled.
+        assert!((e.params.mass - 20.0).abs() < 1e-9, "{}", e.params.mass);
+        // The other variation becoming the more likely changes the model, not the task.
+        for _ in 0..10 {
+            let e = est.update(&at([-1.0, 0.05]), 0.01).unwrap();
+            assert_eq!(e.status.task, Some(1));
+        }
+        assert_eq!(Estimator::<2>::estimate(&est).status.model, Some(1));
+    }
+
+    #[test]
     fn every_model_at_minus_infinity_falls_back_to_standard() {
         let bank = Bank::new();
         let tasks = bank.tasks();
@@ -530,6 +691,7 @@ mod tests {
             gmm_a: &a[0],
             gmm_b: &b[0],
             known: KNOWN[1],
+            task: "door",
         }];
         let mut est = GmlMpc::<_, 2, 7, 2>::new(&tasks, config()).unwrap();
         let mut e = None;

@@ -51,7 +51,7 @@ mod test_mixtures;
 
 pub use adaptive_control::{AdaptiveControl, AdaptiveGains};
 pub use fixed::Fixed;
-pub use gml_mpc::{GmlMpc, GmlMpcConfig, Selection, Task, TaskModel};
+pub use gml_mpc::{GmlMpc, GmlMpcConfig, Selection, Task, TaskModel, task_of};
 pub use params::{Bounds, ParamMap, Params, Update};
 pub use single_gmm::SingleGmm;
 pub use standard::Standard;
@@ -151,9 +151,13 @@ impl<const EX: usize> Observation<EX> {
 /// What the estimator reports beside the environment.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Status {
-    /// The selected task (index into the task bank), `None` when no task is selected or the
-    /// estimator does not select tasks.
+    /// The selected task, named by the bank index of its first model ([`GmlMpc`] groups its
+    /// models by task); `None` when no task is selected or the estimator does not select
+    /// tasks.
     pub task: Option<usize>,
+    /// The model of the selected task whose GMM_A drives eq. (8) this tick (bank index),
+    /// `None` with no task selected.
+    pub model: Option<usize>,
     /// The eq. (7) weight of every task (0 for a task scoring −∞ and past the bank's end); all
     /// 0 for estimators without a task bank.
     pub weights: [f64; MAX_TASKS],
@@ -165,6 +169,7 @@ impl Status {
     /// No task, no weights, nothing rejected.
     pub const NONE: Status = Status {
         task: None,
+        model: None,
         weights: [0.0; MAX_TASKS],
         rejected: 0,
     };
@@ -258,7 +263,7 @@ mod tests {
             let bounds = Bounds::DEFAULT;
             let mut gml = GmlMpc::<_, 2, 7, 3>::new(&tasks, test_mixtures::config()).unwrap();
             let mut single =
-                SingleGmm::new(&bank.a[0], ParamMap::A, bounds, Update { tau: 0.05 }, Vector3::zeros())
+                SingleGmm::new(&bank.a[0], ParamMap::A, bounds, Update::Filter { tau: 0.05 }, Vector3::zeros())
                     .unwrap();
             let gains = AdaptiveGains {
                 gamma: Params::from_values([5.0, 0.1, 0.1, 0.1, 2.0, 20.0, 50.0, 50.0, 50.0]),

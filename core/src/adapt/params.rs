@@ -1,6 +1,6 @@
 //! The environment parameters every estimator produces — the paper's `a = [m, I, f_s]` and the
 //! damping `b` and stiffness `κ` (section II-B) — their physical bounds, where they sit in a
-//! regression's outputs, and the first-order update of eq. (8).
+//! regression's outputs, and the update law of eq. (8).
 
 use nalgebra::Vector3;
 
@@ -54,7 +54,7 @@ impl Params {
     }
 
     /// `self + α (target − self)` entry by entry: one step of the first-order update toward
-    /// `target` (eq. 8, see [`Update`]).
+    /// `target` ([`Update::Filter`]).
     pub fn blend(&self, target: &Params, alpha: f64) -> Params {
         let a = self.values();
         let b = target.values();
@@ -134,6 +134,16 @@ impl Bounds {
             .iter()
             .zip(lo.iter().zip(hi.iter()))
             .all(|(v, (l, h))| v.is_finite() && *l <= *v && *v <= *h)
+    }
+
+    /// Whether every entry of `p` is finite and within the bounds' magnitudes, `|v| ≤ max`
+    /// (a rate of change of either sign, [`Update::Integral`]).
+    fn contains_magnitude(&self, p: &Params) -> bool {
+        let hi = self.upper();
+        p.values()
+            .iter()
+            .zip(hi.iter())
+            .all(|(v, h)| v.is_finite() && v.abs() <= *h)
     }
 
     /// `p` clipped into the bounds entry by entry (the Euclidean projection onto the box);
@@ -268,34 +278,94 @@ impl<const DO: usize> ParamMap<DO> {
     }
 }
 
-/// The update law of eq. (8), `â̇ = E(a) dt`, read as a first-order filter toward the GMR
-/// expectation: `â ← â + (dt/τ)(E[a | e_x] − â)` (with `dt/τ` capped at 1).
+/// The update law of eq. (8), `â̇ = E(a) dt`, where `E(a) = E[a | e_x]` is the GMR expectation
+/// of the selected task's GMM_A. Two readings:
 ///
-/// Integrated literally, `â̇ = E[a | e_x]` would grow `â` without bound at the rate of the
-/// expected value — a 12 kg payload would become 12 kg more every second — which contradicts the
-/// paper's own figures (the estimate settles, smoothly). The filter keeps the fixed point the
-/// paper needs (`â = E[a | e_x]` when the errors settle), integrates the expectation with the
-/// step dt as eq. (8) writes, and its time constant τ is the smoothing the paper reports;
-/// `τ ≤ dt` makes it the plain GMR prediction.
+/// - [`Update::Integral`] — the literal law: `â ← Π(â + g·dt·E[a | e_x])`, the expectation
+///   integrated at rate `g` (1/s; `g = 1` is the paper's equation) and projected onto the
+///   [`Bounds`] each step so that it cannot wind up. The training data include the zero-mass
+///   case, which "represents the reference behavior for each task" (section III, Table I):
+///   where the errors look like the reference, `E[a | e_x] ≈ 0` and `â` stops; where they look
+///   like a loaded task, `â` grows. It is integral action that drives the errors to the
+///   reference behaviour, the estimate settling where the compensation is complete ("it
+///   smoothly converges to minimal error", Fig. 3).
+/// - [`Update::Filter`] — a first-order filter toward the expectation:
+///   `â ← â + min(dt/τ, 1)(E[a | e_x] − â)`. It settles where `â = E[a | e_x(â)]`, the
+///   parameters that explain the errors left *with* that estimate applied: a partial
+///   compensation (the errors under compensation look like a lighter load). `τ ≤ dt` makes it
+///   the plain GMR prediction.
+///
+/// Parameters a regression does not predict (its [`ParamMap`] leaves them out) do not move
+/// under either law.
+///
+/// The integral holds only if the errors under full compensation look like the zero-mass
+/// reference. On carrying they do (experiment 1: m̂ settles at 12.9 kg for 12 kg, last-third
+/// error 2.6e-3 rad against the filter's 2.5e-2). On pushing and on the door they do not —
+/// the door's hinge spring and floor friction are not what eq. (3) models — and the estimate
+/// winds up to the bounds (experiment 2's doors: f̂_s passes the needed 136 N within 1.3 s and
+/// reaches 1200 N; every door run ends above 1.6 rad of error). The simulator therefore
+/// defaults to the filter (`gmlmpc_sim::closed_loop::GML_CONFIG`); `gmlmpc-sim experiment
+/// --update integral:1` runs the literal law.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Update {
-    /// Time constant τ (s), > 0.
-    pub tau: f64,
+pub enum Update {
+    /// The first-order filter with time constant τ (s), > 0.
+    Filter {
+        /// Time constant τ (s).
+        tau: f64,
+    },
+    /// The literal integral with gain g (1/s), > 0; 1 is the paper's eq. (8).
+    Integral {
+        /// Gain g (1/s).
+        gain: f64,
+    },
 }
 
 impl Update {
-    /// [`Error::InvalidConfig`] unless τ is finite and positive.
+    /// The paper's eq. (8) as written: [`Update::Integral`] with gain 1.
+    pub const PAPER: Update = Update::Integral { gain: 1.0 };
+
+    /// [`Error::InvalidConfig`] unless τ or the gain is finite and positive.
     pub fn validate(&self) -> Result<(), Error> {
-        if self.tau.is_finite() && self.tau > 0.0 {
+        let (Update::Filter { tau: v } | Update::Integral { gain: v }) = *self;
+        if v.is_finite() && v > 0.0 {
             Ok(())
         } else {
             Err(Error::InvalidConfig)
         }
     }
 
-    /// One step of length `dt` from `current` toward `target`.
-    pub fn step(&self, current: &Params, target: &Params, dt: f64) -> Params {
-        current.blend(target, (dt / self.tau).min(1.0))
+    /// One step of length `dt` from `current` given the regression's output `mean` read
+    /// through `map`; `None` — a rejected prediction — when the expectation is non-finite or
+    /// absurd: for the filter, a target outside `bounds` (over `current` for the parameters
+    /// `map` leaves out); for the integral, an entry beyond the bounds' magnitude in either
+    /// direction. (A negative expectation of a mass is a rate here: the errors look lighter
+    /// than the reference, as after an overshoot, and the estimate comes down.)
+    pub fn step<const DO: usize>(
+        &self,
+        current: &Params,
+        mean: &[f64; DO],
+        map: &ParamMap<DO>,
+        bounds: &Bounds,
+        dt: f64,
+    ) -> Option<Params> {
+        match *self {
+            Update::Filter { tau } => {
+                let target = map.read(mean, current);
+                bounds
+                    .contains(&target)
+                    .then(|| current.blend(&target, (dt / tau).min(1.0)))
+            }
+            Update::Integral { gain } => {
+                // The rate: the expectation of every mapped parameter, 0 for the others.
+                let rate = map.read(mean, &Params::ZERO);
+                if !bounds.contains_magnitude(&rate) {
+                    return None;
+                }
+                let (a, r) = (current.values(), rate.values());
+                let next = Params::from_values(core::array::from_fn(|i| a[i] + gain * dt * r[i]));
+                Some(bounds.project(&next))
+            }
+        }
     }
 }
 
@@ -341,15 +411,68 @@ mod tests {
     }
 
     #[test]
-    fn update_moves_by_dt_over_tau_and_caps_at_the_target() {
-        let u = Update { tau: 0.5 };
+    fn filter_moves_by_dt_over_tau_and_caps_at_the_target() {
+        let u = Update::Filter { tau: 0.5 };
+        let b = Bounds::DEFAULT;
+        let mean = [10.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let p = u.step(&Params::ZERO, &mean, &ParamMap::A, &b, 0.1).unwrap();
+        assert!((p.mass - 2.0).abs() < 1e-12);
         let target = Params {
             mass: 10.0,
             ..Params::ZERO
         };
-        let p = u.step(&Params::ZERO, &target, 0.1);
-        assert!((p.mass - 2.0).abs() < 1e-12);
-        assert_eq!(u.step(&Params::ZERO, &target, 5.0), target);
-        assert_eq!(Update { tau: 0.0 }.validate(), Err(Error::InvalidConfig));
+        assert_eq!(
+            u.step(&Params::ZERO, &mean, &ParamMap::A, &b, 5.0),
+            Some(target)
+        );
+        assert_eq!(
+            Update::Filter { tau: 0.0 }.validate(),
+            Err(Error::InvalidConfig)
+        );
+    }
+
+    #[test]
+    fn integral_adds_gain_dt_times_the_expectation_and_projects() {
+        let u = Update::Integral { gain: 2.0 };
+        let b = Bounds::DEFAULT;
+        // m = 10 kg, f_sz = −30 N expected; b and κ (not in map A) stay at 4 and 5.
+        let mean = [10.0, 0.0, 0.0, 0.0, 0.0, 0.0, -30.0];
+        let start = Params {
+            mass: 1.0,
+            damping: 4.0,
+            stiffness: 5.0,
+            ..Params::ZERO
+        };
+        let p = u.step(&start, &mean, &ParamMap::A, &b, 0.1).unwrap();
+        assert!((p.mass - 3.0).abs() < 1e-12, "{p:?}");
+        assert!((p.static_force[2] + 6.0).abs() < 1e-12);
+        assert_eq!((p.damping, p.stiffness), (4.0, 5.0));
+        // The expectation 0 holds the estimate: the reference behaviour.
+        let zero = [0.0; 7];
+        assert_eq!(u.step(&p, &zero, &ParamMap::A, &b, 0.1), Some(p));
+        // A negative expectation lowers it, never below the bound (m ≥ 0).
+        let lighter = [-5.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let q = u.step(&p, &lighter, &ParamMap::A, &b, 1.0).unwrap();
+        assert_eq!(q.mass, 0.0);
+        // Near the upper bound it is projected onto it: no wind-up.
+        let heavy = Params {
+            mass: 199.0,
+            ..Params::ZERO
+        };
+        let r = u.step(&heavy, &mean, &ParamMap::A, &b, 1.0).unwrap();
+        assert_eq!(r.mass, b.mass_max);
+        // An absurd expectation, of either sign, is rejected.
+        for m in [500.0, -500.0, f64::NAN] {
+            let absurd = [m, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+            assert_eq!(u.step(&p, &absurd, &ParamMap::A, &b, 0.1), None);
+        }
+        // The filter refuses a negative mass as a target.
+        let filter = Update::Filter { tau: 0.5 };
+        assert_eq!(filter.step(&p, &lighter, &ParamMap::A, &b, 0.1), None);
+        assert_eq!(Update::PAPER, Update::Integral { gain: 1.0 });
+        assert_eq!(
+            Update::Integral { gain: f64::NAN }.validate(),
+            Err(Error::InvalidConfig)
+        );
     }
 }

@@ -1,5 +1,5 @@
 //! lgmmMPC (section III): one mixture trained on the data of every task predicts the
-//! environment parameters by GMR, `E[a | e_x]`, integrated by the update of eq. (8) ([`Update`]).
+//! environment parameters by GMR, `E[a | e_x]`, integrated by the update law of eq. (8) ([`Update`]).
 //! With no task selection it cannot tell tasks with similar errors apart — the weakness the
 //! paper shows.
 
@@ -53,33 +53,37 @@ impl<'a, const EX: usize, const DO: usize> SingleGmm<'a, EX, DO> {
     }
 }
 
-/// The GMR target of `regression` at `e_x` read through `map` over `base`; `None` — a rejected
-/// prediction — when it is non-finite or out of `bounds`, or when the regression cannot predict
-/// there (typically [`GmmError::Overflow`](crate::gmm::GmmError::Overflow), a point too far
-/// from its data; the observation itself was checked finite before).
-pub(super) fn gmr_target<const EX: usize, const DO: usize>(
+/// One eq. (8) step of `update` from `current` with the GMR expectation of `regression` at
+/// `e_x` read through `map`; `None` — a rejected prediction — when the expectation is
+/// non-finite or out of `bounds`, or when the regression cannot predict there (typically
+/// [`GmmError::Overflow`](crate::gmm::GmmError::Overflow), a point too far from its data; the
+/// observation itself was checked finite before).
+pub(super) fn gmr_step<const EX: usize, const DO: usize>(
     regression: &dyn Regression<EX, DO>,
     map: &ParamMap<DO>,
     bounds: &Bounds,
+    update: &Update,
     e_x: &[f64; EX],
-    base: &Params,
+    current: &Params,
+    dt: f64,
 ) -> Option<Params> {
     let prediction = regression.predict(e_x).ok()?;
-    let target = map.read(&prediction.mean, base);
-    bounds.contains(&target).then_some(target)
+    update.step(current, &prediction.mean, map, bounds, dt)
 }
 
 impl<const EX: usize, const DO: usize> Estimator<EX> for SingleGmm<'_, EX, DO> {
     fn update(&mut self, observation: &Observation<EX>, dt: f64) -> Result<Estimate, Error> {
         check_inputs(observation, dt)?;
-        match gmr_target(
+        match gmr_step(
             self.regression,
             &self.map,
             &self.bounds,
+            &self.update,
             &observation.e_x,
             &self.params,
+            dt,
         ) {
-            Some(target) => self.params = self.update.step(&self.params, &target, dt),
+            Some(next) => self.params = next,
             None => self.rejected = self.rejected.saturating_add(1),
         }
         Ok(self.estimate())
@@ -115,7 +119,7 @@ mod tests {
     #[test]
     fn converges_to_the_gmr_mean_and_rejects_absurd_predictions() {
         let bank = Bank::new();
-        let update = Update { tau: 0.1 };
+        let update = Update::Filter { tau: 0.1 };
         let mut est = SingleGmm::new(
             &bank.a[0],
             ParamMap::A,
@@ -153,7 +157,7 @@ mod tests {
                 single,
                 map,
                 Bounds::DEFAULT,
-                Update { tau: 0.1 },
+                Update::Filter { tau: 0.1 },
                 Vector3::zeros(),
             );
             assert!(est.is_ok());
@@ -167,7 +171,7 @@ mod tests {
             &r,
             ParamMap::ALL,
             Bounds::DEFAULT,
-            Update { tau: 1.0e-3 },
+            Update::Filter { tau: 1.0e-3 },
             Vector3::zeros(),
         )
         .unwrap();

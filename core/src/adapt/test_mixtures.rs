@@ -86,6 +86,7 @@ impl Bank {
             gmm_a: &self.a[j],
             gmm_b: &self.b[j],
             known: KNOWN[j],
+            task: ["carry", "door"][j],
         })
     }
 }
@@ -95,7 +96,7 @@ pub(crate) fn config() -> GmlMpcConfig<7> {
     GmlMpcConfig {
         map: ParamMap::A,
         bounds: Bounds::DEFAULT,
-        update: Update { tau: 0.05 },
+        update: Update::Filter { tau: 0.05 },
         selection: Selection {
             consecutive: 3,
             margin: 1.0,

@@ -1,7 +1,8 @@
 //! The mixtures baked into `static` data at build time by `gmlmpc-codegen` from the model files
 //! in `models/gmm/` (or `$GMLMPC_MODELS_DIR/gmm/`): for each task a GMM_A over [e_x, a] for the
 //! GMR update of eq. (8), a GMM_B over e_x for the task score of eq. (6), and the task's known
-//! damping and stiffness for eq. (7); plus the single all-task mixture of the lgmmMPC baseline.
+//! damping and stiffness for eq. (7); plus the single mixtures of the lgmmMPC baseline (the
+//! all-task one, and any trained on one task only).
 //! With no model files the bank is empty. The generated source names everything by full path, so
 //! other crates can bake and `include!` mixtures of their own the same way (the tests do).
 //!
@@ -32,6 +33,15 @@ pub struct TaskModels<const EX: usize = EX_DIM, const DA: usize = A_DIM> {
     pub gmm_b: &'static dyn Mixture<EX>,
     /// The task's known damping and stiffness (eq. 7).
     pub known: KnownEnvironment,
+}
+
+/// A single mixture of the lgmmMPC baseline, over `EX` task errors with `DA` GMR outputs.
+#[derive(Clone, Copy)]
+pub struct SingleModel<const EX: usize = EX_DIM, const DA: usize = A_DIM> {
+    /// `all` for the all-task mixture, else the task it is trained on (e.g. `push`, `doorf`).
+    pub task: &'static str,
+    /// E[a | e_x] by GMR.
+    pub regression: &'static dyn Regression<EX, DA>,
 }
 
 include!(concat!(env!("OUT_DIR"), "/gmm_baked.rs"));

@@ -1,8 +1,9 @@
 //! Baking: every mixture file under a models folder's `gmm/` becomes `static` data for
 //! `gmlmpc_core::gmm::baked` (the source written here is `include!`d there).
 //!
-//! Each task needs one `gmm_a` and one `gmm_b` file (paired by `task`); at most one `single`
-//! file may be present. All files share the e_x dimension (`EX_DIM`) and the GMM_A output
+//! Each task needs one `gmm_a` and one `gmm_b` file (paired by `task`); `single` files (the
+//! lgmmMPC mixtures) are one per `task` (`all` for the all-task one, or a task's name for one
+//! trained on that task only). All files share the e_x dimension (`EX_DIM`) and the GMM_A output
 //! dimension (`A_DIM`); 24 and 7 when there are no files. Tasks are emitted in name order.
 
 use crate::gmm_factor::{FactorisedGmm, FactorisedGmr, FieldError};
@@ -93,7 +94,7 @@ pub fn bake_source(files: &[PathBuf]) -> Result<String, ModelError> {
     let dims = check_dims(&loaded)?;
 
     let mut tasks: BTreeMap<&str, [Option<&Loaded>; 2]> = BTreeMap::new();
-    let mut single = None;
+    let mut singles: BTreeMap<&str, &Loaded> = BTreeMap::new();
     for l in &loaded {
         let fail = |field: &str, message: String| {
             Err(ModelError {
@@ -105,10 +106,13 @@ pub fn bake_source(files: &[PathBuf]) -> Result<String, ModelError> {
             Role::GmmA => 0,
             Role::GmmB => 1,
             Role::Single => {
-                if let Some(other) = single.replace(l) {
+                if let Some(other) = singles.insert(l.file.task.as_str(), l) {
                     return fail(
                         "role",
-                        format!("a second `single` mixture (the first is {})", other.path),
+                        format!(
+                            "a second `single` mixture of {:?} (the first is {})",
+                            l.file.task, other.path
+                        ),
                     );
                 }
                 continue;
@@ -185,19 +189,39 @@ pub fn bake_source(files: &[PathBuf]) -> Result<String, ModelError> {
         "pub static TASKS: &[gmlmpc_core::gmm::baked::TaskModels<EX_DIM, A_DIM>] = &[\n{bank}];"
     )
     .ok();
-    // The mixture's own static first, so that the doc line below documents `SINGLE`.
-    if let Some(l) = &single {
-        emit(&mut src, "SINGLE_GMM", l);
+    // The mixtures' own statics first, so that the doc lines below document the banks.
+    let mut list = String::new();
+    for (n, (task, l)) in singles.iter().enumerate() {
+        emit(&mut src, &format!("SINGLE_{n}_GMM"), l);
+        writeln!(
+            list,
+            "    gmlmpc_core::gmm::baked::SingleModel {{ task: {task:?}, regression: &SINGLE_{n}_GMM }},"
+        )
+        .ok();
     }
     writeln!(
         src,
-        "/// The single all-task mixture of the lgmmMPC baseline, when baked."
+        "/// The single mixtures of the lgmmMPC baseline in task-name order (`all`, or the task \
+         each was trained on)."
     )
     .ok();
-    let value = if single.is_some() {
-        "Some(&SINGLE_GMM)"
-    } else {
-        "None"
+    writeln!(
+        src,
+        "pub static SINGLES: &[gmlmpc_core::gmm::baked::SingleModel<EX_DIM, A_DIM>] = &[\n{list}];"
+    )
+    .ok();
+    writeln!(
+        src,
+        "/// The all-task mixture of the lgmmMPC baseline (the single `all`, else the first), when baked."
+    )
+    .ok();
+    let all = singles
+        .keys()
+        .position(|t| *t == "all")
+        .or((!singles.is_empty()).then_some(0));
+    let value = match all {
+        Some(n) => format!("Some(&SINGLE_{n}_GMM)"),
+        None => "None".into(),
     };
     writeln!(src, "pub static SINGLE: Option<&'static dyn gmlmpc_core::gmm::Regression<EX_DIM, A_DIM>> = {value};").ok();
     Ok(src)
@@ -396,6 +420,31 @@ mod tests {
         assert!(src.contains("static TASK_0_GMM_A: gmlmpc_core::gmm::Gmr<EX_DIM, A_DIM, 2>"));
         assert!(src.contains("static TASK_0_GMM_B: gmlmpc_core::gmm::Gmm<EX_DIM, 1>"));
         assert!(src.contains("task: \"carry\"") && src.contains("damping: 3.0, stiffness: 0.0"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn single_mixtures_are_baked_one_per_task_with_all_as_the_default() {
+        let single = |task: &str| {
+            let mut s = example(Role::GmmA);
+            s.role = Role::Single;
+            s.task = task.into();
+            json(&s)
+        };
+        let dir = folder(
+            "singles_per_task",
+            &[
+                ("a.json", json(&example(Role::GmmA))),
+                ("b.json", json(&example(Role::GmmB))),
+                ("s_push.json", single("push")),
+                ("s_all.json", single("all")),
+            ],
+        );
+        bake_mixtures(&dir, &dir).unwrap();
+        let src = std::fs::read_to_string(dir.join(BAKED_FILE)).unwrap();
+        assert!(src.contains("SingleModel { task: \"all\", regression: &SINGLE_0_GMM }"));
+        assert!(src.contains("SingleModel { task: \"push\", regression: &SINGLE_1_GMM }"));
+        assert!(src.contains("= Some(&SINGLE_0_GMM);"));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -1,4 +1,4 @@
-//! `gmlmpc-sim experiment exp1|exp2|all --out DIR`: the paper's simulated experiments with
+//! `gmlmpc-sim experiment exp1|exp2|all --out DIR [--update integral:G|filter:TAU]`: the paper's simulated experiments with
 //! all four controllers (see `gmlmpc_sim::experiment::runs` and `::output`). Prints the
 //! markdown RMSE table. Exit code 0 when every run was made and written, 1 otherwise, 2 on
 //! bad input (one line on stderr).
@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::{Args, ValueEnum};
+use gmlmpc_core::adapt::Update;
 use gmlmpc_sim::experiment::runs::{ExperimentSettings, execute, runs};
 use gmlmpc_sim::experiment::{Experiment, output};
 
@@ -31,6 +32,29 @@ pub struct ExperimentCmd {
     /// The folder to write into.
     #[arg(long, default_value = "target/experiments")]
     out: PathBuf,
+    /// The eq. (8) law of gmL-MPC and lgmmMPC: `integral:GAIN` (the literal â̇ = g·E[a | e_x])
+    /// or `filter:TAU` (a first-order filter toward E[a | e_x]); default: the configured one.
+    #[arg(long, value_parser = parse_update)]
+    update: Option<Update>,
+}
+
+/// `integral:GAIN` or `filter:TAU`, validated.
+fn parse_update(s: &str) -> Result<Update, String> {
+    let (law, value) = s
+        .split_once(':')
+        .ok_or_else(|| format!("`{s}`: expected integral:GAIN or filter:TAU"))?;
+    let v: f64 = value
+        .parse()
+        .map_err(|_| format!("`{value}` is not a number"))?;
+    let update = match law {
+        "integral" => Update::Integral { gain: v },
+        "filter" => Update::Filter { tau: v },
+        _ => return Err(format!("`{law}`: expected integral or filter")),
+    };
+    update
+        .validate()
+        .map(|()| update)
+        .map_err(|_| format!("`{value}` must be finite and positive"))
 }
 
 impl ExperimentCmd {
@@ -44,7 +68,11 @@ impl ExperimentCmd {
         let specs: Vec<_> = experiments.iter().flat_map(|&e| runs(e)).collect();
         let start = Instant::now();
         let bar = super::progress::runs_bar("experiment");
-        let result = execute(&specs, &ExperimentSettings::default(), &bar)
+        let settings = ExperimentSettings {
+            update: self.update,
+            ..ExperimentSettings::default()
+        };
+        let result = execute(&specs, &settings, &bar)
             .and_then(|outcomes| output::write(&self.out, &outcomes));
         bar.finish_and_clear();
         match result {

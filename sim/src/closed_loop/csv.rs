@@ -9,7 +9,7 @@ use crate::tasks::NV;
 
 impl RunRecord {
     /// Writes one header line and one line per [`Sample`](super::Sample): `t`, `error`, the
-    /// e_x columns (`E_X_NAMES`), `selected_task` (empty for none), `w_0 … w_{n−1}` (the bank's
+    /// e_x columns (`E_X_NAMES`), `selected_task` and `selected_model` (bank indices, empty for none), `w_0 … w_{n−1}` (the bank's
     /// weights), the estimates (`mass`, `ixx`, `iyy`, `izz`, `damping`, `stiffness`, `fs_x`,
     /// `fs_y`, `fs_z`), `solver_iterations`, `solver_cost` (empty when the solve did not
     /// run), `fault` (empty for none), `torque_limited` (0/1), `tau_0 … tau_9`.
@@ -18,6 +18,7 @@ impl RunRecord {
         let mut header: Vec<String> = ["t", "error"].iter().map(|s| s.to_string()).collect();
         header.extend(E_X_NAMES.iter().map(|s| s.to_string()));
         header.push("selected_task".into());
+        header.push("selected_model".into());
         header.extend((0..bank).map(|i| format!("w_{i}")));
         for name in [
             "mass",
@@ -42,6 +43,7 @@ impl RunRecord {
             let mut row: Vec<String> = vec![s.t.to_string(), s.error.to_string()];
             row.extend(s.e_x.iter().map(|x| x.to_string()));
             row.push(s.selected_task.map(|j| j.to_string()).unwrap_or_default());
+            row.push(s.selected_model.map(|j| j.to_string()).unwrap_or_default());
             row.extend(s.weights.iter().map(|x| x.to_string()));
             let e = &s.estimates;
             row.extend(

@@ -36,12 +36,13 @@ pub struct MixtureBank<'a, M = TaskModels, const EX: usize = EX_DIM> {
 /// flange normal, so the lever hardly matters there.
 pub const STATIC_OFFSET: Vector3<f64> = Vector3::new(0.0, 0.0, PAYLOAD_EDGE / 2.0);
 
-/// gmL-MPC's default settings: [`ParamMap::A`], default bounds, τ = 0.3 s, a task selected
-/// after leading for 15 ticks (0.1 s) by 1 nat, `f_s` at [`STATIC_OFFSET`].
+/// gmL-MPC's default settings: [`ParamMap::A`], default bounds, the eq. (8) filter with
+/// τ = 0.3 s ([`Update`] says why not the literal integral), a task selected after leading
+/// the other tasks for 15 ticks (0.1 s) by 1 nat, `f_s` at [`STATIC_OFFSET`].
 pub const GML_CONFIG: GmlMpcConfig<A_DIM> = GmlMpcConfig {
     map: ParamMap::A,
     bounds: Bounds::DEFAULT,
-    update: Update { tau: 0.3 },
+    update: Update::Filter { tau: 0.3 },
     selection: Selection {
         consecutive: 15,
         margin: 1.0,
@@ -50,7 +51,7 @@ pub const GML_CONFIG: GmlMpcConfig<A_DIM> = GmlMpcConfig {
 };
 
 /// lgmmMPC's default eq. (8) update: τ = 0.3 s, as gmL-MPC's.
-pub const SINGLE_UPDATE: Update = Update { tau: 0.3 };
+pub const SINGLE_UPDATE: Update = Update::Filter { tau: 0.3 };
 
 impl<'a, M: TaskModel<EX, A_DIM>, const EX: usize> MixtureBank<'a, M, EX> {
     /// A bank of `tasks` and `single` over `columns` with the default settings

@@ -73,8 +73,10 @@ pub struct Sample {
     pub error: f64,
     /// The full task errors e_x (layout of `gmlmpc_core::controller::E_X_NAMES`).
     pub e_x: [f64; E_X_LEN],
-    /// The estimator's selected task (index into its bank), if any.
+    /// The estimator's selected task (the bank index of its first model), if any.
     pub selected_task: Option<usize>,
+    /// The model of the selected task whose GMM_A drove eq. (8) (bank index), if any.
+    pub selected_model: Option<usize>,
     /// The eq. (7) weight of each task of the bank (empty without a bank).
     pub weights: Vec<f64>,
     /// The estimate handed to the MPC.
@@ -106,6 +108,7 @@ impl Sample {
             error,
             e_x: status.task_errors.0,
             selected_task: e.status.task,
+            selected_model: e.status.model,
             weights: e.status.weights[..bank.min(MAX_TASKS)].to_vec(),
             estimates: Estimates::from(&e.params),
             solver: status.solver.as_ref().map(SolverSample::from),
@@ -166,8 +169,11 @@ pub struct Summary {
     pub rmse_last_third: f64,
     /// The error metric at the last tick.
     pub final_error: f64,
-    /// The task selected at the end of the run (estimators with a bank), if any.
+    /// The task selected at the end of the run (estimators with a bank; the bank index of its
+    /// first model), if any.
     pub selected_task: Option<usize>,
+    /// The model of that task driving eq. (8) at the end of the run, if any.
+    pub selected_model: Option<usize>,
     /// Time from the first contact (t = 0: every task starts in contact) to the first tick
     /// of the final selection's uninterrupted streak (s), if a task is selected at the end.
     pub selection_time_s: Option<f64>,
@@ -209,6 +215,7 @@ impl Summary {
         let cut = duration * 2.0 / 3.0;
         let rmse_last_third = rms(&mut samples.iter().filter(|s| s.t >= cut).map(|s| s.error));
         let selected_task = samples.last().and_then(|s| s.selected_task);
+        let selected_model = samples.last().and_then(|s| s.selected_model);
         let mut changes = 0;
         let mut first_selected = false;
         let mut streak_start = None;
@@ -228,6 +235,7 @@ impl Summary {
             rmse_last_third,
             final_error: samples.last().map_or(f64::NAN, |s| s.error),
             selected_task,
+            selected_model,
             selection_time_s,
             selection_changes: changes,
             solver_failures,

@@ -168,6 +168,7 @@ fn summary_counts_selection_changes() {
         error,
         e_x: [0.0; gmlmpc_core::controller::E_X_LEN],
         selected_task: task,
+        selected_model: task,
         weights: vec![],
         estimates: Estimates::from(&gmlmpc_core::adapt::Params::ZERO),
         solver: None,
@@ -271,11 +272,13 @@ fn gml_and_lgmm_run_on_a_bank_of_mixtures() {
             gmm_a: &carry_a,
             gmm_b: &carry_b,
             known,
+            task: "carry",
         },
         Model {
             gmm_a: &other_a,
             gmm_b: &other_b,
             known,
+            task: "other",
         },
     ];
     let columns = gmlmpc_core::controller::ErrorColumns::new([0, 1, 2]).unwrap();

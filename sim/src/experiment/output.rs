@@ -240,7 +240,8 @@ mod tests {
                     t,
                     error: (-rate * t).exp(),
                     e_x: [0.0; gmlmpc_core::controller::E_X_LEN],
-                    selected_task: (t > 0.5 && !bank.is_empty()).then_some(1),
+                    selected_task: (t > 0.5 && !bank.is_empty()).then_some(0),
+                    selected_model: (t > 0.5 && !bank.is_empty()).then_some(1),
                     weights: if bank.is_empty() {
                         Vec::new()
                     } else {
@@ -264,7 +265,8 @@ mod tests {
             rmse: 1.0 / rate,
             rmse_last_third: 0.1 / rate,
             final_error: 0.0,
-            selected_task: (!bank.is_empty()).then_some(1),
+            selected_task: (!bank.is_empty()).then_some(0),
+            selected_model: (!bank.is_empty()).then_some(1),
             selection_time_s: (!bank.is_empty()).then_some(0.5),
             selection_changes: 0,
             solver_failures: 0,
@@ -329,7 +331,8 @@ mod tests {
             .iter()
             .find(|r| r["controller"] == "gml")
             .unwrap();
-        assert_eq!(gml["selected_task"], "push_mu0.4");
+        assert_eq!(gml["selected_task"], "push");
+        assert_eq!(gml["selected_model"], "push_mu0.4");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -1,16 +1,15 @@
 //! The runs of experiments 1 and 2: every environment with all four controllers, in parallel,
-//! each controller given the trained models [`bank`] names for its experiment and task.
-//!
-//! lgmmMPC runs with the one baked all-task mixture in both experiments (the build bakes at
-//! most one single mixture), where the paper trains it on the respective task only for
-//! experiment 2.
+//! each controller given the trained models [`bank`] and [`single`] name for its experiment
+//! and task: gmL-MPC the task models, lgmmMPC the all-task mixture in experiment 1 and the one
+//! trained on the respective task only in experiment 2.
 
+use gmlmpc_core::adapt::{Update, task_of};
 use gmlmpc_core::gmm::baked::{self, TaskModels};
 use indicatif::ProgressBar;
 use rayon::prelude::*;
 
 use super::tables::{EXP1, TABLE_II_DOOR, TABLE_II_PUSH, TestEnvironment};
-use super::training::bank;
+use super::training::{bank, single};
 use super::{Experiment, ExperimentError};
 use crate::closed_loop::{ControllerKind, MixtureBank, RunConfig, RunRecord, run};
 use crate::report::summary::RunSummary;
@@ -78,6 +77,10 @@ pub struct ExperimentSettings {
     /// The MPC's horizon; `None` (the default): [`RunConfig::for_task`]'s. Measurements are
     /// exact (the paper's simulation).
     pub horizon: Option<usize>,
+    /// The eq. (8) law of gmL-MPC and lgmmMPC; `None` (the default):
+    /// [`GML_CONFIG`](crate::closed_loop::GML_CONFIG)'s and
+    /// [`SINGLE_UPDATE`](crate::closed_loop::SINGLE_UPDATE).
+    pub update: Option<Update>,
 }
 
 /// A finished run: what was asked, the names of the task models its controller had, and the
@@ -104,7 +107,11 @@ impl Outcome {
             controller: self.spec.controller,
             rmse: s.rmse,
             rmse_last_third: s.rmse_last_third,
-            selected_task: s.selected_task.and_then(|i| self.bank.get(i).cloned()),
+            selected_task: s
+                .selected_task
+                .and_then(|i| self.bank.get(i))
+                .map(|name| task_of(name).to_string()),
+            selected_model: s.selected_model.and_then(|i| self.bank.get(i).cloned()),
             selection_time_s: s.selection_time_s,
             selection_changes: s.selection_changes,
             solver_failures: s.solver_failures,
@@ -168,10 +175,25 @@ fn execute_one(spec: &RunSpec, settings: &ExperimentSettings) -> Result<Outcome,
             )
         })?;
         let models = baked_models(&names)?;
-        let mixtures = MixtureBank {
+        let single_name = single(spec.experiment, spec.env.task);
+        let single = baked::SINGLES
+            .iter()
+            .find(|s| s.task == single_name)
+            .ok_or_else(|| {
+                ExperimentError::Models(format!(
+                    "the single mixture `{single_name}` is not baked into this build \
+                     (run scripts/train-models, then rebuild)"
+                ))
+            })?;
+        let mut mixtures = MixtureBank {
             tasks: &models,
+            single: Some(single.regression),
             ..base
         };
+        if let Some(update) = settings.update {
+            mixtures.gml.update = update;
+            mixtures.single_update = update;
+        }
         let record = run(&task, spec.controller, &config, Some(&mixtures))?;
         (record, names)
     } else {

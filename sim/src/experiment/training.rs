@@ -9,7 +9,8 @@
 //!
 //! Experiment 1 gets the models of carrying, pushing and the frictionless door; experiment 2
 //! the push models for its push environments and the door-with-friction models for its doors
-//! ("the models are trained only for the corresponding task").
+//! ("the models are trained only for the corresponding task"). lgmmMPC's single mixture
+//! ([`single`]) is the all-task one in experiment 1 and the respective task's in experiment 2.
 //!
 //! ```
 //! use gmlmpc_sim::experiment::Experiment;
@@ -66,6 +67,19 @@ pub fn models() -> Vec<ModelSpec> {
         }
     }
     out
+}
+
+/// The single mixture lgmmMPC gets in `experiment` for a run of `task` (the `task` of its
+/// `single` file): `all`, over every task's data, in experiment 1; in experiment 2 the one
+/// trained on the respective task only ("IgmmMPC is trained only for pushing or for door
+/// opening"): `push`, or `doorf` for the door with floor friction (`carry` for a carry run).
+pub fn single(experiment: Experiment, task: TaskKind) -> &'static str {
+    match (experiment, task) {
+        (Experiment::Exp1, _) => "all",
+        (Experiment::Exp2, TaskKind::Carry) => "carry",
+        (Experiment::Exp2, TaskKind::Push) => "push",
+        (Experiment::Exp2, TaskKind::Door) => "doorf",
+    }
 }
 
 /// The names of the models the controllers get in `experiment` for a run of `task`.
@@ -131,5 +145,16 @@ mod tests {
                 .all(|n| n.starts_with("push_"))
         );
         assert!(exp1.len() <= gmlmpc_core::adapt::MAX_TASKS);
+        // lgmmMPC's single mixture is trained on the same task as experiment 2's bank.
+        for task in [TaskKind::Push, TaskKind::Door] {
+            let models = bank(Experiment::Exp2, task);
+            let single = single(Experiment::Exp2, task);
+            assert!(
+                models
+                    .iter()
+                    .all(|m| gmlmpc_core::adapt::task_of(m) == single)
+            );
+        }
+        assert_eq!(single(Experiment::Exp1, TaskKind::Door), "all");
     }
 }

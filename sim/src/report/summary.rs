@@ -15,6 +15,7 @@
 //!     rmse: 0.05,
 //!     rmse_last_third: 0.004,
 //!     selected_task: Some("door".into()),
+//!     selected_model: Some("door_b2_k15".into()),
 //!     selection_time_s: Some(0.9),
 //!     selection_changes: 0,
 //!     solver_failures: 0,
@@ -53,8 +54,11 @@ pub struct RunSummary {
     pub rmse: f64,
     /// The same RMSE over the last third of the run.
     pub rmse_last_third: f64,
-    /// The task model selected at the end of the run (gmL-MPC), if any.
+    /// The task selected at the end of the run (gmL-MPC: `carry`, `push`, `door`, `doorf`),
+    /// if any.
     pub selected_task: Option<String>,
+    /// The model of that task whose GMM_A drove eq. (8) at the end (e.g. `door_b2_k15`).
+    pub selected_model: Option<String>,
     /// When that selection was made (s from the first contact, the start), if any.
     pub selection_time_s: Option<f64>,
     /// How often the selection changed after the first task was selected.
@@ -101,6 +105,7 @@ pub(crate) mod tests {
             rmse,
             rmse_last_third: rmse / 2.0,
             selected_task: (controller == ControllerKind::Gml).then(|| env.task.to_string()),
+            selected_model: None,
             selection_time_s: (controller == ControllerKind::Gml).then_some(1.5),
             selection_changes: 0,
             solver_failures: 0,

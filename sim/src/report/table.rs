@@ -10,7 +10,7 @@
 //! let run = |controller, rmse: f64| RunSummary {
 //!     experiment: Experiment::Exp1, task: EXP1[0].task, env_name: "carry".into(),
 //!     env: EXP1[0].params, controller, rmse, rmse_last_third: rmse / 4.0,
-//!     selected_task: None, selection_time_s: None, selection_changes: 0, solver_failures: 0,
+//!     selected_task: None, selected_model: None, selection_time_s: None, selection_changes: 0, solver_failures: 0,
 //!     torque_limit_hits: 0, diverged: false,
 //! };
 //! let table = rmse_table(&[run(ControllerKind::Standard, 0.2), run(ControllerKind::Gml, 0.04)]);

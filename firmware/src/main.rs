@@ -62,9 +62,7 @@
 
 use core::fmt;
 
-use gmlmpc_core::adapt::{
-    Bounds, Error as EstimatorError, GmlMpc, GmlMpcConfig, ParamMap, Selection, Update,
-};
+use gmlmpc_core::adapt::{Error as EstimatorError, GmlMpc, GmlMpcConfig};
 use gmlmpc_core::contact::PdGains;
 use gmlmpc_core::controller::{
     Command, Config, ConfigError, Controller, E_X_LEN, ErrorColumns, JumpLimits, Measurement,
@@ -73,7 +71,7 @@ use gmlmpc_core::controller::{
 use gmlmpc_core::gmm::baked::{self, TaskModels};
 use gmlmpc_core::multibody::Data;
 use gmlmpc_core::robots::{MOBILE_PANDA, MOBILE_PANDA_NV};
-use nalgebra::{SVector, Vector3, Vector6};
+use nalgebra::{SVector, Vector6};
 
 const NV: usize = MOBILE_PANDA_NV;
 const NX: usize = 2 * NV;
@@ -155,20 +153,6 @@ fn config() -> Config<NV, EX> {
     }
 }
 
-/// gmL-MPC's settings, those of the experiments (`gmlmpc_sim::closed_loop::GML_CONFIG`): the
-/// baked models' parameter map, default bounds, τ = 0.3 s, a task selected after leading for 15
-/// ticks by 1 nat, `f_s` at the centre of a 0.1 m object on the flange.
-const GML_CONFIG: GmlMpcConfig<DA> = GmlMpcConfig {
-    map: ParamMap::A,
-    bounds: Bounds::DEFAULT,
-    update: Update { tau: 0.3 },
-    selection: Selection {
-        consecutive: 15,
-        margin: 1.0,
-    },
-    static_offset: Vector3::new(0.0, 0.0, 0.05),
-};
-
 /// Configures the blank firmware in place. Not inlined, so that its frame (the estimator it
 /// builds and moves into the static) is gone before the tick's.
 #[inline(never)]
@@ -176,7 +160,7 @@ fn configure(fw: &mut Firmware) -> Result<(), SetupError> {
     let ee = MOBILE_PANDA
         .frame_index("ee")
         .ok_or(SetupError::NoEndEffector)?;
-    let estimator = GmlMpc::new(BANK, GML_CONFIG).map_err(SetupError::Estimator)?;
+    let estimator = GmlMpc::new(BANK, GmlMpcConfig::DEFAULT).map_err(SetupError::Estimator)?;
     fw.controller
         .configure(ee, config(), estimator)
         .map_err(SetupError::Controller)

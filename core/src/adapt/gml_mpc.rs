@@ -137,6 +137,24 @@ pub struct GmlMpcConfig<const DA: usize> {
     pub static_offset: Vector3<f64>,
 }
 
+impl GmlMpcConfig<7> {
+    /// The settings of the experiments and the firmware, for the baked models: [`ParamMap::A`],
+    /// default bounds, the eq. (8) filter with τ = 0.3 s ([`Update`] says why not the literal
+    /// integral), a task selected after leading the other tasks for 15 ticks (0.1 s at 150 Hz)
+    /// by 1 nat, and `f_s` acting at the centre of a 0.1 m object on the flange, 5 cm out along
+    /// its normal.
+    pub const DEFAULT: Self = GmlMpcConfig {
+        map: ParamMap::A,
+        bounds: Bounds::DEFAULT,
+        update: Update::Filter { tau: 0.3 },
+        selection: Selection {
+            consecutive: 15,
+            margin: 1.0,
+        },
+        static_offset: Vector3::new(0.0, 0.0, 0.05),
+    };
+}
+
 /// The gmL-MPC estimator over a bank of `M` task models with eq. (6) windows of N samples.
 #[derive(Clone)]
 pub struct GmlMpc<'a, M, const EX: usize, const DA: usize, const N: usize> {

@@ -1,7 +1,7 @@
 //! The trained mixtures lgmmMPC and gmL-MPC run with, and the settings of the gmL-MPC
 //! estimator.
 
-use gmlmpc_core::adapt::{Bounds, GmlMpcConfig, ParamMap, Selection, TaskModel, Update};
+use gmlmpc_core::adapt::{GmlMpcConfig, TaskModel, Update};
 use gmlmpc_core::controller::{E_X_LEN, ErrorColumns};
 use gmlmpc_core::gmm::Regression;
 use gmlmpc_core::gmm::baked::{self, A_DIM, EX_DIM, TaskModels};
@@ -36,18 +36,11 @@ pub struct MixtureBank<'a, M = TaskModels, const EX: usize = EX_DIM> {
 /// flange normal, so the lever hardly matters there.
 pub const STATIC_OFFSET: Vector3<f64> = Vector3::new(0.0, 0.0, PAYLOAD_EDGE / 2.0);
 
-/// gmL-MPC's default settings: [`ParamMap::A`], default bounds, the eq. (8) filter with
-/// τ = 0.3 s ([`Update`] says why not the literal integral), a task selected after leading
-/// the other tasks for 15 ticks (0.1 s) by 1 nat, `f_s` at [`STATIC_OFFSET`].
+/// gmL-MPC's default settings: core's [`GmlMpcConfig::DEFAULT`], with `f_s` at
+/// [`STATIC_OFFSET`].
 pub const GML_CONFIG: GmlMpcConfig<A_DIM> = GmlMpcConfig {
-    map: ParamMap::A,
-    bounds: Bounds::DEFAULT,
-    update: Update::Filter { tau: 0.3 },
-    selection: Selection {
-        consecutive: 15,
-        margin: 1.0,
-    },
     static_offset: STATIC_OFFSET,
+    ..GmlMpcConfig::DEFAULT
 };
 
 /// lgmmMPC's default eq. (8) update: τ = 0.3 s, as gmL-MPC's.

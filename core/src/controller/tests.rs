@@ -246,6 +246,50 @@ fn oracle_torque_is_gravity_compensation_of_robot_and_payload() {
     assert!((out.tau - gravity(&q)).amax() < 1e-6);
 }
 
+/// The control regularisation's reference is the torque that holds the reference's
+/// configuration at rest, `g(q_d) + Jᵀ λ_s`, whatever the reference's speed: eq. (3)'s inertial
+/// and PD terms, which vanish at rest, stay out of it (they once entered as
+/// `H_env (ẍ_d + K_D ν_d)`, evaluated at `v = 0` against the moving reference).
+#[test]
+fn holding_torque_is_the_static_wrench_at_any_reference_speed() {
+    let mass = 12.0;
+    let payload = Params {
+        mass,
+        inertia: [0.02; 3],
+        static_force: [0.0, 0.0, mass * 9.81],
+        ..Params::ZERO
+    };
+    let offset = Vector3::new(0.0, 0.0, 0.05);
+    let oracle = Fixed::new(payload, offset, &Bounds::DEFAULT).unwrap();
+    let mut c = controller(config(), oracle);
+    let q = q_home();
+    let mut reference = hold(&q);
+    reference.v = SVector::repeat(0.3);
+    reference.ee.twist =
+        crate::spatial::Motion::new(Vector3::new(0.3, -0.2, 0.1), Vector3::new(0.0, 0.2, -0.4));
+    reference.ee.acceleration =
+        crate::spatial::Motion::new(Vector3::new(-0.5, 0.4, 0.2), Vector3::new(0.6, 0.0, 0.3));
+    let out = c.step(&at_rest(q, 0.0), &reference);
+    assert_eq!(out.status.fault, None);
+    let mut data = Box::new(Data::new());
+    let j = *frame_jacobian(
+        &MOBILE_IIWA14,
+        &mut data,
+        &q,
+        ee(),
+        ReferenceFrame::LocalWorldAligned,
+    )
+    .unwrap();
+    let rotation = reference.ee.placement.rotation;
+    let lambda_s = out.status.estimate.environment.static_wrench(&rotation);
+    assert!(lambda_s.fixed_rows::<3>(3).amax() > 1e-3, "a moment too");
+    let expected = gravity(&q) + j.transpose() * lambda_s;
+    for node in c.problem().running() {
+        let err = (node.costs.1.reference - expected).amax();
+        assert!(err < 1e-9, "{} vs {}", node.costs.1.reference, expected);
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(24))]
 

@@ -11,7 +11,7 @@ use super::task_errors::TaskErrors;
 use crate::adapt::{EeMotion, Estimator, Observation};
 use crate::algorithms::{forward_kinematics_acc, generalized_gravity, rnea_fext};
 use crate::contact::{
-    EeContact, Error as ContactError, FrameMotion, SmdEnvironment, TrackingErrors,
+    EeContact, Error as ContactError, FrameMotion, FrameReference, SmdEnvironment, TrackingErrors,
 };
 use crate::multibody::{Data, Model};
 use crate::ocp::{
@@ -346,8 +346,17 @@ where
     }
 
     /// The torque that holds `r.q` at rest against gravity and the wrench of `environment`
-    /// there (the control regularisation's reference): `rnea(q_d, 0, 0, fext(λ_c))`, which is
-    /// `g(q_d) + Jᵀ λ_c`.
+    /// there (the control regularisation's reference): `rnea(q_d, 0, 0, fext(λ_s))`, which is
+    /// `g(q_d) + Jᵀ λ_s`.
+    ///
+    /// At rest on the reference placement every other term of eq. (3) vanishes (no twist, no
+    /// error, and eq. (4)'s acceleration at rest is zero), so `λ_c = λ_s`. Evaluating eq. (3)
+    /// at `v = 0` against the *moving* reference instead would put `H_env K_D ν_d + H_env ẍ_d`
+    /// into it, a pull toward a force the held robot does not need, growing with the
+    /// reference's speed. (Measured with the oracle, 8 s runs at 25 nodes: carry 12 kg, joint
+    /// RMSE 2.4e-3 rad with that pull, 1.1e-3 without; push 12 kg on μ = 0.5, base velocity
+    /// RMSE 1.9e-3 and 1.1e-3 m/s. On the tests' 1.5 s carry at 10 nodes the pull happened to
+    /// help, 5.8e-3 against 6.9e-3 rad.)
     fn holding_torque(
         &mut self,
         environment: &SmdEnvironment,
@@ -363,7 +372,8 @@ where
                 environment: *environment,
                 gains: self.config.gains,
             };
-            let (_, fext) = contact.calc(&mut self.data, &r.q, &zero, &r.ee)?;
+            let at_rest = FrameReference::at_rest(r.ee.placement);
+            let (_, fext) = contact.calc(&mut self.data, &r.q, &zero, &at_rest)?;
             *rnea_fext(self.model, &mut self.data, &r.q, &zero, &zero, &fext)
         };
         if tau.iter().all(|x| x.is_finite()) {

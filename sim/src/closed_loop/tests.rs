@@ -44,26 +44,76 @@ fn standard_mpc_tracks_every_task_with_no_environment() {
     assert!(door.summary.rmse_last_third < 1e-3, "{:?}", door.summary);
 }
 
+/// Mean `|error|` over the final `window` seconds of a run: its steady-state error once the
+/// reference has come to rest and the transient has decayed.
+fn steady_state_error(record: &RunRecord, window: f64) -> f64 {
+    let from = record.duration - window;
+    let tail: Vec<f64> = record
+        .samples
+        .iter()
+        .filter(|s| s.t > from)
+        .map(|s| s.error.abs())
+        .collect();
+    assert!(!tail.is_empty(), "no sample in the final {window} s");
+    tail.iter().sum::<f64>() / tail.len() as f64
+}
+
+/// Below this steady-state joint error (rad) two carry runs are equally at rest. Standard
+/// MPC's steady error is linear in the unmodelled payload, 4.7e-3 rad per kg here (measured:
+/// 5.6e-2 rad for 12 kg; at 25 nodes 4.1e-3 rad per kg for 0.1, 1 and 3 kg), so 1e-6 rad is
+/// the sag under 0.2 g, a wrench error of 2e-3 N against the payload's 118 N. A mis-entered
+/// wrench stays far above it (measured, 8 s at 25 nodes, oracle with 12 kg: the static
+/// moment `(R r_s) × f_s` left out 3.1e-3 rad, its sign flipped 5.2e-3 rad).
+const AT_REST_FLOOR: f64 = 1e-6;
+
+/// Issue 5's check: with the true SMD parameters (the oracle) the steady-state error with a
+/// 12 kg payload is as small as with none. The reference rests for 3.3 s after its 1.5 s move;
+/// the steady-state error is the mean `|error|` over the final second.
+///
+/// Measured (final second): none 3.0e-12 rad, oracle 2.3e-8 rad, standard MPC 5.6e-2 rad.
+/// Both controllers are at rest on the reference; the oracle's transient is the larger and
+/// decays the later. During the move eq. (3) with eq. (4)'s PD surrogate for the end-effector
+/// acceleration stands for the payload's inertia exactly only on the reference (largest
+/// error 1.3e-2 rad against 5.2e-4 with none): off it, the model's payload follows the PD law
+/// instead of resisting the torque. Handing the controller the plant's own model with the
+/// payload instead tracks as well as the unloaded run (8 s at 25 nodes: largest error
+/// 7.0e-5 against 7.4e-5 rad; moving the payload's centre of mass to the flange changed
+/// nothing, 5.30e-3 against 5.27e-3 for the oracle with the control reference it had before
+/// `holding_torque` left eq. (4) out), so the move's residual is eq. (4)'s, not a
+/// mis-entered wrench. The ratio of two decayed tails is not a model error: even that exact
+/// model ends its 8 s run 9 times above the unloaded one (1.2e-9 against 1.4e-10 rad), hence
+/// the floor.
 #[test]
 fn oracle_carries_a_heavy_payload_as_well_as_none() {
-    let none = run_fast(
-        TaskKind::Carry,
-        Environment::Payload { mass: 0.0 },
-        ControllerKind::Oracle,
+    let timing = Timing::FAST.with_duration(5.0).unwrap();
+    let carry = |mass: f64, controller| {
+        let task = Task::new(TaskKind::Carry, Environment::Payload { mass }, timing).unwrap();
+        let record = run(
+            &task,
+            controller,
+            &RunConfig::for_task(TaskKind::Carry).fast(),
+            None,
+        );
+        let record = record.unwrap();
+        let s = &record.summary;
+        assert!(
+            !s.diverged && s.faults == 0,
+            "{mass} kg, {controller}: {s:?}"
+        );
+        let largest = record.samples.iter().map(|s| s.error).fold(0.0, f64::max);
+        let steady = steady_state_error(&record, 1.0);
+        eprintln!("{mass} kg, {controller}: largest {largest:.2e}, steady {steady:.2e} rad");
+        steady
+    };
+    let none = carry(0.0, ControllerKind::Oracle);
+    let oracle = carry(12.0, ControllerKind::Oracle);
+    let standard = carry(12.0, ControllerKind::Standard);
+    assert!(none < AT_REST_FLOOR, "none {none}");
+    assert!(
+        oracle <= (2.0 * none).max(AT_REST_FLOOR),
+        "oracle {oracle} vs none {none}"
     );
-    let heavy = Environment::Payload { mass: 12.0 };
-    let oracle = run_fast(TaskKind::Carry, heavy, ControllerKind::Oracle);
-    let standard = run_fast(TaskKind::Carry, heavy, ControllerKind::Standard);
-    let (n, o, s) = (
-        none.summary.rmse_last_third,
-        oracle.summary.rmse_last_third,
-        standard.summary.rmse_last_third,
-    );
-    // Measured (last third): none 1.1e-6 rad, oracle 9.6e-5 rad, standard 5.6e-2 rad. The
-    // oracle's residual is the eq. (4) surrogate's approximation of the payload's inertia
-    // during the motion, still settling; both are far below standard MPC's sag.
-    assert!(n < 1e-4 && o < 1e-3, "oracle {o} vs none {n}");
-    assert!(o < 0.01 * s, "oracle {o} vs standard {s}");
+    assert!(standard > 1e3 * AT_REST_FLOOR, "standard {standard}");
 }
 
 /// The oracle runs every environment of experiment 1 without a fault (with `K_env` on the
@@ -236,7 +286,7 @@ fn constant_gmr<const D: usize>(
 /// narrow model 0.3 m away predicting nothing. gmL-MPC selects the carry model early, never
 /// flips, weights it ~1, and its estimate brings the error down to the oracle's level; lgmmMPC
 /// with the carry GMM_A as its single mixture does too. Measured (last third): gmL-MPC
-/// 1.4e-4 rad (selected at 0.29 s), lgmmMPC 1.1e-4 rad, oracle 9.6e-5, standard 5.6e-2.
+/// 2.3e-4 rad (selected at 0.29 s), lgmmMPC 2.0e-4 rad, oracle 1.8e-4, standard 5.6e-2.
 #[test]
 fn gml_and_lgmm_run_on_a_bank_of_mixtures() {
     use gmlmpc_core::adapt::Task as Model;

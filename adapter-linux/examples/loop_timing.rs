@@ -3,7 +3,8 @@
 //! cycle latency (SYNC deadline → RPDOs sent) p50/p99/max and the deadline misses, with
 //! supervision timeouts relaxed (it measures latency, not faults). The
 //! controller is the configuration's (the posture hold of `configs/mobile_panda.toml` by
-//! default, or standard MPC with `configs/mobile_panda_mpc.toml`).
+//! default, standard MPC with `configs/mobile_panda_mpc.toml`, gmL-MPC carrying with
+//! `configs/mobile_panda_gml.toml` at its 40 Hz).
 //!
 //! ```text
 //! cargo run --release -p gmlmpc-adapter-linux --example loop_timing -- [RATE_HZ] [SECONDS] [CONFIG]
@@ -64,6 +65,10 @@ fn timing() -> Result<(), Error> {
         ControllerConfig::Mpc(m) => {
             let mpc = Mpc::standard(model, m, 1.0 / rate)?;
             ("standard MPC, H = 10", go(master, &config, mpc, cycles)?)
+        }
+        ControllerConfig::Gml(g) => {
+            let mpc = Mpc::gml(&config.robot, config.rate_hz, g)?;
+            ("gmL-MPC, H = 10", go(master, &config, mpc, cycles)?)
         }
     };
     stop.store(true, Ordering::Relaxed);

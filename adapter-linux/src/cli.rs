@@ -264,6 +264,15 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
                     log::info!("controller: standard MPC, horizon {HORIZON} nodes");
                     run_and_report(transport, &config, mpc, &stop)
                 }
+                ControllerConfig::Gml(g) => {
+                    let mpc = Mpc::gml(&config.robot, config.rate_hz, g)
+                        .map_err(|e| usage(e.to_string()))?;
+                    log::info!(
+                        "controller: gmL-MPC following the {} task, horizon {HORIZON} nodes",
+                        g.task
+                    );
+                    run_and_report(transport, &config, mpc, &stop)
+                }
             }
         }
         Command::Vdrive {

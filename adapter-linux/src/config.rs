@@ -189,6 +189,9 @@ pub enum ControllerConfig {
     },
     /// The MPC of `core::controller` (standard MPC), holding the first measured posture.
     Mpc(crate::mpc::MpcConfig),
+    /// gmL-MPC with the robot's baked models, following a task of `gmlmpc_sim` at the
+    /// settings the models were trained with ([`crate::mpc::GmlConfig`]).
+    Gml(crate::mpc::GmlConfig),
 }
 
 /// The whole configuration.
@@ -416,6 +419,9 @@ impl Config {
             }
             ControllerConfig::Mpc(m) => {
                 m.core(model, 1.0 / self.rate_hz)?;
+            }
+            ControllerConfig::Gml(g) => {
+                g.settings(&self.robot, self.rate_hz)?;
             }
         }
         Ok(())

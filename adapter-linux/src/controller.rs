@@ -34,6 +34,47 @@ pub trait CycleController<const NV: usize> {
     /// computed, [`safe_command`]): what the drives get during bring-up and on a controller
     /// failure.
     fn safe_command(&mut self, q: &[f64; NV], tau: &mut [f64; NV]);
+
+    /// What the controller's estimator found and how its task went, for the run's report
+    /// (controllers that follow a task with an estimator).
+    fn report(&self) -> Option<EstimateReport> {
+        None
+    }
+}
+
+/// An estimating controller's account of a run: its task, the task it selected, the estimate,
+/// and the task's error metric at the last tick.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EstimateReport {
+    /// The task followed (`carry`, `push`).
+    pub task: &'static str,
+    /// The metric's description, with its unit.
+    pub metric: &'static str,
+    /// The selected task model's name, if one is selected.
+    pub selected: Option<&'static str>,
+    /// The estimated mass (kg).
+    pub mass: f64,
+    /// The estimated static force (N, world axes).
+    pub static_force: [f64; 3],
+    /// The loop time (s) of the last tick and the task's error metric then.
+    pub final_error: Option<(f64, f64)>,
+}
+
+impl fmt::Display for EstimateReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let [x, y, z] = self.static_force;
+        write!(
+            f,
+            "estimator: {} task, selected task {}; estimate mass {:.3} kg, f_s ({x:.2}, {y:.2}, {z:.2}) N",
+            self.task,
+            self.selected.unwrap_or("none"),
+            self.mass,
+        )?;
+        match self.final_error {
+            Some((t, e)) => write!(f, "; final error {e:.6} at t = {t:.3} s ({})", self.metric),
+            None => write!(f, "; no error measured"),
+        }
+    }
 }
 
 /// Why [`Hold`] failed.

@@ -1,24 +1,32 @@
-//! The MPC of `core::controller` as the loop's [`CycleController`]: standard MPC (the
-//! [`Standard`] estimator: no environment model) over a horizon of [`HORIZON`] nodes, holding
-//! the posture of the first measurement (the reference the tasks of `sim` will replace). The
-//! configuration is the `[controller]` table with `kind = "mpc"` ([`MpcConfig`]).
+//! The MPC of `core::controller` as the loop's [`CycleController`], over a horizon of
+//! [`HORIZON`] nodes, with any [`Estimator`]:
 //!
-//! The gmL-MPC estimator needs the trained, baked mixtures of issue 6; until they exist the
-//! adapter runs the standard-MPC baseline, which the same wrapper will run with any
-//! `Estimator`.
+//! - standard MPC ([`Mpc::standard`], `kind = "mpc"`, [`MpcConfig`]): no environment model,
+//!   holding the posture of the first measurement;
+//! - gmL-MPC ([`Mpc::gml`], `kind = "gml"`, [`GmlConfig`]): the robot's baked bank
+//!   (`gmm::baked::mobile_panda` for the Panda) selects the task and estimates its environment,
+//!   and the MPC follows the reference of the same task in `gmlmpc_sim` (the one the models
+//!   were trained on) at the settings they were trained with
+//!   ([`RunConfig::for_robot`]), so that a run over CAN is comparable with `gmlmpc-sim run`.
+//!   Its [`report`](CycleController::report) names the selected task, the estimate and the
+//!   task's error metric at the last tick ([`EstimateReport`]).
 
-use gmlmpc_core::adapt::{Estimator, Standard};
+use gmlmpc_core::adapt::{Estimator, GmlMpc, Standard};
 use gmlmpc_core::contact::PdGains;
 use gmlmpc_core::controller::{
     Config, Controller, ErrorColumns, Fault, JumpLimits, Measurement, NodeReference, Weights,
     safe_command,
 };
+use gmlmpc_core::gmm::baked::{A_DIM, EX_DIM, TaskModels};
 use gmlmpc_core::multibody::{Data, Model};
+use gmlmpc_sim::closed_loop::{GML_WINDOW, MixtureBank, RunConfig};
+use gmlmpc_sim::plant::{Environment, PlantConfig, RobotState};
+use gmlmpc_sim::tasks::{Robot, Task, TaskKind};
 use nalgebra::{SVector, Vector6};
 use serde::Deserialize;
 
 use crate::config::{ConfigError, NV};
-use crate::controller::{CycleController, JointState};
+use crate::controller::{CycleController, EstimateReport, JointState};
 
 /// Nodes of the horizon (short: the vcan VM emulates its CPU).
 pub const HORIZON: usize = 10;
@@ -112,13 +120,79 @@ impl MpcConfig {
     }
 }
 
-/// The MPC holding the first measured posture.
-pub struct Mpc<E: Estimator<EX>> {
-    controller: Box<Controller<'static, E, NV, NX, EX, HORIZON>>,
+/// `[controller]` with `kind = "gml"`: gmL-MPC on the configured robot's baked bank,
+/// following `task`'s reference at the settings its models were trained with
+/// ([`RunConfig::for_robot`]; the configuration's `rate_hz` must be theirs).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GmlConfig {
+    /// The task whose reference the MPC follows: `carry` or `pull` (the push task,
+    /// backwards on the Panda), as in `gmlmpc-sim run`.
+    pub task: String,
+}
+
+impl GmlConfig {
+    /// The robot, the task and the training settings, checked against `rate_hz`.
+    pub fn settings(
+        &self,
+        robot: &str,
+        rate_hz: f64,
+    ) -> Result<(Robot, TaskKind, RunConfig), ConfigError> {
+        let invalid = |m: String| ConfigError::Invalid(format!("controller (gml): {m}"));
+        let robot: Robot = robot.parse().map_err(invalid)?;
+        let kind = match self.task.as_str() {
+            "carry" => TaskKind::Carry,
+            "pull" | "push" => TaskKind::Push,
+            other => {
+                return Err(invalid(format!(
+                    "task `{other}` (expected carry or pull)"
+                )));
+            }
+        };
+        let run = RunConfig::for_robot(robot, kind);
+        let trained = 1.0 / run.period;
+        if (rate_hz - trained).abs() > 1e-9 * trained {
+            return Err(invalid(format!(
+                "the {robot} models are trained at {trained} Hz; rate_hz = {rate_hz}"
+            )));
+        }
+        if run.horizon != HORIZON {
+            return Err(invalid(format!(
+                "the {robot} models are trained with {} nodes; this build runs {HORIZON}",
+                run.horizon
+            )));
+        }
+        if MixtureBank::baked_full_layout_for(robot).is_none() {
+            return Err(invalid(format!(
+                "no trained mixtures of the {robot} are baked into this build"
+            )));
+        }
+        Ok((robot, kind, run))
+    }
+}
+
+/// What the MPC tracks.
+enum Target {
+    /// The posture of the first finite measurement.
+    Hold(Option<NodeReference<NV>>),
+    /// A task's reference, and its error metric at the last tick.
+    Task {
+        task: Box<Task>,
+        last_error: Option<(f64, f64)>,
+    },
+}
+
+/// The gmL-MPC estimator on a baked bank over the full e_x layout.
+pub type Gml = GmlMpc<'static, TaskModels, EX_DIM, A_DIM, GML_WINDOW>;
+
+/// The MPC with estimator `E` observing `X` e_x columns.
+pub struct Mpc<E: Estimator<X>, const X: usize = EX> {
+    controller: Box<Controller<'static, E, NV, NX, X, HORIZON>>,
     model: &'static Model<NV>,
     ee: usize,
     data: Box<Data<NV>>,
-    reference: Option<NodeReference<NV>>,
+    target: Target,
+    bank: &'static [TaskModels],
 }
 
 impl Mpc<Standard> {
@@ -132,18 +206,56 @@ impl Mpc<Standard> {
     }
 }
 
+impl Mpc<Gml, EX_DIM> {
+    /// gmL-MPC of `robot` (named as in the configuration) at `rate_hz` following `config`'s
+    /// task.
+    pub fn gml(robot: &str, rate_hz: f64, config: &GmlConfig) -> Result<Self, ConfigError> {
+        let (robot, kind, run) = config.settings(robot, rate_hz)?;
+        let invalid = |m: String| ConfigError::Invalid(format!("controller (gml): {m}"));
+        let bank = MixtureBank::baked_full_layout_for(robot)
+            .ok_or_else(|| invalid(format!("no {robot} mixtures baked")))?;
+        let estimator = Gml::new(bank.tasks, bank.gml).map_err(|e| invalid(e.to_string()))?;
+        let task = Task::on_robot(
+            robot,
+            kind,
+            Environment::None,
+            robot.timing(kind),
+            PlantConfig::default(),
+        )
+        .map_err(|e| invalid(e.to_string()))?;
+        let model = robot.model();
+        let core = run.controller_config(model, bank.columns);
+        let mut mpc = Self::with_core(model, core, estimator)?;
+        mpc.target = Target::Task {
+            task: Box::new(task),
+            last_error: None,
+        };
+        mpc.bank = bank.tasks;
+        Ok(mpc)
+    }
+}
+
 impl<E: Estimator<EX>> Mpc<E> {
-    /// The MPC with `estimator`.
+    /// The MPC with `estimator`, holding the first measured posture.
     pub fn new(
         model: &'static Model<NV>,
         config: &MpcConfig,
         period: f64,
         estimator: E,
     ) -> Result<Self, ConfigError> {
+        Self::with_core(model, config.core(model, period)?, estimator)
+    }
+}
+
+impl<E: Estimator<X>, const X: usize> Mpc<E, X> {
+    fn with_core(
+        model: &'static Model<NV>,
+        core: Config<NV, X>,
+        estimator: E,
+    ) -> Result<Self, ConfigError> {
         let ee = model
             .frame_index("ee")
             .ok_or_else(|| ConfigError::Invalid("the robot model has no `ee` frame".into()))?;
-        let core = config.core(model, period)?;
         let controller = Box::new(
             Controller::new(model, ee, core, estimator)
                 .map_err(|e| ConfigError::Invalid(format!("controller: {e}")))?,
@@ -153,34 +265,69 @@ impl<E: Estimator<EX>> Mpc<E> {
             model,
             ee,
             data: Box::new(Data::new()),
-            reference: None,
+            target: Target::Hold(None),
+            bank: &[],
         })
     }
 }
 
-impl<E: Estimator<EX>> CycleController<NV> for Mpc<E> {
+impl<E: Estimator<X>, const X: usize> CycleController<NV> for Mpc<E, X> {
     type Error = Fault;
 
     fn command(&mut self, s: &JointState<NV>, tau: &mut [f64; NV]) -> Result<(), Fault> {
         let q = SVector::from(s.q);
-        if self.reference.is_none() && q.iter().all(|x| x.is_finite()) {
-            self.reference = NodeReference::hold(self.model, &mut self.data, self.ee, &q).ok();
-        }
-        let Some(reference) = self.reference else {
-            self.safe_command(&s.q, tau);
-            return Err(Fault::NonFiniteReference);
-        };
         let measurement = Measurement {
             q,
             v: SVector::from(s.v),
             t: s.t,
         };
-        let command = self.controller.step(&measurement, &reference);
+        let command = match &mut self.target {
+            Target::Hold(reference) => {
+                if reference.is_none() && q.iter().all(|x| x.is_finite()) {
+                    *reference =
+                        NodeReference::hold(self.model, &mut self.data, self.ee, &q).ok();
+                }
+                let Some(reference) = *reference else {
+                    self.safe_command(&s.q, tau);
+                    return Err(Fault::NonFiniteReference);
+                };
+                self.controller.step(&measurement, &reference)
+            }
+            Target::Task { task, last_error } => {
+                let state = RobotState {
+                    q,
+                    v: measurement.v,
+                };
+                if let Some(e) = task.joint_error(s.t, &state) {
+                    *last_error = Some((s.t, e));
+                }
+                self.controller.step(&measurement, task.reference())
+            }
+        };
         *tau = command.tau.into();
         match command.status.fault {
             None => Ok(()),
             Some(f) => Err(f),
         }
+    }
+
+    fn report(&self) -> Option<EstimateReport> {
+        let Target::Task { task, last_error } = &self.target else {
+            return None;
+        };
+        let estimate = self.controller.estimator().estimate();
+        let p = &estimate.params;
+        Some(EstimateReport {
+            task: task.kind().name(),
+            metric: task.kind().metric(),
+            selected: estimate
+                .status
+                .task
+                .map(|j| self.bank.get(j).map_or("?", |m| m.task)),
+            mass: p.mass,
+            static_force: p.static_force,
+            final_error: *last_error,
+        })
     }
 
     fn safe_command(&mut self, q: &[f64; NV], tau: &mut [f64; NV]) {

@@ -34,6 +34,8 @@ pub struct Report {
     pub names: [String; NV],
     /// The last measured positions.
     pub q: [f64; NV],
+    /// The controller's estimate and task error ([`CycleController::report`]), if any.
+    pub controller: Option<crate::controller::EstimateReport>,
 }
 
 impl Report {
@@ -50,6 +52,9 @@ impl fmt::Display for Report {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let c = &self.counters;
         writeln!(f, "loop: {}", self.latency)?;
+        if let Some(line) = &self.controller {
+            writeln!(f, "{line}")?;
+        }
         writeln!(
             f,
             "heartbeats: longest silence {:.1} ms",
@@ -115,7 +120,9 @@ pub fn run<T: Transport, C: CycleController<NV>>(
     let (q, _) = cyclic.measurement();
     let (q, held) = (*q, cyclic.held_cycles());
     let longest_silence = cyclic.longest_silence();
+    let controller = cyclic.controller().report();
     Ok(Report {
+        controller,
         ending,
         shutdown,
         q,

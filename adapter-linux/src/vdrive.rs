@@ -9,9 +9,11 @@
 //! at SYNC, the power state machine ([`PowerState::after`], the same table the master uses)
 //! and EMCY on a fault.
 //!
-//! At each SYNC, after sampling, the plant advances one control period under the latched
-//! set-points: a CST joint gets its target torque, a CSV joint (the base) the torque of the
-//! drive's own velocity loop, `τ = K (v_target − v)` limited to its torque limit, recomputed
+//! At each SYNC the plant first advances one control period under the set-points latched
+//! then (those the master computed from the previous SYNC's sample: virtual time stands still
+//! between SYNCs, so the loop is the simulation's zero-order hold), then is sampled. A CST
+//! joint gets its target torque, a CSV joint (the base) the torque of the drive's own velocity
+//! loop, `τ = K (v_target − v)` limited to its torque limit, recomputed
 //! every plant substep. While any drive is not in operation enabled the plant is frozen, as if
 //! every joint's holding brake were applied, and reports zero velocity.
 //!
@@ -41,8 +43,9 @@ pub const VELOCITY_GAIN: f64 = 20.0;
 /// The EMCY error code a drive forced into fault sends (0x2310: continuous over-current).
 pub const FAULT_CODE: u16 = 0x2310;
 
-/// The Panda's "ready" posture on a base at the origin.
-pub const READY: [f64; NV] = [0.0, 0.0, 0.0, 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+/// The Panda's "ready" posture on a base at the origin, where the virtual robot starts (and
+/// the Panda's tasks of `gmlmpc_sim` do).
+pub use gmlmpc_sim::tasks::PANDA_READY as READY;
 
 /// A misbehaviour of one drive, from a simulated time on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -425,6 +428,15 @@ impl<T: Transport> VirtualDrives<T> {
             .drives
             .iter()
             .all(|d| d.power == PowerState::OperationEnabled);
+        // The set-points just latched act over the period that ends at this SYNC: virtual
+        // time stands still between SYNCs, so the master's computation takes none of it, and
+        // the command computed from the previous SYNC's sample is held for one period from
+        // that sample on (the simulation's zero-order hold, with no extra period of delay).
+        if running {
+            self.step_plant()?;
+            self.counters.stepped += 1;
+            *self.enabled_time.get_or_insert(0.0) += self.period;
+        }
         let state = *self.plant.state();
         let applied = *self.plant.applied_torque();
         for j in 0..NV {
@@ -447,12 +459,6 @@ impl<T: Transport> VirtualDrives<T> {
                 .encode(d.node),
             )?;
             self.send(&VelocityTorque { velocity, torque }.encode(d.node))?;
-        }
-        if running {
-            self.step_plant()?;
-            self.counters.stepped += 1;
-            let t = self.enabled_time.get_or_insert(0.0);
-            *t += self.period;
         }
         Ok(())
     }

@@ -7,6 +7,9 @@
 //!
 //! [`EX_DIM`] and [`A_DIM`] are the sizes every baked mixture shares (24 and 7 when none is
 //! baked); each static keeps its own number of components, so the bank holds trait objects.
+//!
+//! The top-level bank is the mobile iiwa14's (the paper's simulations); [`mobile_panda`] is
+//! the mobile Panda's, baked the same way from `models/gmm/mobile_panda/`.
 
 use super::{Mixture, Regression};
 
@@ -35,3 +38,11 @@ pub struct TaskModels<const EX: usize = EX_DIM, const DA: usize = A_DIM> {
 }
 
 include!(concat!(env!("OUT_DIR"), "/gmm_baked.rs"));
+
+/// The mobile Panda's bank, from the model files in `models/gmm/mobile_panda/` (or
+/// `$GMLMPC_MODELS_DIR/gmm/mobile_panda/`; empty when there are none): the same items as the
+/// top-level bank ([`TASKS`](mobile_panda::TASKS), [`SINGLE`](mobile_panda::SINGLE) and
+/// their sizes), trained on the Panda's tasks at its hardware-in-the-loop settings.
+pub mod mobile_panda {
+    include!(concat!(env!("OUT_DIR"), "/gmm_baked_mobile_panda.rs"));
+}

@@ -1,5 +1,7 @@
 //! Baking: every mixture file under a models folder's `gmm/` becomes `static` data for
-//! `gmlmpc_core::gmm::baked` (the source written here is `include!`d there).
+//! `gmlmpc_core::gmm::baked` (the source written here is `include!`d there), and every file
+//! under `gmm/<robot>/` for each robot of [`ROBOT_BANKS`] the bank `baked::<robot>` (the
+//! mobile iiwa14's models are the top folder's, the other robots' in their own folders).
 //!
 //! Each task needs one `gmm_a` and one `gmm_b` file (paired by `task`); at most one `single`
 //! file may be present. All files share the e_x dimension (`EX_DIM`) and the GMM_A output
@@ -17,12 +19,18 @@ pub const MODELS_DIR_ENV: &str = "GMLMPC_MODELS_DIR";
 /// The name of the generated file in the output folder.
 pub const BAKED_FILE: &str = "gmm_baked.rs";
 
+/// The robots with a bank of their own in a subfolder of `gmm/` (and a module of
+/// `gmlmpc_core::gmm::baked`), each baked into `gmm_baked_<robot>.rs`.
+pub const ROBOT_BANKS: [&str; 1] = ["mobile_panda"];
+
 /// `EX_DIM` and `A_DIM` of a build without mixture files (the paper's 24 task errors and 7
 /// environment parameters).
 pub const DEFAULT_DIMS: (usize, usize) = (24, 7);
 
 /// Core's build script: bakes `$GMLMPC_MODELS_DIR/gmm` (default `<crate>/../models/gmm`) into
-/// `$OUT_DIR/gmm_baked.rs` and tells cargo what to watch.
+/// `$OUT_DIR/gmm_baked.rs`, each `gmm/<robot>` of [`ROBOT_BANKS`] into
+/// `$OUT_DIR/gmm_baked_<robot>.rs` (an empty bank when the folder is absent), and tells cargo
+/// what to watch.
 pub fn bake_for_cargo() -> Result<(), ModelError> {
     println!("cargo::rerun-if-env-changed={MODELS_DIR_ENV}");
     let models = match std::env::var_os(MODELS_DIR_ENV) {
@@ -32,9 +40,17 @@ pub fn bake_for_cargo() -> Result<(), ModelError> {
     };
     let out = PathBuf::from(std::env::var_os("OUT_DIR").unwrap_or_default());
     let gmm_dir = models.join("gmm");
-    println!("cargo::rerun-if-changed={}", gmm_dir.display());
-    for file in bake_mixtures(&gmm_dir, &out)? {
-        println!("cargo::rerun-if-changed={}", file.display());
+    let robots = ROBOT_BANKS
+        .iter()
+        .map(|robot| (gmm_dir.join(robot), out.join(format!("gmm_baked_{robot}.rs"))));
+    let mut dims = None;
+    for (dir, file) in std::iter::once((gmm_dir.clone(), out.join(BAKED_FILE))).chain(robots) {
+        println!("cargo::rerun-if-changed={}", dir.display());
+        let (models, bank_dims) = bake_bank(&dir, &file, dims)?;
+        dims.get_or_insert(bank_dims);
+        for model in models {
+            println!("cargo::rerun-if-changed={}", model.display());
+        }
     }
     Ok(())
 }
@@ -42,14 +58,25 @@ pub fn bake_for_cargo() -> Result<(), ModelError> {
 /// Bakes every `*.json` in `gmm_dir` (none when it does not exist) into `out_dir/gmm_baked.rs`;
 /// returns the files read.
 pub fn bake_mixtures(gmm_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf>, ModelError> {
+    bake_bank(gmm_dir, &out_dir.join(BAKED_FILE), None).map(|(files, _)| files)
+}
+
+/// Bakes every `*.json` in `gmm_dir` (none when it does not exist) into the source file `out`;
+/// returns the files read and the bank's `(EX_DIM, A_DIM)`. With `dims` (a robot bank's,
+/// the top-level bank's sizes) the bank must have those sizes, and has them when empty, so
+/// that every bank is of one type.
+pub fn bake_bank(
+    gmm_dir: &Path,
+    out: &Path,
+    dims: Option<(usize, usize)>,
+) -> Result<(Vec<PathBuf>, (usize, usize)), ModelError> {
     let files = model_files(gmm_dir)?;
-    let source = bake_source(&files)?;
-    let out = out_dir.join(BAKED_FILE);
-    std::fs::write(&out, source).map_err(|e| ModelError {
+    let (source, dims) = bake_source(&files, dims)?;
+    std::fs::write(out, source).map_err(|e| ModelError {
         file: out.display().to_string(),
         error: FieldError::new("(file)", e.to_string()),
     })?;
-    Ok(files)
+    Ok((files, dims))
 }
 
 fn model_files(gmm_dir: &Path) -> Result<Vec<PathBuf>, ModelError> {
@@ -74,8 +101,12 @@ struct Loaded {
     factorised: Factorised,
 }
 
-/// The generated source for the given model files.
-pub fn bake_source(files: &[PathBuf]) -> Result<String, ModelError> {
+/// The generated source for the given model files and its `(EX_DIM, A_DIM)`; `dims` as in
+/// [`bake_bank`].
+pub fn bake_source(
+    files: &[PathBuf],
+    dims: Option<(usize, usize)>,
+) -> Result<(String, (usize, usize)), ModelError> {
     let mut loaded = Vec::new();
     for path in files {
         let file = GmmFile::load(path)?;
@@ -90,7 +121,21 @@ pub fn bake_source(files: &[PathBuf]) -> Result<String, ModelError> {
             factorised,
         });
     }
-    let dims = check_dims(&loaded)?;
+    let dims = match (check_dims(&loaded)?, dims) {
+        (_, Some(required)) if loaded.is_empty() => required,
+        (found, Some(required)) if found != required => {
+            return Err(ModelError {
+                file: loaded[0].path.clone(),
+                error: FieldError::new(
+                    "inputs",
+                    format!(
+                        "(EX_DIM, A_DIM) = {found:?} differ from the top-level bank's {required:?}"
+                    ),
+                ),
+            });
+        }
+        (found, _) => found,
+    };
 
     let mut tasks: BTreeMap<&str, [Option<&Loaded>; 2]> = BTreeMap::new();
     let mut single = None;
@@ -200,7 +245,7 @@ pub fn bake_source(files: &[PathBuf]) -> Result<String, ModelError> {
         "None"
     };
     writeln!(src, "pub static SINGLE: Option<&'static dyn gmlmpc_core::gmm::Regression<EX_DIM, A_DIM>> = {value};").ok();
-    Ok(src)
+    Ok((src, dims))
 }
 
 /// The shared (EX_DIM, A_DIM), checking every file against the first.
@@ -369,6 +414,23 @@ mod tests {
                 && src.contains("pub const A_DIM: usize = 7;")
         );
         assert!(src.contains("TaskModels<EX_DIM, A_DIM>] = &[\n];") && src.contains("= None;"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_robot_bank_has_the_top_level_sizes() {
+        let dir = folder("robot", &[("b.json", json(&example(Role::GmmB)))]);
+        let out = dir.join("robot.rs");
+        let (files, dims) = bake_bank(&dir.join("none"), &out, Some((18, 7))).unwrap();
+        assert!(files.is_empty());
+        assert_eq!(dims, (18, 7));
+        let src = std::fs::read_to_string(&out).unwrap();
+        assert!(src.contains("pub const EX_DIM: usize = 18;") && src.contains("= &[\n];"));
+        std::fs::write(dir.join("a.json"), json(&example(Role::GmmA))).unwrap();
+        let e = bake_bank(&dir, &out, Some((18, 7))).unwrap_err();
+        assert_eq!(e.error.field, "inputs");
+        assert!(e.to_string().contains("(2, 1) differ from the top-level bank's (18, 7)"));
+        assert_eq!(bake_bank(&dir, &out, Some((2, 1))).unwrap().1, (2, 1));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

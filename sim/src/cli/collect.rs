@@ -1,13 +1,16 @@
-//! `gmlmpc-sim collect --out DIR [--seed S]`: the training data of Table I (see
-//! `gmlmpc_sim::experiment::collect`). Exit code 0 when every run was written, 1 otherwise
-//! (one line on stderr).
+//! `gmlmpc-sim collect --out DIR [--seed S] [--robot mobile_iiwa14|mobile_panda]`: the
+//! training data of Table I on the iiwa14, or of the mobile Panda's task models at its
+//! hardware-in-the-loop settings (see `gmlmpc_sim::experiment::collect` and
+//! `training::models_for`). Exit code 0 when every run was written, 2 on a bad `--robot`, 1
+//! otherwise (one line on stderr).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
 use gmlmpc_sim::experiment::collect::{CollectSettings, collect};
-use gmlmpc_sim::experiment::training::models;
+use gmlmpc_sim::experiment::training::models_for;
+use gmlmpc_sim::tasks::Robot;
 
 /// Run every task under every training variation of Table I and write the datasets.
 #[derive(Args, Debug)]
@@ -18,14 +21,28 @@ pub struct Collect {
     /// Seed of the sensor noise of the runs; the same seed gives the same files.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// The robot: `mobile_iiwa14` (Table I) or `mobile_panda`.
+    #[arg(long, default_value = "mobile_iiwa14")]
+    robot: String,
 }
 
 impl Collect {
     /// Runs the command.
     pub fn run(self) -> ExitCode {
-        let models = models();
+        let robot: Robot = match self.robot.parse() {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(2);
+            }
+        };
+        let models = models_for(robot);
+        let settings = CollectSettings {
+            robot,
+            ..CollectSettings::new(self.seed)
+        };
         let bar = super::progress::runs_bar("collect");
-        let result = collect(&models, &CollectSettings::new(self.seed), &bar)
+        let result = collect(&models, &settings, &bar)
             .and_then(|c| c.write(&self.out).map(|()| c));
         bar.finish_and_clear();
         match result {

@@ -1,9 +1,13 @@
 //! `gmlmpc-sim run --task carry|push|door --controller standard|acmpc|lgmm|gml|oracle
-//! [--mass M] [--mu MU] [--damping B] [--stiffness K] [--duration S] [--horizon N]
-//! [--csv FILE]`: one closed-loop run, its metric printed.
+//! [--robot mobile_iiwa14|mobile_panda] [--mass M] [--mu MU] [--damping B] [--stiffness K]
+//! [--duration S] [--horizon N] [--rate HZ] [--csv FILE]`: one closed-loop run, its metric
+//! printed.
 //!
-//! The environment defaults are experiment 1's: a 12 kg payload, a 12 kg cube on μ = 0.5, a
-//! 5 kg door with b = 2.5, κ = 12, no friction. Exit code 0 after a run (whatever its
+//! The environment defaults are experiment 1's on the iiwa14: a 12 kg payload, a 12 kg cube on
+//! μ = 0.5, a 5 kg door with b = 2.5, κ = 12, no friction; on the Panda those of its
+//! hardware-in-the-loop run: a 1.23 kg payload, a 15 kg cart on μ = 0.05 (pulled: `push`).
+//! The settings are the robot's ([`RunConfig::for_robot`]); gmL-MPC and lgmmMPC use the
+//! robot's baked bank. Exit code 0 after a run (whatever its
 //! error), 2 on bad input (one line on stderr), 1 when the run could not be done.
 
 use std::fs::File;
@@ -13,8 +17,8 @@ use std::process::ExitCode;
 
 use clap::Args;
 use gmlmpc_sim::closed_loop::{ControllerKind, MixtureBank, RunConfig, RunError, run};
-use gmlmpc_sim::plant::Environment;
-use gmlmpc_sim::tasks::{Task, TaskKind, Timing};
+use gmlmpc_sim::plant::{Environment, PlantConfig};
+use gmlmpc_sim::tasks::{Robot, Task, TaskKind};
 
 /// Run one task in closed loop with one controller.
 #[derive(Args, Debug)]
@@ -41,9 +45,16 @@ pub struct Run {
     /// default 8.
     #[arg(long, allow_negative_numbers = true)]
     duration: Option<f64>,
-    /// MPC running nodes: 10, 25 or 50.
-    #[arg(long, default_value_t = 25)]
-    horizon: usize,
+    /// The robot: `mobile_iiwa14` or `mobile_panda`.
+    #[arg(long, default_value = "mobile_iiwa14")]
+    robot: String,
+    /// MPC running nodes: 10, 25 or 50 (default: the robot's, 25 on the iiwa14).
+    #[arg(long)]
+    horizon: Option<usize>,
+    /// Control rate (Hz; default: the robot's, 150 on the iiwa14; on the Panda the nodes'
+    /// step follows it).
+    #[arg(long)]
+    rate: Option<f64>,
     /// Write the per-tick time series here.
     #[arg(long)]
     csv: Option<PathBuf>,
@@ -61,7 +72,8 @@ impl Run {
         }
     }
 
-    fn environment(&self, kind: TaskKind) -> Result<Environment, String> {
+    fn environment(&self, robot: Robot, kind: TaskKind) -> Result<Environment, String> {
+        let panda = robot == Robot::MobilePanda;
         let forbid = |name: &str, given: Option<f64>| match given {
             Some(_) => Err(format!("--{name} does not apply to the {kind} task")),
             None => Ok(()),
@@ -72,17 +84,17 @@ impl Run {
                 forbid("damping", self.damping)?;
                 forbid("stiffness", self.stiffness)?;
                 Environment::Payload {
-                    mass: self.mass.unwrap_or(12.0),
+                    mass: self.mass.unwrap_or(if panda { 1.23 } else { 12.0 }),
                 }
             }
             TaskKind::Push => {
                 forbid("damping", self.damping)?;
                 forbid("stiffness", self.stiffness)?;
-                match self.mass.unwrap_or(12.0) {
+                match self.mass.unwrap_or(if panda { 15.0 } else { 12.0 }) {
                     0.0 => Environment::None,
                     mass => Environment::Cube {
                         mass,
-                        mu: self.mu.unwrap_or(0.5),
+                        mu: self.mu.unwrap_or(if panda { 0.05 } else { 0.5 }),
                     },
                 }
             }
@@ -98,20 +110,29 @@ impl Run {
     fn execute(&self) -> Result<(), (u8, String)> {
         let input = |m: String| (2, m);
         let kind: TaskKind = self.task.parse().map_err(input)?;
+        let robot: Robot = self.robot.parse().map_err(input)?;
         let controller: ControllerKind = self.controller.parse().map_err(input)?;
-        let environment = self.environment(kind).map_err(input)?;
+        let environment = self.environment(robot, kind).map_err(input)?;
         let timing = match self.duration {
-            Some(d) => Timing::for_task(kind)
+            Some(d) => robot
+                .timing(kind)
                 .with_duration(d)
                 .map_err(|e| input(format!("--duration: {e}")))?,
-            None => Timing::for_task(kind),
+            None => robot.timing(kind),
         };
-        let task = Task::new(kind, environment, timing).map_err(|e| input(e.to_string()))?;
-        let config = RunConfig {
-            horizon: self.horizon,
-            ..RunConfig::for_task(kind)
-        };
-        let mixtures = MixtureBank::baked_full_layout();
+        let task = Task::on_robot(robot, kind, environment, timing, PlantConfig::default())
+            .map_err(|e| input(e.to_string()))?;
+        let mut config = RunConfig::for_robot(robot, kind);
+        if let Some(h) = self.horizon {
+            config.horizon = h;
+        }
+        if let Some(rate) = self.rate {
+            config.period = 1.0 / rate;
+            if robot == Robot::MobilePanda {
+                config.node_dt = config.period;
+            }
+        }
+        let mixtures = MixtureBank::baked_full_layout_for(robot);
         let record = run(&task, controller, &config, mixtures.as_ref()).map_err(|e| match e {
             RunError::Horizon(_) | RunError::InvalidConfig(_) | RunError::NoMixtures(_) => {
                 input(e.to_string())
@@ -127,8 +148,10 @@ impl Run {
         }
         let s = &record.summary;
         println!(
-            "{kind} with {controller} ({environment:?}), {:.1} s: {}",
+            "{kind} on {robot} with {controller} ({environment:?}), {:.1} s at {:.1} Hz, H = {}: {}",
             record.duration,
+            1.0 / config.period,
+            config.horizon,
             kind.metric()
         );
         println!(
@@ -138,7 +161,10 @@ impl Run {
         let none = || "-".to_string();
         println!(
             "  selected task {}, selection time {} s, selection changes {}",
-            s.selected_task.map_or_else(none, |j| j.to_string()),
+            s.selected_task.map_or_else(none, |j| {
+                let name = mixtures.as_ref().and_then(|b| b.tasks.get(j)).map(|m| m.task);
+                format!("{j} ({})", name.unwrap_or("?"))
+            }),
             s.selection_time_s.map_or_else(none, |t| format!("{t:.3}")),
             s.selection_changes
         );

@@ -1,12 +1,20 @@
 //! The settings of a closed-loop run: rates, horizon, cost weights and gains of the MPC.
 
 use gmlmpc_core::contact::PdGains;
-use gmlmpc_core::controller::{JumpLimits, Weights};
+use gmlmpc_core::controller::{Config, ErrorColumns, JumpLimits, Weights};
+use gmlmpc_core::multibody::Model;
 use nalgebra::{SVector, Vector6};
 
 use super::RunError;
 use crate::plant::SensorNoise;
-use crate::tasks::{BASE_JOINTS, NV, TaskKind};
+use crate::tasks::{BASE_JOINTS, NV, Robot, TaskKind};
+
+/// The mobile Panda's control rate (Hz): what the emulated vcan VM of the hardware-in-the-loop
+/// run sustains with gmL-MPC (its tick within about 60 % of the period there).
+pub const PANDA_RATE_HZ: f64 = 40.0;
+
+/// The mobile Panda's horizon (running nodes, one control period each).
+pub const PANDA_HORIZON: usize = 10;
 
 /// The horizons (running nodes) this build compiles; another is refused.
 pub const HORIZONS: [usize; 3] = [10, 25, 50];
@@ -87,6 +95,51 @@ impl RunConfig {
             }
         }
         config
+    }
+
+    /// The settings of a task on `robot`: [`RunConfig::for_task`] on the iiwa14; on the Panda
+    /// those of its hardware-in-the-loop run, which its models are trained with
+    /// ([`PANDA_RATE_HZ`], [`PANDA_HORIZON`] nodes of one period, [`Weights::default`] with
+    /// state activations 1 on `q` and 0.1 on `v`, 10 cold iterations).
+    pub fn for_robot(robot: Robot, kind: TaskKind) -> Self {
+        match robot {
+            Robot::MobileIiwa14 => Self::for_task(kind),
+            Robot::MobilePanda => {
+                let period = 1.0 / PANDA_RATE_HZ;
+                RunConfig {
+                    period,
+                    horizon: PANDA_HORIZON,
+                    node_dt: period,
+                    weights: Weights {
+                        state_q: SVector::repeat(1.0),
+                        state_v: SVector::repeat(0.1),
+                        ..Weights::default()
+                    },
+                    cold_iterations: 10,
+                    ..RunConfig::default()
+                }
+            }
+        }
+    }
+
+    /// The controller's configuration of these settings for `model` (its effort limits) with
+    /// the estimator observing `columns`.
+    pub fn controller_config<const EX: usize>(
+        &self,
+        model: &Model<NV>,
+        columns: ErrorColumns<EX>,
+    ) -> Config<NV, EX> {
+        Config {
+            weights: self.weights,
+            gains: self.gains,
+            torque_limits: Config::<NV, EX>::effort_limits(model),
+            node_dt: self.node_dt,
+            period: self.period,
+            max_iterations: self.max_iterations,
+            cold_iterations: self.cold_iterations,
+            jump: self.jump,
+            columns,
+        }
     }
 
     /// These settings with 10 nodes (a 0.2 s horizon): the test-friendly variant.

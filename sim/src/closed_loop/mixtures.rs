@@ -8,6 +8,7 @@ use gmlmpc_core::gmm::baked::{self, A_DIM, EX_DIM, TaskModels};
 use nalgebra::Vector3;
 
 use crate::plant::PAYLOAD_EDGE;
+use crate::tasks::Robot;
 
 /// Length of gmL-MPC's eq. (6) window (ticks): 0.2 s at 150 Hz.
 pub const GML_WINDOW: usize = 30;
@@ -71,9 +72,20 @@ impl<'a, M: TaskModel<EX, A_DIM>, const EX: usize> MixtureBank<'a, M, EX> {
 }
 
 impl MixtureBank<'static> {
-    /// The mixtures baked into this build, over `columns`; `None` when none are baked.
+    /// The mixtures baked into this build (the mobile iiwa14's bank), over `columns`; `None`
+    /// when none are baked.
     pub fn baked(columns: ErrorColumns<EX_DIM>) -> Option<Self> {
-        (!baked::TASKS.is_empty()).then(|| MixtureBank::new(baked::TASKS, baked::SINGLE, columns))
+        Self::baked_for(Robot::MobileIiwa14, columns)
+    }
+
+    /// `robot`'s baked bank (`gmm::baked` for the iiwa14, `gmm::baked::mobile_panda` for the
+    /// Panda) over `columns`; `None` when it is empty.
+    pub fn baked_for(robot: Robot, columns: ErrorColumns<EX_DIM>) -> Option<Self> {
+        let (tasks, single) = match robot {
+            Robot::MobileIiwa14 => (baked::TASKS, baked::SINGLE),
+            Robot::MobilePanda => (baked::mobile_panda::TASKS, baked::mobile_panda::SINGLE),
+        };
+        (!tasks.is_empty()).then(|| MixtureBank::new(tasks, single, columns))
     }
 
     /// The baked mixtures when they are over the full e_x layout in its order
@@ -81,10 +93,15 @@ impl MixtureBank<'static> {
     /// they are over another number of columns (whose names the bake does not export, so
     /// pass them to [`baked`](Self::baked)).
     pub fn baked_full_layout() -> Option<Self> {
+        Self::baked_full_layout_for(Robot::MobileIiwa14)
+    }
+
+    /// [`baked_full_layout`](Self::baked_full_layout) of `robot`'s bank.
+    pub fn baked_full_layout_for(robot: Robot) -> Option<Self> {
         let columns = core::array::from_fn(|i| i);
         ErrorColumns::<EX_DIM>::new(columns)
             .ok()
             .filter(|_| EX_DIM == E_X_LEN)
-            .and_then(Self::baked)
+            .and_then(|c| Self::baked_for(robot, c))
     }
 }

@@ -8,7 +8,6 @@ use gmlmpc_core::controller::{
     Config, Controller, E_X_LEN, ErrorColumns, Measurement, NodeReference, Reference,
 };
 use gmlmpc_core::gmm::baked::A_DIM;
-use gmlmpc_core::robots::MOBILE_IIWA14;
 use nalgebra::SVector;
 
 use super::mixtures::{GML_WINDOW, STATIC_OFFSET};
@@ -136,22 +135,12 @@ fn simulate<E: Estimator<EX>, const EX: usize, const H: usize>(
     estimator: E,
     bank: usize,
 ) -> Result<RunRecord, RunError> {
-    let model = &MOBILE_IIWA14;
+    let model = task.robot().model();
     let ee = model
         .frame_index("ee")
         .ok_or(RunError::InvalidConfig("the robot has no `ee` frame"))?;
     let limits = Config::<NV, EX>::effort_limits(model);
-    let controller_config = Config {
-        weights: config.weights,
-        gains: config.gains,
-        torque_limits: limits,
-        node_dt: config.node_dt,
-        period: config.period,
-        max_iterations: config.max_iterations,
-        cold_iterations: config.cold_iterations,
-        jump: config.jump,
-        columns,
-    };
+    let controller_config = config.controller_config(model, columns);
     let mut controller = Box::new(
         Controller::<E, NV, NX, EX, H>::new(model, ee, controller_config, estimator)
             .map_err(RunError::Controller)?,

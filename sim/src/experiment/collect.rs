@@ -20,9 +20,9 @@ use std::path::Path;
 use super::ExperimentError;
 use super::training::ModelSpec;
 use crate::closed_loop::{ControllerKind, RunConfig, run};
-use crate::plant::SensorNoise;
+use crate::plant::{Environment, PlantConfig, SensorNoise};
 use crate::report::series::TimeSeries;
-use crate::tasks::{Task, TaskKind, Timing};
+use crate::tasks::{Robot, Task, TaskKind, Timing};
 
 /// The parameter columns of a dataset, after `model`, `variation`, `t` and before e_x.
 pub const PARAM_COLUMNS: [&str; 13] = [
@@ -47,9 +47,13 @@ pub const A_COLUMNS: [&str; 7] = ["mass", "ixx", "iyy", "izz", "fs_x", "fs_y", "
 /// How the training runs are made.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CollectSettings {
-    /// The reference's timing of every run; `None`: each task's own ([`Timing::for_task`]).
+    /// The robot the tasks run on (its postures, timing and closed-loop settings,
+    /// [`RunConfig::for_robot`]).
+    pub robot: Robot,
+    /// The reference's timing of every run; `None`: each task's own on the robot
+    /// ([`Robot::timing`]).
     pub timing: Option<Timing>,
-    /// The MPC's horizon; `None`: [`RunConfig::for_task`]'s.
+    /// The MPC's horizon; `None`: [`RunConfig::for_robot`]'s.
     pub horizon: Option<usize>,
     /// The sensor noise (its seed is replaced per run).
     pub noise: Option<SensorNoise>,
@@ -62,6 +66,7 @@ impl CollectSettings {
     /// [`COLLECT_NOISE`].
     pub fn new(seed: u64) -> Self {
         CollectSettings {
+            robot: Robot::MobileIiwa14,
             timing: None,
             horizon: None,
             noise: Some(COLLECT_NOISE),
@@ -69,9 +74,25 @@ impl CollectSettings {
         }
     }
 
+    /// The task `kind` on the settings' robot.
+    fn task(
+        &self,
+        kind: TaskKind,
+        environment: Environment,
+        timing: Timing,
+    ) -> Result<Task, ExperimentError> {
+        Ok(Task::on_robot(
+            self.robot,
+            kind,
+            environment,
+            timing,
+            PlantConfig::default(),
+        )?)
+    }
+
     /// The timing and closed-loop settings of run `n` of `task`.
     fn of_run(&self, task: TaskKind, n: u64) -> (Timing, RunConfig) {
-        let mut config = RunConfig::for_task(task);
+        let mut config = RunConfig::for_robot(self.robot, task);
         if let Some(h) = self.horizon {
             config.horizon = h;
         }
@@ -82,7 +103,7 @@ impl CollectSettings {
                 .wrapping_add(n),
             ..noise
         });
-        (self.timing.unwrap_or(Timing::for_task(task)), config)
+        (self.timing.unwrap_or(self.robot.timing(task)), config)
     }
 }
 
@@ -165,7 +186,7 @@ pub fn collect(
                 .first()
                 .ok_or(ExperimentError::Internal("a model without variations"))?;
             let (timing, _) = settings.of_run(spec.task, 0);
-            let task = Task::new(spec.task, first.environment(spec.task), timing)?;
+            let task = settings.task(spec.task, first.environment(spec.task), timing)?;
             let p = task.truth().params;
             Ok(ManifestEntry {
                 name: spec.name.clone(),
@@ -188,7 +209,7 @@ fn one_run(
 ) -> Result<Vec<Vec<f64>>, ExperimentError> {
     let params = spec.variations[v];
     let (timing, config) = settings.of_run(spec.task, n);
-    let task = Task::new(spec.task, params.environment(spec.task), timing)?;
+    let task = settings.task(spec.task, params.environment(spec.task), timing)?;
     let record = run(&task, ControllerKind::Standard, &config, None)?;
     if record.summary.diverged {
         return Err(ExperimentError::Diverged(format!(
@@ -256,6 +277,7 @@ mod tests {
             variations: vec![EnvParams::mass_mu(0.0, 0.0), EnvParams::mass_mu(3.0, 0.0)],
         }];
         let settings = CollectSettings {
+            robot: Robot::MobileIiwa14,
             timing: Some(Timing {
                 start: 0.05,
                 motion: 0.2,

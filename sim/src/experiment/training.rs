@@ -25,7 +25,16 @@
 
 use super::Experiment;
 use super::tables::{EnvParams, TABLE_I};
-use crate::tasks::TaskKind;
+use crate::tasks::{Robot, TaskKind};
+
+/// The mobile Panda's carried masses (kg): Table I's carry row, the zero-mass reference
+/// included (its hardware-in-the-loop payload, 1.23 kg, is not one of them).
+pub const PANDA_CARRY_MASSES: [f64; 4] = [0.0, 1.0, 3.0, 6.0];
+/// The mobile Panda's cart masses (kg), pulled on each of [`PANDA_PULL_MU`] (its
+/// hardware-in-the-loop cart, 15 kg on μ = 0.05, is an unseen mass on a known floor).
+pub const PANDA_PULL_MASSES: [f64; 4] = [5.0, 10.0, 20.0, 30.0];
+/// The mobile Panda's cart floors: one model `pull_mu<μ>` each.
+pub const PANDA_PULL_MU: [f64; 2] = [0.05, 0.1];
 
 /// One task model: its name (the `task` of its mixture files), its task, and the Table I
 /// variations it is trained on.
@@ -66,6 +75,34 @@ pub fn models() -> Vec<ModelSpec> {
         }
     }
     out
+}
+
+/// The task models of `robot`: [`models`] on the iiwa14; on the Panda `carry` over
+/// [`PANDA_CARRY_MASSES`] and `pull_mu<μ>` (the push task, backwards) over
+/// [`PANDA_PULL_MASSES`] per floor of [`PANDA_PULL_MU`].
+pub fn models_for(robot: Robot) -> Vec<ModelSpec> {
+    match robot {
+        Robot::MobileIiwa14 => models(),
+        Robot::MobilePanda => {
+            let carry = ModelSpec {
+                name: "carry".into(),
+                task: TaskKind::Carry,
+                variations: PANDA_CARRY_MASSES
+                    .iter()
+                    .map(|&m| EnvParams::mass_mu(m, 0.0))
+                    .collect(),
+            };
+            let pulls = PANDA_PULL_MU.iter().map(|&mu| ModelSpec {
+                name: format!("pull_mu{mu}"),
+                task: TaskKind::Push,
+                variations: PANDA_PULL_MASSES
+                    .iter()
+                    .map(|&m| EnvParams::mass_mu(m, mu))
+                    .collect(),
+            });
+            std::iter::once(carry).chain(pulls).collect()
+        }
+    }
 }
 
 /// The names of the models the controllers get in `experiment` for a run of `task`.
@@ -131,5 +168,21 @@ mod tests {
                 .all(|n| n.starts_with("push_"))
         );
         assert!(exp1.len() <= gmlmpc_core::adapt::MAX_TASKS);
+    }
+
+    #[test]
+    fn the_pandas_models_leave_its_hil_cases_unseen() {
+        let panda = models_for(Robot::MobilePanda);
+        let names: Vec<&str> = panda.iter().map(|m| m.name.as_str()).collect();
+        assert_eq!(names, ["carry", "pull_mu0.05", "pull_mu0.1"]);
+        assert_eq!(panda[0].variations[0].mass, 0.0, "the zero-mass reference");
+        let seen = |m: f64, mu: f64| {
+            panda
+                .iter()
+                .flat_map(|s| &s.variations)
+                .any(|v| v.mass == m && v.mu == mu)
+        };
+        assert!(!seen(1.23, 0.0) && !seen(15.0, 0.05));
+        assert_eq!(models_for(Robot::MobileIiwa14), models());
     }
 }

@@ -1,5 +1,6 @@
-//! The three tasks of the paper's section III on the mobile iiwa14 ([`MOBILE_IIWA14`]), each
-//! with its initial state, its true environment and plant settings, its reference and its
+//! The three tasks of the paper's section III on the mobile iiwa14
+//! ([`MOBILE_IIWA14`](gmlmpc_core::robots::MOBILE_IIWA14); the mobile Panda's variants are in
+//! [`Robot`]), each with its initial state, its true environment and plant settings, its reference and its
 //! error metric:
 //!
 //! - **carry** ([`TaskKind::Carry`]): follow a joint-space minimum-jerk trajectory of the arm
@@ -35,19 +36,20 @@ mod error;
 pub(crate) mod ik;
 mod min_jerk;
 mod reference;
+mod robot;
 mod trajectory;
 pub mod truth;
 
 pub use error::TaskError;
 pub use min_jerk::MinJerk;
 pub use reference::{ReferenceSample, TaskReference};
+pub use robot::{PANDA_PULL_DISTANCE, PANDA_READY, PANDA_TIMING, Robot};
 pub use trajectory::{JointSample, JointTrajectory};
 pub use truth::{TrueEnvironment, true_environment};
 
 use std::fmt;
 use std::str::FromStr;
 
-use gmlmpc_core::robots::MOBILE_IIWA14;
 use gmlmpc_core::spatial::{Motion, Se3, exp3};
 use nalgebra::{SVector, Vector3};
 
@@ -217,6 +219,7 @@ impl Default for Timing {
 /// One task: everything a closed-loop run needs besides the controller.
 #[derive(Clone, Debug)]
 pub struct Task {
+    robot: Robot,
     kind: TaskKind,
     environment: Environment,
     plant: PlantConfig,
@@ -258,6 +261,18 @@ impl Task {
         timing: Timing,
         plant: PlantConfig,
     ) -> Result<Task, TaskError> {
+        Self::on_robot(Robot::MobileIiwa14, kind, environment, timing, plant)
+    }
+
+    /// [`Task::with_plant`] on `robot` (its postures, [`Robot`]); the mobile Panda has no door
+    /// task ([`TaskError::InvalidParameter`]).
+    pub fn on_robot(
+        robot: Robot,
+        kind: TaskKind,
+        environment: Environment,
+        timing: Timing,
+        plant: PlantConfig,
+    ) -> Result<Task, TaskError> {
         timing.validate()?;
         let fits = matches!(
             (kind, environment),
@@ -270,26 +285,30 @@ impl Task {
         if !fits {
             return Err(TaskError::WrongEnvironment { task: kind.name() });
         }
-        let model = &MOBILE_IIWA14;
+        let model = robot.model();
         let ee = model
             .frame_index("ee")
             .ok_or(TaskError::InvalidParameter("the robot has no `ee` frame"))?;
         let profile = timing.profile();
+        let postures = robot.postures();
         let (q0, trajectory) = match kind {
             TaskKind::Carry => {
-                let from = configuration(&CARRY_A);
-                let to = configuration(&CARRY_B);
+                let from = configuration(&postures.carry_from);
+                let to = configuration(&postures.carry_to);
                 (from, JointTrajectory::MinJerk { from, to, profile })
             }
             TaskKind::Push => {
-                let from = configuration(&PUSH_ARM);
+                let from = configuration(&postures.push_arm);
                 let mut to = from;
-                to[0] += PUSH_DISTANCE;
+                to[0] += postures.push_distance;
                 (from, JointTrajectory::MinJerk { from, to, profile })
             }
             TaskKind::Door => {
-                let q0 = configuration(&DOOR_ARM);
-                (q0, door_trajectory(&q0, ee, &plant, &timing)?)
+                let arm = postures.door_arm.ok_or(TaskError::InvalidParameter(
+                    "the mobile Panda has no door task",
+                ))?;
+                let q0 = configuration(&arm);
+                (q0, door_trajectory(model, &q0, ee, &plant, &timing)?)
             }
         };
         let x0 = RobotState {
@@ -297,7 +316,7 @@ impl Task {
             v: SVector::zeros(),
         };
         let gravity = (-model.gravity[2]).max(0.0);
-        let push_direction = [PUSH_DISTANCE.signum(), 0.0];
+        let push_direction = [postures.push_distance.signum(), 0.0];
         let truth = true_environment(
             &environment,
             gravity,
@@ -308,6 +327,7 @@ impl Task {
         // The plant checks the environment's and its own parameters.
         Plant::with_config(model, environment, &x0, plant)?;
         Ok(Task {
+            robot,
             kind,
             environment,
             plant,
@@ -316,6 +336,11 @@ impl Task {
             timing,
             truth,
         })
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> Robot {
+        self.robot
     }
 
     /// Which task.
@@ -361,7 +386,7 @@ impl Task {
     /// A fresh plant at the initial state in the true environment.
     pub fn plant(&self) -> Result<Plant<NV>, TaskError> {
         Ok(Plant::with_config(
-            &MOBILE_IIWA14,
+            self.robot.model(),
             self.environment,
             &self.x0,
             self.plant,
@@ -372,28 +397,35 @@ impl Task {
     /// current time.
     pub fn error(&self, plant: &Plant<NV>) -> Result<f64, TaskError> {
         let t = plant.time();
+        if let Some(e) = self.joint_error(t, plant.state()) {
+            return Ok(e);
+        }
+        let angle = plant
+            .door_angle()
+            .ok_or(TaskError::WrongEnvironment { task: "door" })?;
+        let (s, _, _) = self.timing.profile().sample(t);
+        Ok((self.plant.door.initial_angle + DOOR_GOAL * s - angle).abs())
+    }
+
+    /// The error metric of carry and push (see the [module](self) docs) for the robot in
+    /// `state` at time `t`, e.g. a measured one; `None` for the door, whose metric is the
+    /// door's angle.
+    pub fn joint_error(&self, t: f64, state: &RobotState<NV>) -> Option<f64> {
         let desired = self.reference.trajectory().sample(t);
-        let state = plant.state();
         let rms = |d: &[f64], a: &[f64]| {
             let n = d.len() as f64;
             (d.iter().zip(a).map(|(x, y)| (x - y) * (x - y)).sum::<f64>() / n).sqrt()
         };
         match self.kind {
-            TaskKind::Carry => Ok(rms(
+            TaskKind::Carry => Some(rms(
                 &desired.q.as_slice()[BASE_JOINTS..],
                 &state.q.as_slice()[BASE_JOINTS..],
             )),
-            TaskKind::Push => Ok(rms(
+            TaskKind::Push => Some(rms(
                 &desired.v.as_slice()[..BASE_JOINTS],
                 &state.v.as_slice()[..BASE_JOINTS],
             )),
-            TaskKind::Door => {
-                let angle = plant
-                    .door_angle()
-                    .ok_or(TaskError::WrongEnvironment { task: "door" })?;
-                let (s, _, _) = self.timing.profile().sample(t);
-                Ok((self.plant.door.initial_angle + DOOR_GOAL * s - angle).abs())
-            }
+            TaskKind::Door => None,
         }
     }
 }
@@ -403,12 +435,12 @@ impl Task {
 /// with the leaf about the vertical. The hinge is where the plant puts it: the handle at the
 /// end effector's initial position.
 fn door_trajectory(
+    model: &'static gmlmpc_core::multibody::Model<NV>,
     q0: &SVector<f64, NV>,
     ee: usize,
     plant: &PlantConfig,
     timing: &Timing,
 ) -> Result<JointTrajectory<NV>, TaskError> {
-    let model = &MOBILE_IIWA14;
     let mut data = Box::new(gmlmpc_core::multibody::Data::<NV>::new());
     gmlmpc_core::algorithms::forward_kinematics(model, &mut data, q0);
     let start = gmlmpc_core::algorithms::frame_placement(model, &data, ee)?;

@@ -1,13 +1,13 @@
 //! The `gmlmpc` command line.
 //!
 //! ```text
-//! gmlmpc run     --config robot.toml [--duration S] [--interface IF]
+//! gmlmpc run     --config robot.toml [--duration S] [--cycles N] [--interface IF]
 //! gmlmpc vdrive  --config robot.toml --task carry|pull|none [--mass KG] [--inject WHAT:JOINT@T]...
 //! gmlmpc monitor --config robot.toml [--duration S] [--interface IF]
 //! gmlmpc noise   --interface IF --kind malformed|unexpected|flood [--rate HZ] [--duration S]
 //! ```
 //!
-//! `run` exits 0 when stopped on request (SIGINT, SIGTERM, `--duration`), else with the status
+//! `run` exits 0 when stopped on request (SIGINT, SIGTERM, `--duration`, `--cycles`), else with the status
 //! of the fault that ended it ([`crate::supervision`]) or of the failure before the loop
 //! ([`crate::master::MasterError::exit_code`]). Logging goes to stderr (`RUST_LOG` sets the
 //! level, `info` by default); the run's report goes to stdout.
@@ -76,6 +76,10 @@ pub enum Command {
         /// Stop after this many seconds of loop.
         #[arg(long)]
         duration: Option<f64>,
+        /// Stop after this many cycles of loop (e.g. a task's length at the control rate
+        /// when the cycles overrun their period, as in an emulated VM).
+        #[arg(long)]
+        cycles: Option<u64>,
         /// Use this CAN interface instead of the configured one.
         #[arg(long)]
         interface: Option<String>,
@@ -135,7 +139,7 @@ pub enum Command {
 }
 
 /// The exit statuses of `gmlmpc run`.
-const EXIT_STATUSES: &str = "Exit status: 0 stopped on request (SIGINT, SIGTERM, --duration); \
+const EXIT_STATUSES: &str = "Exit status: 0 stopped on request (SIGINT, SIGTERM, --duration, --cycles); \
 2 bad configuration; 3 CAN interface; 4 SDO; 5 bring-up; 6 non-finite command; \
 10 heartbeat lost; 11 feedback stale; 12 emergency; 13 bus-off; 14 CAN error frame; \
 15 a drive left operation enabled; 16 a drive left NMT operational; 17 non-finite reading; \
@@ -229,6 +233,7 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
         Command::Run {
             config,
             duration,
+            cycles,
             interface,
         } => {
             let config = load(&config, interface).map_err(usage)?;
@@ -257,12 +262,12 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
                             .try_into()
                             .map_err(|_| usage("controller.kd".into()))?,
                     );
-                    run_and_report(transport, &config, hold, &stop)
+                    run_and_report(transport, &config, hold, cycles, &stop)
                 }
                 ControllerConfig::Mpc(m) => {
                     let mpc = Mpc::standard(model, m, period).map_err(|e| usage(e.to_string()))?;
                     log::info!("controller: standard MPC, horizon {HORIZON} nodes");
-                    run_and_report(transport, &config, mpc, &stop)
+                    run_and_report(transport, &config, mpc, cycles, &stop)
                 }
                 ControllerConfig::Gml(g) => {
                     let mpc = Mpc::gml(&config.robot, config.rate_hz, g)
@@ -271,7 +276,7 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
                         "controller: gmL-MPC following the {} task, horizon {HORIZON} nodes",
                         g.task
                     );
-                    run_and_report(transport, &config, mpc, &stop)
+                    run_and_report(transport, &config, mpc, cycles, &stop)
                 }
             }
         }
@@ -384,9 +389,10 @@ fn run_and_report<C: CycleController<NV>>(
     transport: SocketCan,
     config: &Config,
     controller: C,
+    cycles: Option<u64>,
     stop: &AtomicBool,
 ) -> Result<u8, (u8, String)> {
-    let report = crate::run::run(transport, config, controller, None, stop)
+    let report = crate::run::run(transport, config, controller, cycles, stop)
         .map_err(|e| (e.exit_code(), e.to_string()))?;
     println!("{report}");
     Ok(report.exit_code())

@@ -144,9 +144,7 @@ impl GmlConfig {
             "carry" => TaskKind::Carry,
             "pull" | "push" => TaskKind::Push,
             other => {
-                return Err(invalid(format!(
-                    "task `{other}` (expected carry or pull)"
-                )));
+                return Err(invalid(format!("task `{other}` (expected carry or pull)")));
             }
         };
         let run = RunConfig::for_robot(robot, kind);
@@ -174,7 +172,7 @@ impl GmlConfig {
 /// What the MPC tracks.
 enum Target {
     /// The posture of the first finite measurement.
-    Hold(Option<NodeReference<NV>>),
+    Hold(Option<Box<NodeReference<NV>>>),
     /// A task's reference, and its error metric at the last tick.
     Task {
         task: Box<Task>,
@@ -284,14 +282,15 @@ impl<E: Estimator<X>, const X: usize> CycleController<NV> for Mpc<E, X> {
         let command = match &mut self.target {
             Target::Hold(reference) => {
                 if reference.is_none() && q.iter().all(|x| x.is_finite()) {
-                    *reference =
-                        NodeReference::hold(self.model, &mut self.data, self.ee, &q).ok();
+                    *reference = NodeReference::hold(self.model, &mut self.data, self.ee, &q)
+                        .ok()
+                        .map(Box::new);
                 }
-                let Some(reference) = *reference else {
+                let Some(reference) = reference.as_deref() else {
                     self.safe_command(&s.q, tau);
                     return Err(Fault::NonFiniteReference);
                 };
-                self.controller.step(&measurement, &reference)
+                self.controller.step(&measurement, reference)
             }
             Target::Task { task, last_error } => {
                 let state = RobotState {

@@ -25,7 +25,11 @@ const FACTOR: f64 = 3.0;
 fn gml_config(task: &str) -> Config {
     let text = GML
         .replacen("task = \"carry\"", &format!("task = \"{task}\""), 1)
-        .replacen("heartbeat_timeout_ms = 75 ", "heartbeat_timeout_ms = 200 ", 1)
+        .replacen(
+            "heartbeat_timeout_ms = 75 ",
+            "heartbeat_timeout_ms = 200 ",
+            1,
+        )
         .replacen("feedback_periods = 2 ", "feedback_periods = 10 ", 1);
     Config::from_toml(&text).unwrap()
 }
@@ -59,7 +63,14 @@ fn case_on_this_thread(
     let report = {
         let _s = serial();
         let mut rig = Rig::new(&c, environment, &[]);
-        let report = run(rig.endpoint(), &c, mpc, Some(ticks), &AtomicBool::new(false)).unwrap();
+        let report = run(
+            rig.endpoint(),
+            &c,
+            mpc,
+            Some(ticks),
+            &AtomicBool::new(false),
+        )
+        .unwrap();
         rig.finish();
         report
     };
@@ -68,8 +79,14 @@ fn case_on_this_thread(
     let (_, bus) = estimate.final_error.expect("a final error");
 
     let robot = Robot::MobilePanda;
-    let sim_task =
-        Task::on_robot(robot, kind, environment, PANDA_TIMING, PlantConfig::default()).unwrap();
+    let sim_task = Task::on_robot(
+        robot,
+        kind,
+        environment,
+        PANDA_TIMING,
+        PlantConfig::default(),
+    )
+    .unwrap();
     let bank = MixtureBank::baked_full_layout_for(robot).unwrap();
     let record = closed_loop::run(
         &sim_task,
@@ -82,7 +99,10 @@ fn case_on_this_thread(
         .summary
         .selected_task
         .map_or("none", |j| bank.tasks[j].task);
-    println!("{task}: over the bus {estimate}\n{task}: simulated {:?}", record.summary);
+    println!(
+        "{task}: over the bus {estimate}\n{task}: simulated {:?}",
+        record.summary
+    );
     (
         estimate.selected.unwrap_or("none").to_string(),
         sim_selected.to_string(),
@@ -93,11 +113,17 @@ fn case_on_this_thread(
 
 #[test]
 fn gml_carries_1_23_kg_over_the_bus_as_in_simulation() {
-    let (selected, sim_selected, bus, sim) =
-        case("carry", TaskKind::Carry, Environment::Payload { mass: 1.23 });
+    let (selected, sim_selected, bus, sim) = case(
+        "carry",
+        TaskKind::Carry,
+        Environment::Payload { mass: 1.23 },
+    );
     assert_eq!(selected, "carry");
     assert_eq!(sim_selected, "carry");
-    assert!(bus <= FACTOR * sim, "final error {bus} over the bus, {sim} simulated");
+    assert!(
+        bus <= FACTOR * sim,
+        "final error {bus} over the bus, {sim} simulated"
+    );
 }
 
 #[test]
@@ -109,5 +135,8 @@ fn gml_pulls_the_15_kg_cart_over_the_bus_as_in_simulation() {
     let (selected, sim_selected, bus, sim) = case("pull", TaskKind::Push, cart);
     assert!(selected.starts_with("pull_"), "{selected}");
     assert!(sim_selected.starts_with("pull_"), "{sim_selected}");
-    assert!(bus <= FACTOR * sim, "final error {bus} over the bus, {sim} simulated");
+    assert!(
+        bus <= FACTOR * sim,
+        "final error {bus} over the bus, {sim} simulated"
+    );
 }

@@ -40,9 +40,12 @@ pub fn bake_for_cargo() -> Result<(), ModelError> {
     };
     let out = PathBuf::from(std::env::var_os("OUT_DIR").unwrap_or_default());
     let gmm_dir = models.join("gmm");
-    let robots = ROBOT_BANKS
-        .iter()
-        .map(|robot| (gmm_dir.join(robot), out.join(format!("gmm_baked_{robot}.rs"))));
+    let robots = ROBOT_BANKS.iter().map(|robot| {
+        (
+            gmm_dir.join(robot),
+            out.join(format!("gmm_baked_{robot}.rs")),
+        )
+    });
     let mut dims = None;
     for (dir, file) in std::iter::once((gmm_dir.clone(), out.join(BAKED_FILE))).chain(robots) {
         println!("cargo::rerun-if-changed={}", dir.display());
@@ -429,7 +432,10 @@ mod tests {
         std::fs::write(dir.join("a.json"), json(&example(Role::GmmA))).unwrap();
         let e = bake_bank(&dir, &out, Some((18, 7))).unwrap_err();
         assert_eq!(e.error.field, "inputs");
-        assert!(e.to_string().contains("(2, 1) differ from the top-level bank's (18, 7)"));
+        assert!(
+            e.to_string()
+                .contains("(2, 1) differ from the top-level bank's (18, 7)")
+        );
         assert_eq!(bake_bank(&dir, &out, Some((2, 1))).unwrap().1, (2, 1));
         std::fs::remove_dir_all(&dir).unwrap();
     }

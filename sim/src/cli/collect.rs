@@ -42,8 +42,7 @@ impl Collect {
             ..CollectSettings::new(self.seed)
         };
         let bar = super::progress::runs_bar("collect");
-        let result = collect(&models, &settings, &bar)
-            .and_then(|c| c.write(&self.out).map(|()| c));
+        let result = collect(&models, &settings, &bar).and_then(|c| c.write(&self.out).map(|()| c));
         bar.finish_and_clear();
         match result {
             Ok(c) => {

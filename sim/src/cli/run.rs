@@ -162,7 +162,10 @@ impl Run {
         println!(
             "  selected task {}, selection time {} s, selection changes {}",
             s.selected_task.map_or_else(none, |j| {
-                let name = mixtures.as_ref().and_then(|b| b.tasks.get(j)).map(|m| m.task);
+                let name = mixtures
+                    .as_ref()
+                    .and_then(|b| b.tasks.get(j))
+                    .map(|m| m.task);
                 format!("{j} ({})", name.unwrap_or("?"))
             }),
             s.selection_time_s.map_or_else(none, |t| format!("{t:.3}")),

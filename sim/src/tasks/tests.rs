@@ -4,6 +4,7 @@
 use super::*;
 use gmlmpc_core::algorithms::{forward_kinematics, frame_placement};
 use gmlmpc_core::multibody::Data;
+use gmlmpc_core::robots::MOBILE_IIWA14;
 
 fn door() -> Environment {
     Environment::Door {

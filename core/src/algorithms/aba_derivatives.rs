@@ -4,11 +4,14 @@
 //! The RNEA derivative passes give `M` and, at zero acceleration, `τ₀ = C v + g − Jᵀ fext` on
 //! the way, so `q̈ = M⁻¹ (τ − τ₀)` comes from the Cholesky factor needed for `M⁻¹` anyway (no
 //! separate ABA); the accelerations, `dadq` and the subtree forces are then corrected by
-//! the `q̈` terms (linear in `q̈`) before the derivative entries are formed.
+//! the `q̈` terms (linear in `q̈`) before the derivative entries are formed. Both Jacobians
+//! come from one product of `M⁻¹` with the stacked `[∂τ/∂q ∂τ/∂v]`, after any state
+//! dependence of the external forces has been added to `∂τ` ([`aba_derivatives_state_fext`]).
 
 use nalgebra::SVector;
 
 use crate::multibody::{Data, Model};
+use crate::solver::dense;
 use crate::spatial::{Force, Motion};
 
 use super::Error;
@@ -17,7 +20,8 @@ use super::rnea_derivatives::{
     derivatives_composites, derivatives_entries, derivatives_external_forces, derivatives_forward,
 };
 
-/// Everything after the forward pass (with the external forces taken off).
+/// Everything after the forward pass (with the external forces taken off) up to
+/// `∂τ/∂(q, v)` in `dtau_dq`, `dtau_dv` and `M⁻¹` in `minv`.
 fn aba_derivatives_passes<const NV: usize>(
     model: &Model<NV>,
     data: &mut Data<NV>,
@@ -49,9 +53,17 @@ fn aba_derivatives_passes<const NV: usize>(
         }
     }
     derivatives_entries(model, data);
-    data.ddq_dq = -(data.minv * data.dtau_dq);
-    data.ddq_dv = -(data.minv * data.dtau_dv);
     Ok(())
+}
+
+/// `∂q̈/∂(q, v) = −M⁻¹ ∂τ/∂(q, v)` into `ddq_dq`, `ddq_dv`: `M⁻¹` applied to the two
+/// right-hand sides in one pass of column `axpy`s.
+fn forward_dynamics_jacobians<const NV: usize>(data: &mut Data<NV>) {
+    dense::mul_to(&data.minv, &data.dtau_dq, &mut data.ddq_dq);
+    dense::mul_to(&data.minv, &data.dtau_dv, &mut data.ddq_dv);
+    for v in data.ddq_dq.iter_mut().chain(data.ddq_dv.iter_mut()) {
+        *v = -*v;
+    }
 }
 
 /// Forward dynamics and its analytical derivatives (Pinocchio `computeABADerivatives`):
@@ -69,7 +81,9 @@ pub fn aba_derivatives<const NV: usize>(
     tau: &SVector<f64, NV>,
 ) -> Result<(), Error> {
     derivatives_forward(model, data, q, v, None);
-    aba_derivatives_passes(model, data, tau)
+    aba_derivatives_passes(model, data, tau)?;
+    forward_dynamics_jacobians(data);
+    Ok(())
 }
 
 /// [`aba_derivatives`] with external forces `fext[i]` in the joints' local frames, held fixed
@@ -84,15 +98,23 @@ pub fn aba_derivatives_fext<const NV: usize>(
 ) -> Result<(), Error> {
     derivatives_forward(model, data, q, v, None);
     derivatives_external_forces(data, fext);
-    aba_derivatives_passes(model, data, tau)
+    aba_derivatives_passes(model, data, tau)?;
+    forward_dynamics_jacobians(data);
+    Ok(())
 }
 
 /// [`aba_derivatives_fext`] with external forces that depend on the state: `fext` computes
 /// them (and a by-product `T`, which is returned) from the algorithm's own kinematic pass, with
 /// `limi`, `omi`, `os` and `ov` at `(q, v)`, so they need no kinematic pass of their own (see
-/// [`aba_state_fext`](super::aba_state_fext)). The derivatives hold the forces fixed in the
-/// joints' local frames: their own dependence on the state is the caller's to add (e.g.
-/// [`EeContact::add_forward_dynamics_derivatives`](crate::contact::EeContact::add_forward_dynamics_derivatives)).
+/// [`aba_state_fext`](super::aba_state_fext)).
+///
+/// The forces' own dependence on the state enters through `fext_derivatives`: it is handed
+/// the by-product with `dtau_dq`, `dtau_dv` holding `∂τ/∂(q, v)` of inverse dynamics with the
+/// forces fixed in the joints' local frames, and adds to them the derivatives of
+/// `−Σ_i J_iᵀ fext_i(q, v)` (e.g.
+/// [`EeContact::add_inverse_dynamics_derivatives`](crate::contact::EeContact::add_inverse_dynamics_derivatives));
+/// `∂q̈/∂(q, v) = −M⁻¹ ∂τ/∂(q, v)` is formed afterwards, once, so the total derivatives cost
+/// no product of their own. With `|_, _| Ok(())` the forces are held fixed.
 pub fn aba_derivatives_state_fext<T, E, const NV: usize>(
     model: &Model<NV>,
     data: &mut Data<NV>,
@@ -100,6 +122,7 @@ pub fn aba_derivatives_state_fext<T, E, const NV: usize>(
     v: &SVector<f64, NV>,
     tau: &SVector<f64, NV>,
     fext: impl FnOnce(&Data<NV>) -> Result<(T, [Force; NV]), E>,
+    fext_derivatives: impl FnOnce(&mut Data<NV>, &T) -> Result<(), E>,
 ) -> Result<T, E>
 where
     E: From<Error>,
@@ -108,6 +131,8 @@ where
     let (by_product, forces) = fext(data)?;
     derivatives_external_forces(data, &forces);
     aba_derivatives_passes(model, data, tau)?;
+    fext_derivatives(data, &by_product)?;
+    forward_dynamics_jacobians(data);
     Ok(by_product)
 }
 
@@ -153,9 +178,15 @@ mod tests {
             // forces, is the same computation.
             let (dq, dv) = (data.ddq_dq, data.ddq_dv);
             let mut fresh = Box::new(Data::<N>::new());
-            let by = aba_derivatives_state_fext(&TREE, &mut fresh, &q, &v, &tau, |d| {
-                Ok::<_, Error>((d.omi == data.omi && d.os == data.os && d.ov == data.ov, f))
-            });
+            let by = aba_derivatives_state_fext(
+                &TREE,
+                &mut fresh,
+                &q,
+                &v,
+                &tau,
+                |d| Ok::<_, Error>((d.omi == data.omi && d.os == data.os && d.ov == data.ov, f)),
+                |_, _| Ok(()),
+            );
             prop_assert_eq!(by, Ok(true));
             prop_assert!(fresh.ddq_dq == dq && fresh.ddq_dv == dv);
             aba_derivatives(&TREE, &mut data, &q, &v, &tau).unwrap();

@@ -12,7 +12,7 @@
 //!
 //! [`aba_derivatives_fext`]: crate::algorithms::aba_derivatives_fext
 
-use nalgebra::{SMatrix, SVector, Vector3, Vector6};
+use nalgebra::{SVector, Vector3, Vector6};
 
 use super::smd::{PdGains, SmdEnvironment};
 use super::task_error::{FrameErrors, FrameMotion, FrameReference, FrameState, TrackingErrors};
@@ -71,8 +71,8 @@ pub struct ContactLinearisation<const NV: usize> {
 /// kinematic pass of the dynamics algorithm itself: in an action model,
 /// [`aba_state_fext`] with [`calc_from_data`](Self::calc_from_data) gives `q̈`, and
 /// [`aba_derivatives_state_fext`] with [`linearise_from_data`](Self::linearise_from_data)
-/// followed by [`add_forward_dynamics_derivatives`](Self::add_forward_dynamics_derivatives)
-/// its derivatives. `∂q̈/∂τ = M⁻¹` is unchanged (the wrench depends on the state only).
+/// and [`add_inverse_dynamics_derivatives`](Self::add_inverse_dynamics_derivatives) its
+/// derivatives. `∂q̈/∂τ = M⁻¹` is unchanged (the wrench depends on the state only).
 /// [`calc`](Self::calc) runs a kinematic pass of its own.
 ///
 /// ```
@@ -96,10 +96,15 @@ pub struct ContactLinearisation<const NV: usize> {
 ///     contact.calc_from_data(d, &reference)
 /// })?;
 /// let a = data.ddq;
-/// let at = aba_derivatives_state_fext(&MOBILE_IIWA14, &mut data, &q, &v, &tau, |d| {
-///     contact.linearise_from_data(d, &reference)
-/// })?;
-/// contact.add_forward_dynamics_derivatives(&mut data, &at)?;
+/// let at = aba_derivatives_state_fext(
+///     &MOBILE_IIWA14,
+///     &mut data,
+///     &q,
+///     &v,
+///     &tau,
+///     |d| contact.linearise_from_data(d, &reference),
+///     |d, at| contact.add_inverse_dynamics_derivatives(d, at),
+/// )?;
 /// // data.ddq_dq, data.ddq_dv: total derivatives of q̈; data.minv: ∂q̈/∂τ.
 /// # assert!(lambda[2] > 0.0 && at.lambda == lambda && a.iter().all(|x| x.is_finite()));
 /// # Ok::<(), gmlmpc_core::contact::Error>(())
@@ -180,13 +185,18 @@ impl<const NV: usize> EeContact<'_, NV> {
         Ok((at, fext))
     }
 
-    /// Adds the contact terms to `data.ddq_dq` and `data.ddq_dv`, which must hold the
-    /// derivatives of `aba(q, v, τ, fext)` with `fext` held fixed (as
-    /// [`aba_derivatives_state_fext`](crate::algorithms::aba_derivatives_state_fext) leaves
-    /// them) and `at` from [`linearise_from_data`](Self::linearise_from_data) at the same
-    /// `(q, v)`; afterwards they are the total derivatives of
-    /// `q̈(q, v) = aba(q, v, τ, fext(q, v))`.
-    pub fn add_forward_dynamics_derivatives(
+    /// Adds the contact terms to `data.dtau_dq` and `data.dtau_dv`, which must hold `∂τ/∂(q, v)`
+    /// of inverse dynamics with `fext` held fixed in the joints' local frames (as
+    /// [`aba_derivatives_state_fext`](crate::algorithms::aba_derivatives_state_fext) hands them
+    /// to its `fext_derivatives`, or [`rnea_derivatives_fext`] and
+    /// [`aba_derivatives_fext`] leave them) and `at` from
+    /// [`linearise_from_data`](Self::linearise_from_data) at the same `(q, v)`; afterwards they
+    /// are the total derivatives of `τ(q, v, a) = rnea(q, v, a, fext(q, v))`, whose
+    /// `−M⁻¹ ∂τ/∂(q, v)` is `∂q̈/∂(q, v)` of `q̈(q, v) = aba(q, v, τ, fext(q, v))`.
+    ///
+    /// [`rnea_derivatives_fext`]: crate::algorithms::rnea_derivatives_fext
+    /// [`aba_derivatives_fext`]: crate::algorithms::aba_derivatives_fext
+    pub fn add_inverse_dynamics_derivatives(
         &self,
         data: &mut Data<NV>,
         at: &ContactLinearisation<NV>,
@@ -196,9 +206,8 @@ impl<const NV: usize> EeContact<'_, NV> {
             .environment
             .wrench_derivatives(&self.gains, state, &at.errors)?;
         let wrench = world_wrench(placement, &at.lambda);
-        // Generalized-force derivatives −J_wᵀ (∂F/∂x − s_j ×* F) over the supporting joints.
-        let mut dq_force = SMatrix::<f64, NV, NV>::zeros();
-        let mut dv_force = SMatrix::<f64, NV, NV>::zeros();
+        // The generalized force is −J_wᵀ F: ∂τ gains J_wᵀ (∂F/∂x − s_j ×* F) over the
+        // supporting joints.
         let joint = self
             .model
             .frames
@@ -214,8 +223,8 @@ impl<const NV: usize> EeContact<'_, NV> {
             let mut next = Some(joint);
             while let Some(k) = next {
                 let s = data.os[k];
-                dq_force[(k, j)] = -s.dot(&dq_wrench);
-                dv_force[(k, j)] = -s.dot(&dv_wrench);
+                data.dtau_dq[(k, j)] += s.dot(&dq_wrench);
+                data.dtau_dv[(k, j)] += s.dot(&dv_wrench);
                 next = self.model.joints[k].parent;
             }
         }
@@ -224,15 +233,13 @@ impl<const NV: usize> EeContact<'_, NV> {
             let moved = data.os[j].cross_force(&wrench);
             let mut k_next = Some(joint);
             while let Some(k) = k_next {
-                dq_force[(k, j)] += data.os[k].dot(&moved);
+                data.dtau_dq[(k, j)] -= data.os[k].dot(&moved);
                 k_next = self.model.joints[k].parent;
             }
             next = self.model.joints[j].parent;
         }
-        data.ddq_dq += data.minv * dq_force;
-        data.ddq_dv += data.minv * dv_force;
-        finite(&data.ddq_dq)?;
-        finite(&data.ddq_dv)?;
+        finite(&data.dtau_dq)?;
+        finite(&data.dtau_dv)?;
         Ok(())
     }
 }

@@ -165,20 +165,28 @@ fn check_derivatives<const NV: usize>(model: &Model<NV>, frame: usize, seed: u64
         aba_derivatives_fext(model, &mut data, &q, &v, &tau, &fext).unwrap();
         let (at, fext_there) = c.linearise_from_data(&data, &reference).unwrap();
         assert!(at.lambda == lambda && fext_there == fext);
-        c.add_forward_dynamics_derivatives(&mut data, &at).unwrap();
+        c.add_inverse_dynamics_derivatives(&mut data, &at).unwrap();
+        let (dq, dv) = (-(data.minv * data.dtau_dq), -(data.minv * data.dtau_dv));
         let fd_a_q = fd(&q, |x| qdd(x, &v, &mut scratch));
         let fd_a_v = fd(&v, |x| qdd(&q, x, &mut scratch));
-        assert!(rel_err(&data.ddq_dq, &fd_a_q) < TOL, "∂q̈/∂q");
-        assert!(rel_err(&data.ddq_dv, &fd_a_v) < TOL, "∂q̈/∂v");
-        // The same on the algorithms' own kinematic pass, to the bit.
-        let (dq, dv) = (data.ddq_dq, data.ddq_dv);
+        assert!(rel_err(&dq, &fd_a_q) < TOL, "∂q̈/∂q");
+        assert!(rel_err(&dv, &fd_a_v) < TOL, "∂q̈/∂v");
+        // The same on the algorithms' own kinematic pass, with the contact terms folded into
+        // the one M⁻¹ product.
         let mut fresh = Box::new(Data::<NV>::new());
-        let at = aba_derivatives_state_fext(model, &mut fresh, &q, &v, &tau, |d| {
-            c.linearise_from_data(d, &reference)
-        })
+        let at = aba_derivatives_state_fext(
+            model,
+            &mut fresh,
+            &q,
+            &v,
+            &tau,
+            |d| c.linearise_from_data(d, &reference),
+            |d, at| c.add_inverse_dynamics_derivatives(d, at),
+        )
         .unwrap();
-        c.add_forward_dynamics_derivatives(&mut fresh, &at).unwrap();
-        assert!(at.lambda == lambda && fresh.ddq_dq == dq && fresh.ddq_dv == dv);
+        assert!(at.lambda == lambda);
+        assert!(fresh.dtau_dq == data.dtau_dq && fresh.dtau_dv == data.dtau_dv);
+        assert!(rel_err(&fresh.ddq_dq, &dq) < 1e-12 && rel_err(&fresh.ddq_dv, &dv) < 1e-12);
         let by = aba_state_fext(model, &mut fresh, &q, &v, &tau, |d| {
             c.calc_from_data(d, &reference)
         });

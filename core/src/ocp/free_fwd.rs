@@ -7,7 +7,7 @@
 //! A node may carry a [`NodeContact`]: the spring–mass–damper environment of the paper's
 //! eq. (3) at the end effector, whose wrench enters the dynamics as an external force
 //! (`M q̈ + C v + g = τ − J_eeᵀ λ_c`, the paper's eq. (2); [`crate::contact`] gives the sign), with
-//! its contribution to `∂q̈/∂(q, v)` from [`EeContact::add_forward_dynamics_derivatives`]. The
+//! its contribution to `∂q̈/∂(q, v)` from [`EeContact::add_inverse_dynamics_derivatives`]. The
 //! wrench is evaluated on the dynamics algorithms' own kinematic pass ([`aba_state_fext`],
 //! [`aba_derivatives_state_fext`]), and the end-effector Jacobian of the costs comes from the
 //! placements the derivatives leave, so a node runs one kinematic pass per `calc` and one per
@@ -164,10 +164,15 @@ impl<C, const NV: usize, const NX: usize, const NU: usize> FreeFwdEuler<'_, C, N
         match &self.contact {
             None => aba_derivatives(self.model, data, q, v, tau)?,
             Some(c) => {
-                let at = aba_derivatives_state_fext(self.model, data, q, v, tau, |d| {
-                    c.model.linearise_from_data(d, &c.reference)
-                })?;
-                c.model.add_forward_dynamics_derivatives(data, &at)?;
+                aba_derivatives_state_fext(
+                    self.model,
+                    data,
+                    q,
+                    v,
+                    tau,
+                    |d| c.model.linearise_from_data(d, &c.reference),
+                    |d, at| c.model.add_inverse_dynamics_derivatives(d, at),
+                )?;
             }
         }
         Ok(())

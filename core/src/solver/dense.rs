@@ -16,7 +16,7 @@ pub(super) fn axpy<const N: usize>(y: &mut [f64; N], s: f64, x: &[f64; N]) {
 }
 
 /// `out = a b`, column by column (`out[:, j] = Σ_k a[:, k] b[k, j]`).
-pub(super) fn mul_to<const R: usize, const K: usize, const C: usize>(
+pub(crate) fn mul_to<const R: usize, const K: usize, const C: usize>(
     a: &SMatrix<f64, R, K>,
     b: &SMatrix<f64, K, C>,
     out: &mut SMatrix<f64, R, C>,

@@ -39,7 +39,7 @@
 mod backward;
 mod box_fddp;
 mod box_qp;
-mod dense;
+pub(crate) mod dense;
 mod fddp;
 mod q_function;
 mod trajectory;

@@ -19,6 +19,7 @@ use super::task_error::{FrameErrors, FrameMotion, FrameReference, FrameState, Tr
 use super::{Error, finite};
 use crate::algorithms::{Error as AlgorithmError, forward_kinematics_acc};
 use crate::multibody::{Data, Model};
+use crate::solver::dense;
 use crate::spatial::{Force, Se3};
 
 /// The external forces of the contact wrench `λ_c` (LOCAL_WORLD_ALIGNED, applied by the robot
@@ -201,39 +202,40 @@ impl<const NV: usize> EeContact<'_, NV> {
         data: &mut Data<NV>,
         at: &ContactLinearisation<NV>,
     ) -> Result<(), Error> {
-        let (state, placement) = (&at.frame, &at.frame.motion.placement);
-        let (dl_dq, dl_dv) = self
-            .environment
-            .wrench_derivatives(&self.gains, state, &at.errors)?;
-        let wrench = world_wrench(placement, &at.lambda);
-        // The generalized force is −J_wᵀ F: ∂τ gains J_wᵀ (∂F/∂x − s_j ×* F) over the
-        // supporting joints.
+        let state = &at.frame;
+        let (mut dl_dq, dl_dv) =
+            self.environment
+                .wrench_derivatives(&self.gains, state, &at.errors)?;
+        let wrench = world_wrench(&state.motion.placement, &at.lambda);
+        // The generalized force is −J_wᵀ F, F = [f; n + p × f] the wrench at the world origin,
+        // so ∂τ gains J_wᵀ (∂F/∂x − [s_j ×* F]_{x = q_j}) over the supporting joints. With
+        // `s_k · F(λ) = J_k · λ` (J the LOCAL_WORLD_ALIGNED Jacobian, zero off the supporting
+        // joints) and `∂p/∂q_j = J_v,j` turning the moment of f, the first part is
+        // `Jᵀ (∂λ/∂x + [0; J_v,j × f])`.
+        for j in 0..NV {
+            let jv = state.jacobian.fixed_view::<3, 1>(0, j).into_owned();
+            let mut moment = dl_dq.fixed_view_mut::<3, 1>(3, j);
+            moment += jv.cross(&wrench.linear);
+        }
+        let jt = state.jacobian.transpose();
+        dense::add_mul(&mut data.dtau_dq, &jt, &dl_dq);
+        dense::add_mul(&mut data.dtau_dv, &jt, &dl_dv);
+        // The second part, −s_k · (s_j ×* F) = F · (s_j × s_k), is antisymmetric in (k, j) and
+        // zero on the diagonal: one product per pair of supporting joints.
         let joint = self
             .model
             .frames
             .get(self.frame_id)
             .ok_or(AlgorithmError::UnknownFrame)?
             .joint;
-        for j in 0..NV {
-            let dl = Vector6::from(dl_dq.column(j));
-            let jv = state.jacobian.fixed_view::<3, 1>(0, j).into_owned();
-            let mut dq_wrench = world_wrench(placement, &dl);
-            dq_wrench.angular += jv.cross(&wrench.linear);
-            let dv_wrench = world_wrench(placement, &Vector6::from(dl_dv.column(j)));
-            let mut next = Some(joint);
-            while let Some(k) = next {
-                let s = data.os[k];
-                data.dtau_dq[(k, j)] += s.dot(&dq_wrench);
-                data.dtau_dv[(k, j)] += s.dot(&dv_wrench);
-                next = self.model.joints[k].parent;
-            }
-        }
         let mut next = Some(joint);
         while let Some(j) = next {
             let moved = data.os[j].cross_force(&wrench);
-            let mut k_next = Some(joint);
+            let mut k_next = self.model.joints[j].parent;
             while let Some(k) = k_next {
-                data.dtau_dq[(k, j)] -= data.os[k].dot(&moved);
+                let x = data.os[k].dot(&moved);
+                data.dtau_dq[(k, j)] -= x;
+                data.dtau_dq[(j, k)] += x;
                 k_next = self.model.joints[k].parent;
             }
             next = self.model.joints[j].parent;

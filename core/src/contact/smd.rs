@@ -149,33 +149,38 @@ impl SmdEnvironment {
         Ok(lambda)
     }
 
-    /// `(∂λ_c/∂q, ∂λ_c/∂v)`:
-    /// `∂λ/∂q = H (K_D ∂ė/∂q + K_P ∂e/∂q) + B ∂ν/∂q + K ∂e/∂q + [0; (J_ω,j × R r_s) × f_s]_j`,
-    /// `∂λ/∂v = H K_D ∂ė/∂v + B J`.
+    /// `(∂λ_c/∂q, ∂λ_c/∂v)`: with `∂ė/∂q = −∂ν/∂q` and `∂ė/∂v = −J`,
+    /// `∂λ/∂q = (B − H K_D) ∂ν/∂q + (H K_P + K) ∂e/∂q + [0; (J_ω,j × R r_s) × f_s]_j`,
+    /// `∂λ/∂v = (B − H K_D) J`.
     pub fn wrench_derivatives<const NV: usize>(
         &self,
         gains: &PdGains,
         state: &FrameState<NV>,
         errors: &FrameErrors<NV>,
     ) -> Result<(SMatrix<f64, 6, NV>, SMatrix<f64, 6, NV>), Error> {
-        let hkd = self.inertia.component_mul(&gains.kd);
-        let hkp = self.inertia.component_mul(&gains.kp);
+        let twist_gain = self.damping - self.inertia.component_mul(&gains.kd);
+        let pose_gain = self.inertia.component_mul(&gains.kp) + self.stiffness;
         let mut dq = SMatrix::<f64, 6, NV>::zeros();
         let mut dv = SMatrix::<f64, 6, NV>::zeros();
         let r = state.motion.placement.rotation * self.static_offset;
-        for j in 0..NV {
+        let columns = dq.data.0.iter_mut().zip(dv.data.0.iter_mut());
+        let inputs = state
+            .twist_dq
+            .data
+            .0
+            .iter()
+            .zip(errors.pose_dq.data.0.iter());
+        for (j, ((dq_j, dv_j), (twist_j, pose_j))) in columns.zip(inputs).enumerate() {
+            let jac_j = &state.jacobian.data.0[j];
             for i in 0..6 {
-                dq[(i, j)] = hkd[i] * errors.twist_dq[(i, j)]
-                    + hkp[i] * errors.pose_dq[(i, j)]
-                    + self.damping[i] * state.twist_dq[(i, j)]
-                    + self.stiffness[i] * errors.pose_dq[(i, j)];
-                dv[(i, j)] =
-                    hkd[i] * errors.twist_dv[(i, j)] + self.damping[i] * state.jacobian[(i, j)];
+                dq_j[i] = twist_gain[i] * twist_j[i] + pose_gain[i] * pose_j[i];
+                dv_j[i] = twist_gain[i] * jac_j[i];
             }
-            let w = state.jacobian.fixed_view::<3, 1>(3, j).into_owned();
+            let w = Vector3::new(jac_j[3], jac_j[4], jac_j[5]);
             let dn = w.cross(&r).cross(&self.static_force);
-            let mut col = dq.fixed_view_mut::<3, 1>(3, j);
-            col += dn;
+            for (d, n) in dq_j[3..].iter_mut().zip(dn.iter()) {
+                *d += n;
+            }
         }
         finite(&dq)?;
         finite(&dv)?;

@@ -172,18 +172,15 @@ impl TrackingErrors {
     }
 }
 
-/// The [`TrackingErrors`] of a frame and their derivatives with respect to `(q, v)` (the pose
-/// error does not depend on `v`).
+/// The [`TrackingErrors`] of a frame and the derivative of the pose error with respect to `q`
+/// (it does not depend on `v`). The twist error's are those of the [`FrameState`], negated:
+/// `∂ė/∂q = −∂ν/∂q`, `∂ė/∂v = −J`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrameErrors<const NV: usize> {
     /// `e` and `ė`.
     pub value: TrackingErrors,
     /// `∂e/∂q = −[J_v; Jlog3(e_R) J_ω]`.
     pub pose_dq: SMatrix<f64, 6, NV>,
-    /// `∂ė/∂q = −∂ν/∂q`.
-    pub twist_dq: SMatrix<f64, 6, NV>,
-    /// `∂ė/∂v = −J`.
-    pub twist_dv: SMatrix<f64, 6, NV>,
 }
 
 impl<const NV: usize> FrameErrors<NV> {
@@ -196,11 +193,6 @@ impl<const NV: usize> FrameErrors<NV> {
         let angular = -(jlog * state.jacobian.fixed_rows::<3>(3));
         pose_dq.fixed_rows_mut::<3>(3).copy_from(&angular);
         finite(&pose_dq)?;
-        Ok(FrameErrors {
-            value,
-            pose_dq,
-            twist_dq: -state.twist_dq,
-            twist_dv: -state.jacobian,
-        })
+        Ok(FrameErrors { value, pose_dq })
     }
 }

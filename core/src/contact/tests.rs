@@ -141,8 +141,8 @@ fn check_derivatives<const NV: usize>(model: &Model<NV>, frame: usize, seed: u64
         assert!(rel_err(&err.pose_dq, &fd_pose) < TOL, "∂e/∂q");
         let fd_de_q = fd(&q, |x| errors(x, &v, &mut scratch).value.twist);
         let fd_de_v = fd(&v, |x| errors(&q, x, &mut scratch).value.twist);
-        assert!(rel_err(&err.twist_dq, &fd_de_q) < TOL, "∂ė/∂q");
-        assert!(rel_err(&err.twist_dv, &fd_de_v) < TOL, "∂ė/∂v");
+        assert!(rel_err(&-s.twist_dq, &fd_de_q) < TOL, "∂ė/∂q");
+        assert!(rel_err(&-s.jacobian, &fd_de_v) < TOL, "∂ė/∂v");
         // The wrench.
         let (dl_dq, dl_dv) = env.wrench_derivatives(&pd, &s, &err).unwrap();
         let wrench = |q: &SVector<f64, NV>, v: &SVector<f64, NV>, d: &mut Data<NV>| {

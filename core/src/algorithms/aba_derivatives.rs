@@ -4,14 +4,13 @@
 //! The RNEA derivative passes give `M` and, at zero acceleration, `τ₀ = C v + g − Jᵀ fext` on
 //! the way, so `q̈ = M⁻¹ (τ − τ₀)` comes from the Cholesky factor needed for `M⁻¹` anyway (no
 //! separate ABA); the accelerations, `dadq` and the subtree forces are then corrected by
-//! the `q̈` terms (linear in `q̈`) before the derivative entries are formed. Both Jacobians
-//! come from one product of `M⁻¹` with the stacked `[∂τ/∂q ∂τ/∂v]`, after any state
-//! dependence of the external forces has been added to `∂τ` ([`aba_derivatives_state_fext`]).
+//! the `q̈` terms (linear in `q̈`) before the derivative entries are formed. The Jacobians
+//! `−M⁻¹ ∂τ/∂(q, v)` are formed once, after any state dependence of the external forces has
+//! been added to `∂τ` ([`aba_derivatives_state_fext`]).
 
 use nalgebra::SVector;
 
 use crate::multibody::{Data, Model};
-use crate::solver::dense;
 use crate::spatial::{Force, Motion};
 
 use super::Error;
@@ -56,14 +55,11 @@ fn aba_derivatives_passes<const NV: usize>(
     Ok(())
 }
 
-/// `∂q̈/∂(q, v) = −M⁻¹ ∂τ/∂(q, v)` into `ddq_dq`, `ddq_dv`: `M⁻¹` applied to the two
-/// right-hand sides in one pass of column `axpy`s.
+/// `∂q̈/∂(q, v) = −M⁻¹ ∂τ/∂(q, v)` into `ddq_dq`, `ddq_dv`, in place (no temporary, the sign
+/// in the product).
 fn forward_dynamics_jacobians<const NV: usize>(data: &mut Data<NV>) {
-    dense::mul_to(&data.minv, &data.dtau_dq, &mut data.ddq_dq);
-    dense::mul_to(&data.minv, &data.dtau_dv, &mut data.ddq_dv);
-    for v in data.ddq_dq.iter_mut().chain(data.ddq_dv.iter_mut()) {
-        *v = -*v;
-    }
+    data.ddq_dq.gemm(-1.0, &data.minv, &data.dtau_dq, 0.0);
+    data.ddq_dv.gemm(-1.0, &data.minv, &data.dtau_dv, 0.0);
 }
 
 /// Forward dynamics and its analytical derivatives (Pinocchio `computeABADerivatives`):

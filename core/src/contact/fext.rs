@@ -19,7 +19,6 @@ use super::task_error::{FrameErrors, FrameMotion, FrameReference, FrameState, Tr
 use super::{Error, finite};
 use crate::algorithms::{Error as AlgorithmError, forward_kinematics_acc};
 use crate::multibody::{Data, Model};
-use crate::solver::dense;
 use crate::spatial::{Force, Se3};
 
 /// The external forces of the contact wrench `λ_c` (LOCAL_WORLD_ALIGNED, applied by the robot
@@ -217,9 +216,8 @@ impl<const NV: usize> EeContact<'_, NV> {
             let mut moment = dl_dq.fixed_view_mut::<3, 1>(3, j);
             moment += jv.cross(&wrench.linear);
         }
-        let jt = state.jacobian.transpose();
-        dense::add_mul(&mut data.dtau_dq, &jt, &dl_dq);
-        dense::add_mul(&mut data.dtau_dv, &jt, &dl_dv);
+        data.dtau_dq.gemm_tr(1.0, &state.jacobian, &dl_dq, 1.0);
+        data.dtau_dv.gemm_tr(1.0, &state.jacobian, &dl_dv, 1.0);
         // The second part, −s_k · (s_j ×* F) = F · (s_j × s_k), is antisymmetric in (k, j) and
         // zero on the diagonal: one product per pair of supporting joints.
         let joint = self

@@ -1,4 +1,4 @@
-//! Small dense kernels of the backward pass (and of the dynamics' derivatives), written over the column-major storage of
+//! Small dense kernels of the backward pass, written over the column-major storage of
 //! nalgebra's fixed-size matrices so that they vectorise and need no temporaries: products
 //! in column-`axpy` form (`out[:, j] = Σ_k a[:, k] b[k, j]`, contiguous columns; a transposed
 //! factor is transposed once rather than multiplied by dot products, which do not vectorise
@@ -16,7 +16,7 @@ pub(super) fn axpy<const N: usize>(y: &mut [f64; N], s: f64, x: &[f64; N]) {
 }
 
 /// `out = a b`, column by column (`out[:, j] = Σ_k a[:, k] b[k, j]`).
-pub(crate) fn mul_to<const R: usize, const K: usize, const C: usize>(
+pub(super) fn mul_to<const R: usize, const K: usize, const C: usize>(
     a: &SMatrix<f64, R, K>,
     b: &SMatrix<f64, K, C>,
     out: &mut SMatrix<f64, R, C>,
@@ -25,22 +25,6 @@ pub(crate) fn mul_to<const R: usize, const K: usize, const C: usize>(
     for (o, bj) in out.data.0.iter_mut().zip(b.iter()) {
         // A local accumulator, so the column stays in registers.
         let mut acc = [0.0; R];
-        for (ak, &s) in a.iter().zip(bj.iter()) {
-            axpy(&mut acc, s, ak);
-        }
-        *o = acc;
-    }
-}
-
-/// `out += a b`, column by column.
-pub(crate) fn add_mul<const R: usize, const K: usize, const C: usize>(
-    out: &mut SMatrix<f64, R, C>,
-    a: &SMatrix<f64, R, K>,
-    b: &SMatrix<f64, K, C>,
-) {
-    let (a, b) = (&a.data.0, &b.data.0);
-    for (o, bj) in out.data.0.iter_mut().zip(b.iter()) {
-        let mut acc = *o;
         for (ak, &s) in a.iter().zip(bj.iter()) {
             axpy(&mut acc, s, ak);
         }

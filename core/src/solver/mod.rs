@@ -39,7 +39,7 @@
 mod backward;
 mod box_fddp;
 mod box_qp;
-pub(crate) mod dense;
+mod dense;
 mod fddp;
 mod q_function;
 mod trajectory;

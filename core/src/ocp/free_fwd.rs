@@ -10,8 +10,9 @@
 //! its contribution to `∂q̈/∂(q, v)` from [`EeContact::add_inverse_dynamics_derivatives`]. The
 //! wrench is evaluated on the dynamics algorithms' own kinematic pass ([`aba_state_fext`],
 //! [`aba_derivatives_state_fext`]), and the end-effector Jacobian of the costs comes from the
-//! placements the derivatives leave, so a node runs one kinematic pass per `calc` and one per
-//! `calc_diff`, contact or not.
+//! placements the derivatives leave (from the contact's linearisation when the contact acts at
+//! the costs' frame), so a node runs one kinematic pass per `calc` and one per `calc_diff`,
+//! contact or not.
 
 use nalgebra::{SMatrix, SVector};
 
@@ -153,29 +154,43 @@ impl<C, const NV: usize, const NX: usize, const NU: usize> FreeFwdEuler<'_, C, N
         Ok(())
     }
 
-    /// `∂q̈/∂(q, v, τ)` into `data.ddq_dq`, `data.ddq_dv`, `data.minv`, contact included.
+    /// `∂q̈/∂(q, v, τ)` into `data.multibody`'s `ddq_dq`, `ddq_dv`, `minv`, contact included.
+    /// With a contact at the costs' frame, the contact's linearisation has the frame's
+    /// placement and LOCAL_WORLD_ALIGNED Jacobian on the same kinematic pass by the same
+    /// formulas as [`frame_placement`] and [`frame_jacobian_from_placements`]: they go into
+    /// `data.frame` and the result is `true`.
     fn forward_dynamics_derivatives(
         &self,
-        data: &mut Data<NV>,
+        data: &mut FreeFwdData<NV>,
         q: &SVector<f64, NV>,
         v: &SVector<f64, NV>,
         tau: &SVector<f64, NV>,
-    ) -> Result<(), ModelError> {
+    ) -> Result<bool, ModelError> {
         match &self.contact {
-            None => aba_derivatives(self.model, data, q, v, tau)?,
+            None => {
+                aba_derivatives(self.model, &mut data.multibody, q, v, tau)?;
+                Ok(false)
+            }
             Some(c) => {
-                aba_derivatives_state_fext(
+                let at = aba_derivatives_state_fext(
                     self.model,
-                    data,
+                    &mut data.multibody,
                     q,
                     v,
                     tau,
                     |d| c.model.linearise_from_data(d, &c.reference),
                     |d, at| c.model.add_inverse_dynamics_derivatives(d, at),
                 )?;
+                if c.model.frame_id != self.frame_id {
+                    return Ok(false);
+                }
+                let placement = &at.frame.motion.placement;
+                data.frame.translation = placement.translation;
+                data.frame.rotation = placement.rotation;
+                data.frame.jacobian = at.frame.jacobian;
+                Ok(true)
             }
         }
-        Ok(())
     }
 }
 
@@ -239,14 +254,15 @@ where
     ) -> Result<(), ModelError> {
         let (q, v) = split::<NV, NX>(x);
         let tau = SVector::<f64, NV>::from_fn(|i, _| u[i]);
-        self.forward_dynamics_derivatives(&mut data.multibody, &q, &v, &tau)?;
-        data.frame.jacobian = *frame_jacobian_from_placements(
-            self.model,
-            &mut data.multibody,
-            self.frame_id,
-            ReferenceFrame::LocalWorldAligned,
-        )?;
-        update_frame(self.model, data, self.frame_id)?;
+        if !self.forward_dynamics_derivatives(data, &q, &v, &tau)? {
+            data.frame.jacobian = *frame_jacobian_from_placements(
+                self.model,
+                &mut data.multibody,
+                self.frame_id,
+                ReferenceFrame::LocalWorldAligned,
+            )?;
+            update_frame(self.model, data, self.frame_id)?;
+        }
         let mb = &data.multibody;
         let dt = self.dt;
         // ∂v⁺/∂(q, v, u) = (dt·∂a/∂q, I + dt·∂a/∂v, dt·M⁻¹); ∂q⁺ = [I, 0, 0] + dt·∂v⁺

@@ -4,7 +4,9 @@
 //! The RNEA derivative passes give `M` and, at zero acceleration, `τ₀ = C v + g − Jᵀ fext` on
 //! the way, so `q̈ = M⁻¹ (τ − τ₀)` comes from the Cholesky factor needed for `M⁻¹` anyway (no
 //! separate ABA); the accelerations, `dadq` and the subtree forces are then corrected by
-//! the `q̈` terms (linear in `q̈`) before the derivative entries are formed.
+//! the `q̈` terms (linear in `q̈`) before the derivative entries are formed. The Jacobians
+//! `−M⁻¹ ∂τ/∂(q, v)` are formed once, after any state dependence of the external forces has
+//! been added to `∂τ` ([`aba_derivatives_state_fext`]).
 
 use nalgebra::SVector;
 
@@ -17,7 +19,8 @@ use super::rnea_derivatives::{
     derivatives_composites, derivatives_entries, derivatives_external_forces, derivatives_forward,
 };
 
-/// Everything after the forward pass (with the external forces taken off).
+/// Everything after the forward pass (with the external forces taken off) up to
+/// `∂τ/∂(q, v)` in `dtau_dq`, `dtau_dv` and `M⁻¹` in `minv`.
 fn aba_derivatives_passes<const NV: usize>(
     model: &Model<NV>,
     data: &mut Data<NV>,
@@ -49,9 +52,14 @@ fn aba_derivatives_passes<const NV: usize>(
         }
     }
     derivatives_entries(model, data);
-    data.ddq_dq = -(data.minv * data.dtau_dq);
-    data.ddq_dv = -(data.minv * data.dtau_dv);
     Ok(())
+}
+
+/// `∂q̈/∂(q, v) = −M⁻¹ ∂τ/∂(q, v)` into `ddq_dq`, `ddq_dv`, in place (no temporary, the sign
+/// in the product).
+fn forward_dynamics_jacobians<const NV: usize>(data: &mut Data<NV>) {
+    data.ddq_dq.gemm(-1.0, &data.minv, &data.dtau_dq, 0.0);
+    data.ddq_dv.gemm(-1.0, &data.minv, &data.dtau_dv, 0.0);
 }
 
 /// Forward dynamics and its analytical derivatives (Pinocchio `computeABADerivatives`):
@@ -69,7 +77,9 @@ pub fn aba_derivatives<const NV: usize>(
     tau: &SVector<f64, NV>,
 ) -> Result<(), Error> {
     derivatives_forward(model, data, q, v, None);
-    aba_derivatives_passes(model, data, tau)
+    aba_derivatives_passes(model, data, tau)?;
+    forward_dynamics_jacobians(data);
+    Ok(())
 }
 
 /// [`aba_derivatives`] with external forces `fext[i]` in the joints' local frames, held fixed
@@ -84,15 +94,23 @@ pub fn aba_derivatives_fext<const NV: usize>(
 ) -> Result<(), Error> {
     derivatives_forward(model, data, q, v, None);
     derivatives_external_forces(data, fext);
-    aba_derivatives_passes(model, data, tau)
+    aba_derivatives_passes(model, data, tau)?;
+    forward_dynamics_jacobians(data);
+    Ok(())
 }
 
 /// [`aba_derivatives_fext`] with external forces that depend on the state: `fext` computes
 /// them (and a by-product `T`, which is returned) from the algorithm's own kinematic pass, with
 /// `limi`, `omi`, `os` and `ov` at `(q, v)`, so they need no kinematic pass of their own (see
-/// [`aba_state_fext`](super::aba_state_fext)). The derivatives hold the forces fixed in the
-/// joints' local frames: their own dependence on the state is the caller's to add (e.g.
-/// [`EeContact::add_forward_dynamics_derivatives`](crate::contact::EeContact::add_forward_dynamics_derivatives)).
+/// [`aba_state_fext`](super::aba_state_fext)).
+///
+/// The forces' own dependence on the state enters through `fext_derivatives`: it is handed
+/// the by-product with `dtau_dq`, `dtau_dv` holding `∂τ/∂(q, v)` of inverse dynamics with the
+/// forces fixed in the joints' local frames, and adds to them the derivatives of
+/// `−Σ_i J_iᵀ fext_i(q, v)` (e.g.
+/// [`EeContact::add_inverse_dynamics_derivatives`](crate::contact::EeContact::add_inverse_dynamics_derivatives));
+/// `∂q̈/∂(q, v) = −M⁻¹ ∂τ/∂(q, v)` is formed afterwards, once, so the total derivatives cost
+/// no product of their own. With `|_, _| Ok(())` the forces are held fixed.
 pub fn aba_derivatives_state_fext<T, E, const NV: usize>(
     model: &Model<NV>,
     data: &mut Data<NV>,
@@ -100,6 +118,7 @@ pub fn aba_derivatives_state_fext<T, E, const NV: usize>(
     v: &SVector<f64, NV>,
     tau: &SVector<f64, NV>,
     fext: impl FnOnce(&Data<NV>) -> Result<(T, [Force; NV]), E>,
+    fext_derivatives: impl FnOnce(&mut Data<NV>, &T) -> Result<(), E>,
 ) -> Result<T, E>
 where
     E: From<Error>,
@@ -108,6 +127,8 @@ where
     let (by_product, forces) = fext(data)?;
     derivatives_external_forces(data, &forces);
     aba_derivatives_passes(model, data, tau)?;
+    fext_derivatives(data, &by_product)?;
+    forward_dynamics_jacobians(data);
     Ok(by_product)
 }
 
@@ -153,9 +174,15 @@ mod tests {
             // forces, is the same computation.
             let (dq, dv) = (data.ddq_dq, data.ddq_dv);
             let mut fresh = Box::new(Data::<N>::new());
-            let by = aba_derivatives_state_fext(&TREE, &mut fresh, &q, &v, &tau, |d| {
-                Ok::<_, Error>((d.omi == data.omi && d.os == data.os && d.ov == data.ov, f))
-            });
+            let by = aba_derivatives_state_fext(
+                &TREE,
+                &mut fresh,
+                &q,
+                &v,
+                &tau,
+                |d| Ok::<_, Error>((d.omi == data.omi && d.os == data.os && d.ov == data.ov, f)),
+                |_, _| Ok(()),
+            );
             prop_assert_eq!(by, Ok(true));
             prop_assert!(fresh.ddq_dq == dq && fresh.ddq_dv == dv);
             aba_derivatives(&TREE, &mut data, &q, &v, &tau).unwrap();

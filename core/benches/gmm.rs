@@ -144,6 +144,7 @@ fn bench(c: &mut Criterion) {
         selection: Selection {
             consecutive: 1,
             margin: 0.0,
+            by_task: false,
         },
         static_offset: Default::default(),
     };

@@ -10,7 +10,8 @@
 //! 2. **Selection of a task (eq. 6's argmax with a convergence rule).** A bank holds several
 //!    models per task — one per variation of Table I whose known b and κ eq. (7) weighs, e.g.
 //!    the eight door hinges — and eq. (6) picks "the most probable task": the models are
-//!    grouped by their [`TaskModel::task`], and a task scores the best score of its models
+//!    grouped by their [`TaskModel::task`] (with [`Selection::by_task`]; without it every model
+//!    is a task of its own), and a task scores the best score of its models
 //!    (Fig. 2: "the most similar models for each task"). The most likely task is *selected*
 //!    once, for [`Selection::consecutive`] ticks in a row, it has a full window and leads the
 //!    runner-up *task* by at least [`Selection::margin`] (nats of mean log-likelihood; a
@@ -119,6 +120,18 @@ pub struct Selection {
     pub consecutive: u32,
     /// Lead over the runner-up task's score required on each of those ticks (nats, ≥ 0).
     pub margin: f64,
+    /// Whether eq. (6) selects among *tasks* — the models grouped by [`TaskModel::task`], a
+    /// task scoring its best model, eq. (8) from the selected task's most likely model each
+    /// tick — or among the models themselves (`false`: every model is a task of its own, and
+    /// eq. (8) uses the selected model).
+    ///
+    /// [`GmlMpcConfig::DEFAULT`] selects models. Selecting tasks picks the door within 0.52 s
+    /// in experiment 1 where selecting models never picks one of the eight near-identical door
+    /// models, but it misses experiment 2's "below standardMPC" on doors E4 and E5 (a doorf
+    /// model's static force overshoots), and the mobile Panda's 15 kg pull diverges (measured
+    /// with `gmlmpc-sim experiment all` and `gmlmpc-sim run --robot mobile_panda --task push
+    /// --controller gml --mass 15 --mu 0.05 --duration 4`).
+    pub by_task: bool,
 }
 
 /// Configuration of a [`GmlMpc`].
@@ -150,6 +163,7 @@ impl GmlMpcConfig<7> {
         selection: Selection {
             consecutive: 15,
             margin: 1.0,
+            by_task: false,
         },
         static_offset: Vector3::new(0.0, 0.0, 0.05),
     };
@@ -205,8 +219,8 @@ impl<'a, M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize>
             return Err(Error::InvalidConfig);
         }
         let group = core::array::from_fn(|j| match tasks.get(j) {
-            Some(t) => tasks.iter().position(|o| o.task() == t.task()).unwrap_or(j),
-            None => j,
+            Some(t) if s.by_task => tasks.iter().position(|o| o.task() == t.task()).unwrap_or(j),
+            _ => j,
         });
         Ok(GmlMpc {
             tasks,
@@ -489,6 +503,7 @@ mod tests {
         cfg.selection = Selection {
             consecutive: 1,
             margin: 0.0,
+            by_task: true,
         };
         let mut est = GmlMpc::<_, 2, 7, 3>::new(&tasks, cfg).unwrap();
         // Three samples slightly on task 1's side of the middle.

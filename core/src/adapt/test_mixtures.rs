@@ -100,6 +100,7 @@ pub(crate) fn config() -> GmlMpcConfig<7> {
         selection: Selection {
             consecutive: 3,
             margin: 1.0,
+            by_task: true,
         },
         static_offset: nalgebra::Vector3::zeros(),
     }

@@ -175,13 +175,13 @@ impl<'a> MixtureRef<'a> {
                 *ri = zi - mi;
             }
         }
-        for j in (0..d).step_by(BLOCK) {
+        for j in 0..d {
             let solves = whitened
                 .chunks_exact_mut(d)
                 .zip(self.chol.chunks_exact(d * d))
                 .zip(self.inv_diag.chunks_exact(d));
             for ((r, chol), inv_diag) in solves {
-                forward_solve_block(j, chol, inv_diag, r);
+                forward_solve_column(j, chol, inv_diag, r);
             }
         }
         let mut overflow = false;
@@ -254,15 +254,14 @@ pub(crate) fn copy(src: &[f64], dst: &mut [f64]) {
 
 /// Step j of the forward substitution L w = r in place: w_j = r_j / L_jj, then
 /// r_i −= L_ij w_j below it. `chol` holds the d columns of L, `inv_diag` the reciprocals of its
-/// diagonal (its length is d). The column form makes the inner loop an axpy, which vectorises
-/// without reassociating sums; after steps 0..d, `r` holds w. A shorter `r` (the first rows
-/// only) takes the updates of those rows.
+/// diagonal. The column form makes the inner loop an axpy, which vectorises without
+/// reassociating sums; after steps 0..d, `r` holds w.
 #[inline(always)]
 fn forward_solve_column(j: usize, chol: &[f64], inv_diag: &[f64], r: &mut [f64]) {
-    let (d, rows) = (inv_diag.len(), r.len());
+    let d = r.len();
     let (Some((head, tail)), Some(column), Some(&inv)) = (
         r.split_at_mut_checked(j + 1),
-        chol.get(j * d + j + 1..j * d + rows),
+        chol.get(j * d + j + 1..(j + 1) * d),
         inv_diag.get(j),
     ) else {
         return;
@@ -274,46 +273,6 @@ fn forward_solve_column(j: usize, chol: &[f64], inv_diag: &[f64], r: &mut [f64])
     *rj = w;
     for (ri, &lij) in tail.iter_mut().zip(column) {
         *ri -= lij * w;
-    }
-}
-
-/// Columns per pass of [`forward_solve_block`].
-const BLOCK: usize = 4;
-
-/// Steps j..j+4 of the forward substitution (see [`forward_solve_column`]) in one pass over the
-/// rows below the block: the four w's come from the 4×4 diagonal block first, then each row
-/// r_i, i ≥ j + 4, takes its four updates r_i −= L_ij w_j, …, r_i −= L_i,j+3 w_j+3 in
-/// register. Every r_i sees the same operations in the same order as in four single steps, so
-/// the result is bit-identical, with a quarter of the loads and stores of r and of the loop
-/// overhead (the short columns of a d ≈ 24 solve are overhead-bound). Near the end of r it falls
-/// back to single steps.
-#[inline(always)]
-fn forward_solve_block(j: usize, chol: &[f64], inv_diag: &[f64], r: &mut [f64]) {
-    let d = inv_diag.len();
-    let columns = (
-        chol.get(j * d + j + BLOCK..(j + 1) * d),
-        chol.get((j + 1) * d + j + BLOCK..(j + 2) * d),
-        chol.get((j + 2) * d + j + BLOCK..(j + 3) * d),
-        chol.get((j + 3) * d + j + BLOCK..(j + 4) * d),
-    );
-    let (Some(c0), Some(c1), Some(c2), Some(c3)) = columns else {
-        for c in j..d.min(j + BLOCK) {
-            forward_solve_column(c, chol, inv_diag, r);
-        }
-        return;
-    };
-    let Some((head, tail)) = r.split_at_mut_checked(j + BLOCK) else {
-        return;
-    };
-    for c in j..j + BLOCK {
-        forward_solve_column(c, chol, inv_diag, head);
-    }
-    let Some(&[w0, w1, w2, w3]) = head.last_chunk::<BLOCK>() else {
-        return;
-    };
-    let rows = tail.iter_mut().zip(c0).zip(c1).zip(c2).zip(c3);
-    for ((((ri, &l0), &l1), &l2), &l3) in rows {
-        *ri = (((*ri - l0 * w0) - l1 * w1) - l2 * w2) - l3 * w3;
     }
 }
 
@@ -618,37 +577,6 @@ mod tests {
         }
         assert_eq!(r, [1.0, 2.0]);
         assert_eq!(norm_sq(&r), 5.0);
-    }
-
-    /// The blocked solve is bit-identical to single steps, for every d around the block size.
-    #[test]
-    fn blocked_solve_equals_single_steps() {
-        const MAX: usize = 11;
-        for d in 1..=MAX {
-            let (mut chol, mut inv) = ([0.0; MAX * MAX], [0.0; MAX]);
-            let (mut single, mut blocked) = ([0.0; MAX], [0.0; MAX]);
-            for (i, c) in chol[..d * d].iter_mut().enumerate() {
-                let diagonal = i % (d + 1) == 0;
-                *c = if diagonal {
-                    1.5 + 0.1 * i as f64
-                } else {
-                    0.3 - 0.07 * i as f64
-                };
-            }
-            for j in 0..d {
-                inv[j] = 1.0 / chol[j * d + j];
-                single[j] = 1.0 + 0.37 * j as f64;
-            }
-            blocked[..d].copy_from_slice(&single[..d]);
-            for j in 0..d {
-                forward_solve_column(j, &chol[..d * d], &inv[..d], &mut single[..d]);
-            }
-            for j in (0..d).step_by(BLOCK) {
-                forward_solve_block(j, &chol[..d * d], &inv[..d], &mut blocked[..d]);
-            }
-            assert_eq!(single, blocked, "d = {d}");
-            assert!(single.iter().all(|w| w.is_finite()));
-        }
     }
 
     #[test]

@@ -250,6 +250,19 @@ fn a_blank_controller_is_configured_in_place() {
     assert_eq!(out.status.fault, Some(Fault::Unconfigured));
 }
 
+/// The end-effector Jacobian at `q` in the local world-aligned frame (the frame of λ).
+fn ee_jacobian(q: &SVector<f64, NV>) -> nalgebra::SMatrix<f64, 6, NV> {
+    let mut data = Box::new(Data::new());
+    *frame_jacobian(
+        &MOBILE_IIWA14,
+        &mut data,
+        q,
+        ee(),
+        ReferenceFrame::LocalWorldAligned,
+    )
+    .unwrap()
+}
+
 /// With the true payload handed to the controller, the plan at rest on the reference holds the
 /// robot and the payload: `τ₀ = g(q) + J_linᵀ (0, 0, m g)`, computed here independently of the
 /// contact model. A wrench of the wrong sign would need the opposite correction.
@@ -268,15 +281,7 @@ fn oracle_torque_is_gravity_compensation_of_robot_and_payload() {
     let mut c = controller(cfg, oracle);
     let q = q_home();
     let reference = hold(&q);
-    let mut data = Box::new(Data::new());
-    let j = *frame_jacobian(
-        &MOBILE_IIWA14,
-        &mut data,
-        &q,
-        ee(),
-        ReferenceFrame::LocalWorldAligned,
-    )
-    .unwrap();
+    let j = ee_jacobian(&q);
     let lift = Vector6::new(0.0, 0.0, mass * 9.81, 0.0, 0.0, 0.0);
     let expected = gravity(&q) + j.transpose() * lift;
     for tick in 0..3 {
@@ -318,15 +323,7 @@ fn holding_torque_is_the_static_wrench_at_any_reference_speed() {
         crate::spatial::Motion::new(Vector3::new(-0.5, 0.4, 0.2), Vector3::new(0.6, 0.0, 0.3));
     let out = c.step(&at_rest(q, 0.0), &reference);
     assert_eq!(out.status.fault, None);
-    let mut data = Box::new(Data::new());
-    let j = *frame_jacobian(
-        &MOBILE_IIWA14,
-        &mut data,
-        &q,
-        ee(),
-        ReferenceFrame::LocalWorldAligned,
-    )
-    .unwrap();
+    let j = ee_jacobian(&q);
     let rotation = reference.ee.placement.rotation;
     let lambda_s = out.status.estimate.environment.static_wrench(&rotation);
     assert!(lambda_s.fixed_rows::<3>(3).amax() > 1e-3, "a moment too");

@@ -28,12 +28,12 @@
 //!
 //! | section | bytes | holds | in |
 //! |---|---:|---|---|
-//! | `.text` | 418 126 | the code | flash |
-//! | `.rodata` | 897 936 | mostly the baked bank: 22 task models' GMM_A and GMM_B over 18 dimensions | flash |
-//! | `.data` | 454 648 | the `static` (controller, estimator, workspaces: 19 kB of multibody data and 17 kB of solver workspace per node) | RAM, its initial image in flash |
+//! | `.text` | 393 366 | the code | flash |
+//! | `.rodata` | 898 024 | mostly the baked bank: 22 task models' GMM_A and GMM_B over 18 dimensions | flash |
+//! | `.data` | 454 760 | the `static` (controller, estimator, workspaces: 19 kB of multibody data and 17 kB of solver workspace per node) | RAM, its initial image in flash |
 //! | `.bss` | 0 | | |
 //!
-//! So 1.77 MB of flash and 455 kB of RAM besides the stack. The static is in `.data`, not
+//! So 1.75 MB of flash and 455 kB of RAM besides the stack. The static is in `.data`, not
 //! `.bss`, because the blank controller is not all zero bytes (it holds the model's address
 //! in every node, identity rotations, the solver settings): the start-up code a board's runtime
 //! provides copies its image from flash. (Built at run time by value into an uninitialised
@@ -42,7 +42,7 @@
 //! **Stack.** Configuring and one tick need about 57 kB on `thumbv7em-none-eabihf`: the
 //! deepest chain of direct calls from `_start` in the release image is `_start` (5.8 kB: the
 //! measurement, reference and command it holds), `Solver::solve_with` (10.6 kB),
-//! `backward_pass` (40.1 kB), then the box QP and a matrix product, 57 120 bytes in all
+//! `backward_pass` (40.1 kB), then the box QP and a matrix product, 57 144 bytes in all
 //! (`scripts/firmware-stack ELF`: frames from the prologues of `llvm-objdump -d`, calls from
 //! its `bl`s, no recursion). The configuration, not inlined, reaches 13.8 kB below `_start`
 //! (the estimator it builds and moves into the static); the estimator's update, whose calls

@@ -128,9 +128,10 @@ pub struct Selection {
     /// [`GmlMpcConfig::DEFAULT`] selects models. Selecting tasks picks the door within 0.52 s
     /// in experiment 1 where selecting models never picks one of the eight near-identical door
     /// models, but it misses experiment 2's "below standardMPC" on doors E4 and E5 (a doorf
-    /// model's static force overshoots), and the mobile Panda's 15 kg pull diverges (measured
-    /// with `gmlmpc-sim experiment all` and `gmlmpc-sim run --robot mobile_panda --task push
-    /// --controller gml --mass 15 --mu 0.05 --duration 4`).
+    /// model's static force overshoots; `gmlmpc-sim experiment all --select task`), and the
+    /// mobile Panda's 15 kg pull diverges in simulation (measured with this set in the sim's
+    /// `GML_CONFIG` and `gmlmpc-sim run --robot mobile_panda --task push --controller gml
+    /// --mass 15 --mu 0.05 --duration 4`).
     pub by_task: bool,
 }
 

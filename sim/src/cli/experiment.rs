@@ -1,4 +1,5 @@
-//! `gmlmpc-sim experiment exp1|exp2|all --out DIR [--update integral:G|filter:TAU]`: the paper's simulated experiments with
+//! `gmlmpc-sim experiment exp1|exp2|all --out DIR [--update integral:G|filter:TAU]
+//! [--select task|model]`: the paper's simulated experiments with
 //! all four controllers (see `gmlmpc_sim::experiment::runs` and `::output`). Prints the
 //! markdown RMSE table. Exit code 0 when every run was made and written, 1 otherwise, 2 on
 //! bad input (one line on stderr).
@@ -36,6 +37,19 @@ pub struct ExperimentCmd {
     /// or `filter:TAU` (a first-order filter toward E[a | e_x]); default: the configured one.
     #[arg(long, value_parser = parse_update)]
     update: Option<Update>,
+    /// What gmL-MPC's eq. (6) selects: `task` (the models grouped by task) or `model`;
+    /// default: the configured one (`model`).
+    #[arg(long, value_enum)]
+    select: Option<Select>,
+}
+
+/// What eq. (6) selects.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum Select {
+    /// A task: its models grouped, scored by the best of them.
+    Task,
+    /// A model.
+    Model,
 }
 
 /// `integral:GAIN` or `filter:TAU`, validated.
@@ -70,6 +84,7 @@ impl ExperimentCmd {
         let bar = super::progress::runs_bar("experiment");
         let settings = ExperimentSettings {
             update: self.update,
+            select_by_task: self.select.map(|s| matches!(s, Select::Task)),
             ..ExperimentSettings::default()
         };
         let result = execute(&specs, &settings, &bar)

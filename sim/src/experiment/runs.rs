@@ -81,6 +81,11 @@ pub struct ExperimentSettings {
     /// [`GML_CONFIG`](crate::closed_loop::GML_CONFIG)'s and
     /// [`SINGLE_UPDATE`](crate::closed_loop::SINGLE_UPDATE).
     pub update: Option<Update>,
+    /// Whether gmL-MPC selects tasks or models ([`Selection::by_task`]); `None` (the
+    /// default): [`GML_CONFIG`](crate::closed_loop::GML_CONFIG)'s.
+    ///
+    /// [`Selection::by_task`]: gmlmpc_core::adapt::Selection::by_task
+    pub select_by_task: Option<bool>,
 }
 
 /// A finished run: what was asked, the names of the task models its controller had, and the
@@ -193,6 +198,9 @@ fn execute_one(spec: &RunSpec, settings: &ExperimentSettings) -> Result<Outcome,
         if let Some(update) = settings.update {
             mixtures.gml.update = update;
             mixtures.single_update = update;
+        }
+        if let Some(by_task) = settings.select_by_task {
+            mixtures.gml.selection.by_task = by_task;
         }
         let record = run(&task, spec.controller, &config, Some(&mixtures))?;
         (record, names)

@@ -2,8 +2,6 @@
 //! and BoxFDDP match a dense KKT solve, with active bounds BoxFDDP matches a dense box QP of
 //! the condensed problem; plus properties on a nonlinear (pendulum) problem.
 
-extern crate std;
-
 use std::boxed::Box;
 use std::vec::Vec;
 

@@ -65,12 +65,19 @@ pub struct MpcConfig {
     pub max_iterations: usize,
     /// Solver iterations of a cold tick.
     pub cold_iterations: usize,
+    /// Line-search steps of a warm tick (optional; default `Config::LINE_SEARCH_STEPS`, 4).
+    #[serde(default = "line_search_steps")]
+    pub line_search_steps: usize,
     /// Largest plausible position change between ticks (rad, m).
     pub jump_position: f64,
     /// Largest plausible velocity change between ticks.
     pub jump_velocity: f64,
     /// The task-error columns of the estimator (6 of `E_X_NAMES`' indices).
     pub columns: Vec<usize>,
+}
+
+fn line_search_steps() -> usize {
+    Config::<NV, EX>::LINE_SEARCH_STEPS
 }
 
 fn array<const N: usize>(v: &[f64], key: &str) -> Result<[f64; N], ConfigError> {
@@ -105,6 +112,7 @@ impl MpcConfig {
             period,
             max_iterations: self.max_iterations,
             cold_iterations: self.cold_iterations,
+            line_search_steps: self.line_search_steps,
             jump: JumpLimits {
                 position: self.jump_position,
                 velocity: self.jump_velocity,

@@ -145,6 +145,7 @@ fn config() -> Config<NV, EX> {
         period: 1.0 / 150.0,
         max_iterations: 1,
         cold_iterations: 5,
+        line_search_steps: Config::<NV, EX>::LINE_SEARCH_STEPS,
         jump: JumpLimits {
             position: 0.1,
             velocity: 2.0,

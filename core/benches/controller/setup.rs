@@ -46,6 +46,7 @@ pub fn config() -> Config<NV, EX> {
         period: DT,
         max_iterations: 1,
         cold_iterations: 20,
+        line_search_steps: Config::<NV, EX>::LINE_SEARCH_STEPS,
         jump: JumpLimits::NONE,
         columns: ErrorColumns::new(COLUMNS).unwrap(),
     }

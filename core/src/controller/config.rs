@@ -11,6 +11,7 @@ use super::task_errors::ErrorColumns;
 use crate::contact::PdGains;
 use crate::multibody::Model;
 use crate::ocp::{ControlBounds, ProblemError};
+use crate::solver::Settings;
 use crate::zero::vector;
 
 /// Weights of the tracking costs (each `weight · ½ Σ_j w_j r_j²`; running terms are scaled by
@@ -93,6 +94,12 @@ pub struct Config<const NV: usize, const EX: usize> {
     pub max_iterations: usize,
     /// Solver iterations of a cold start: the first tick and the first after a fault (≥ 1).
     pub cold_iterations: usize,
+    /// Step lengths the line search of a warm tick tries: `1, ½, …, 2^−(n−1)`, `1 ≤ n ≤ 10`
+    /// (a cold start tries all 10, as Crocoddyl does). This bounds a tick's work: when no
+    /// step is accepted the tick keeps its warm start, so shorter trials only cost time, and
+    /// with one iteration per tick the regularisation a failed search raises is reset before
+    /// it is used ([`Config::LINE_SEARCH_STEPS`]).
+    pub line_search_steps: usize,
     /// Plausibility limits between consecutive measurements.
     pub jump: JumpLimits,
     /// The task-error columns the estimator observes.
@@ -100,6 +107,12 @@ pub struct Config<const NV: usize, const EX: usize> {
 }
 
 impl<const NV: usize, const EX: usize> Config<NV, EX> {
+    /// The warm tick's line-search length the sim, the adapter and the firmware use: steps
+    /// 1, ½, ¼ and ⅛. On the controller bench's gmL-MPC run every accepted step was ≥ ⅛, and
+    /// 6.5 % of the ticks rejected all ten of Crocoddyl's steps, which put the six futile
+    /// rollouts below ⅛ into the tick's p99.
+    pub const LINE_SEARCH_STEPS: usize = 4;
+
     /// What a blank controller holds until it is configured: every number zero (so its safe
     /// command, clamped to zero torque limits, is zero torque); not a valid configuration.
     pub(crate) const BLANK: Self = Config {
@@ -125,6 +138,7 @@ impl<const NV: usize, const EX: usize> Config<NV, EX> {
         period: 0.0,
         max_iterations: 0,
         cold_iterations: 0,
+        line_search_steps: 0,
         jump: JumpLimits {
             position: 0.0,
             velocity: 0.0,
@@ -159,6 +173,9 @@ impl<const NV: usize, const EX: usize> Config<NV, EX> {
         if self.max_iterations == 0 || self.cold_iterations == 0 {
             return Err(ConfigError::Iterations);
         }
+        if !(1..=Settings::box_fddp().line_search_steps).contains(&self.line_search_steps) {
+            return Err(ConfigError::LineSearch);
+        }
         if !self.jump.is_valid() {
             return Err(ConfigError::JumpLimits);
         }
@@ -179,6 +196,8 @@ pub enum ConfigError {
     TimeStep,
     /// An iteration bound is zero.
     Iterations,
+    /// The warm tick's line-search length is not in `1..=10`.
+    LineSearch,
     /// A jump limit is not positive.
     JumpLimits,
     /// The end-effector frame is not one of the model's frames.
@@ -201,6 +220,7 @@ impl fmt::Display for ConfigError {
             }
             ConfigError::TimeStep => f.write_str("node step and period must be finite and > 0"),
             ConfigError::Iterations => f.write_str("iteration bounds must be at least 1"),
+            ConfigError::LineSearch => f.write_str("the line search needs 1 to 10 steps"),
             ConfigError::JumpLimits => f.write_str("jump limits must be > 0"),
             ConfigError::UnknownFrame => f.write_str("the end-effector frame is not in the model"),
             ConfigError::SolverSettings => f.write_str("inconsistent solver settings"),

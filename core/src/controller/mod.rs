@@ -39,6 +39,7 @@
 //!     period: 1.0 / 150.0,
 //!     max_iterations: 1,
 //!     cold_iterations: 10,
+//!     line_search_steps: Config::<10, 6>::LINE_SEARCH_STEPS,
 //!     jump: JumpLimits { position: 0.2, velocity: 5.0 },
 //!     columns: ErrorColumns::new([0, 1, 2, 15, 16, 17]).unwrap(),
 //! };

@@ -14,6 +14,7 @@ use crate::algorithms::{ReferenceFrame, frame_jacobian, generalized_gravity};
 use crate::contact::PdGains;
 use crate::multibody::Data;
 use crate::robots::MOBILE_IIWA14;
+use crate::solver::Settings;
 
 const NV: usize = 10;
 const NX: usize = 20;
@@ -39,6 +40,7 @@ fn config() -> Config<NV, EX> {
         period: 1.0 / 150.0,
         max_iterations: 1,
         cold_iterations: 1,
+        line_search_steps: Config::<NV, EX>::LINE_SEARCH_STEPS,
         jump: JumpLimits {
             position: 0.1,
             velocity: 2.0,
@@ -196,6 +198,11 @@ fn bad_configurations_are_refused() {
     let mut bad = config();
     bad.max_iterations = 0;
     assert_eq!(build(bad), Some(ConfigError::Iterations));
+    for steps in [0, 11] {
+        let mut bad = config();
+        bad.line_search_steps = steps;
+        assert_eq!(build(bad), Some(ConfigError::LineSearch));
+    }
     let mut bad = config();
     bad.gains.kd[2] = -1.0;
     assert_eq!(build(bad), Some(ConfigError::Gains));
@@ -364,4 +371,17 @@ proptest! {
             prop_assert!(cfg.torque_limits.contains(&out.tau), "{}", out.tau);
         }
     }
+}
+
+#[test]
+fn a_warm_tick_bounds_its_line_search_and_a_cold_one_does_not() {
+    let mut short = config();
+    short.line_search_steps = 2;
+    let mut c = controller(short, Standard);
+    let reference = hold(&q_home());
+    let steps = |c: &Ctrl<Standard>| c.solver().settings.line_search_steps;
+    c.step(&at_rest(q_home(), 0.0), &reference);
+    assert_eq!(steps(&c), Settings::box_fddp().line_search_steps);
+    c.step(&at_rest(q_home(), 1.0 / 150.0), &reference);
+    assert_eq!(steps(&c), 2);
 }

@@ -406,13 +406,16 @@ where
         self.problem
             .set_x0(x)
             .map_err(|_| Fault::NonFiniteMeasurement)?;
-        self.solver.settings.max_iter = if self.warm {
+        let (max_iter, line_search_steps) = if self.warm {
             self.solver.shift();
-            self.config.max_iterations
+            (self.config.max_iterations, self.config.line_search_steps)
         } else {
             self.solver.set_trajectory(&Trajectory::constant(x, u_ref));
-            self.config.cold_iterations
+            let cold = Settings::box_fddp().line_search_steps;
+            (self.config.cold_iterations, cold)
         };
+        self.solver.settings.max_iter = max_iter;
+        self.solver.settings.line_search_steps = line_search_steps;
         let solved = self
             .solver
             .solve_with(&mut self.problem, false, clock, &mut |_| {})

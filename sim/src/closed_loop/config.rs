@@ -38,6 +38,8 @@ pub struct RunConfig {
     pub max_iterations: usize,
     /// Solver iterations of the first tick (cold). Default 20.
     pub cold_iterations: usize,
+    /// Line-search steps of a warm tick. Default [`Config::LINE_SEARCH_STEPS`].
+    pub line_search_steps: usize,
     /// Sensor noise, `None` for exact measurements (deterministic for its seed either way).
     pub noise: Option<SensorNoise>,
     /// Plausibility limits between consecutive measurements.
@@ -70,6 +72,7 @@ impl Default for RunConfig {
             },
             max_iterations: 1,
             cold_iterations: 20,
+            line_search_steps: Config::<NV, 1>::LINE_SEARCH_STEPS,
             noise: None,
             jump: JumpLimits {
                 position: 1.0,
@@ -137,6 +140,7 @@ impl RunConfig {
             period: self.period,
             max_iterations: self.max_iterations,
             cold_iterations: self.cold_iterations,
+            line_search_steps: self.line_search_steps,
             jump: self.jump,
             columns,
         }

@@ -3,7 +3,7 @@
 //! known 12 kg payload, gmL-MPC over three hand-made 12-D tasks), closed on the controller's
 //! own prediction while the reference switches between two configurations every 2 s.
 
-use gmlmpc_codegen::gmm_factor::{FactorisedGmm, MixtureSpec};
+use gmlmpc_codegen::gmm_factor::MixtureSpec;
 use gmlmpc_core::adapt::{
     Bounds, Estimator, Fixed, GmlMpc, GmlMpcConfig, ParamMap, Params, Selection, Task, Update,
 };
@@ -13,11 +13,11 @@ use gmlmpc_core::controller::{
     Weights,
 };
 use gmlmpc_core::gmm::baked::KnownEnvironment;
-use gmlmpc_core::gmm::kernel::{MixtureRef, RegressionRef};
 use gmlmpc_core::gmm::{Gmm, Gmr};
 use gmlmpc_core::multibody::Data;
 use gmlmpc_core::robots::MOBILE_IIWA14;
 use gmlmpc_core::solver::Clock;
+use gmlmpc_models_gen::gmm_fixture::{mixture_ref, regression_ref};
 use nalgebra::{SVector, Vector3, Vector6};
 
 pub const NV: usize = 10;
@@ -132,20 +132,6 @@ fn mixture(task: usize, mass: f64) -> MixtureSpec {
     }
 }
 
-fn mixture_ref(g: &FactorisedGmm) -> MixtureRef<'_> {
-    MixtureRef::new(
-        g.dim,
-        &g.log_weights,
-        &g.log_norms,
-        &g.means,
-        &g.chol_columns,
-        &g.inv_diag,
-        &g.offset,
-        &g.inv_scale,
-    )
-    .unwrap()
-}
-
 /// GMM_A (EX → 7 GMR) and GMM_B (the EX marginal) of one task.
 pub type TaskModels = (Box<Gmr<EX, DA, K>>, Box<Gmm<EX, K>>);
 
@@ -153,19 +139,9 @@ fn task_models(spec: &MixtureSpec) -> TaskModels {
     let inputs: Vec<usize> = (0..EX).collect();
     let outputs: Vec<usize> = (EX..EX + DA).collect();
     let r = spec.regression(&inputs, &outputs).unwrap();
-    let rr = RegressionRef::new(
-        mixture_ref(&r.input),
-        r.out_dim,
-        &r.out_means,
-        &r.cross,
-        &r.cond_cov,
-        &r.out_offset,
-        &r.out_scale,
-    )
-    .unwrap();
-    let gmr = Box::new(Gmr::from_regression_ref(&rr).unwrap());
+    let gmr = Box::new(Gmr::from_regression_ref(&regression_ref(&r).unwrap()).unwrap());
     let marginal = spec.marginal(&inputs).unwrap();
-    let gmm = Box::new(Gmm::from_mixture_ref(&mixture_ref(&marginal)).unwrap());
+    let gmm = Box::new(Gmm::from_mixture_ref(&mixture_ref(&marginal).unwrap()).unwrap());
     (gmr, gmm)
 }
 

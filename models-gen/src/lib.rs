@@ -9,4 +9,5 @@ mod load;
 pub use dynamics_fixture::{Report, VerifyError, verify_dynamics, verify_model};
 pub use load::{LoadError, load_urdf, load_urdf_with_frames, model_from_robot};
 pub mod em;
+pub mod em_fixture;
 pub mod gmm_fixture;

@@ -2,20 +2,17 @@
 //! (`tests/fixtures/gmm/README.md`, "EM fixture"): the K = 1 closed form exactly, the K grid
 //! one-sided against sklearn's fits on every subset, and task identification by GMM_B.
 //!
-//! The grid (7 subsets × K = 1..8 × 3 restarts) is fitted once and shared by the tests.
+//! The grid (7 subsets × K = 1..8 × [`N_INIT`] restarts) is fitted once and shared by the tests.
 
-use gmlmpc_codegen::gmm_file::{KnownEnvironment, Role};
 use gmlmpc_models_gen::em::data::RowFilter;
 use gmlmpc_models_gen::em::fit::EmSettings;
-use gmlmpc_models_gen::em::grid::Criterion;
 use gmlmpc_models_gen::em::train::{TrainSpec, Trained, train};
+use gmlmpc_models_gen::em_fixture::{Reference, SUBSETS};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/gmm/");
-const EX: &str = "ee_*,base_*";
-const A: &str = "mass,Ixx,Iyy,Izz,Fx,Fy,Fz";
 
 fn path(name: &str) -> PathBuf {
     Path::new(DIR).join(name)
@@ -30,32 +27,11 @@ fn fixture() -> &'static Value {
 }
 
 fn spec(subset: &str, ks: Vec<usize>) -> TrainSpec {
-    let task = subset
-        .strip_prefix("task")
-        .and_then(|s| s.split('_').next());
-    TrainSpec {
-        data: path("em_train.csv"),
-        inputs: EX.into(),
-        outputs: subset.ends_with("_a").then(|| A.to_owned()),
-        filter: task.map(|t| RowFilter {
-            column: "task".into(),
-            value: t.into(),
-        }),
-        holdout: Some(path("em_test.csv")),
-        ks,
-        select: Criterion::Bic,
-        settings: EmSettings {
-            n_init: N_INIT,
-            ..EmSettings::default()
-        },
-        task: subset.into(),
-        role: if subset.ends_with("_a") {
-            Role::GmmA
-        } else {
-            Role::GmmB
-        },
-        known: KnownEnvironment::default(),
-    }
+    let settings = EmSettings {
+        n_init: N_INIT,
+        ..EmSettings::default()
+    };
+    gmlmpc_models_gen::em_fixture::spec(Path::new(DIR), subset, ks, settings)
 }
 
 /// Restarts per K: 8 of each initialisation (`Init::Cycle`: standardised k-means, raw k-means,
@@ -63,16 +39,6 @@ fn spec(subset: &str, ks: Vec<usize>) -> TrainSpec {
 /// sklearn's seed 0 reached, not whether two lotteries draw alike. Of the 49 (subset, K ≥ 2)
 /// entries, 15 restarts leave one below the bound (task1_ex_a K = 5, −0.098), 24 none.
 const N_INIT: usize = 24;
-
-const SUBSETS: [&str; 7] = [
-    "all_ex_a",
-    "task0_ex_a",
-    "task0_ex",
-    "task1_ex_a",
-    "task1_ex",
-    "task2_ex_a",
-    "task2_ex",
-];
 
 /// Every subset's K = 1..8 grid, fitted once.
 fn grids() -> &'static Vec<(&'static str, Trained)> {
@@ -136,10 +102,12 @@ fn k1_equals_the_closed_form() {
 /// Asserted, the README's one-sided check with sklearn's default run (seed 0): the train value
 /// is at least sklearn's − 0.05 for every K ≥ 2 and subset; the held-out value likewise for
 /// every K up to the one BIC picks (the mixtures that are shipped). Beyond it the held-out
-/// check is printed only: there a fit with a higher training likelihood often generalises
-/// worse (the per-task GMM_A at K ≥ 5 have more parameters than the 1782 training rows;
-/// sklearn's own seeds differ by up to 2 nats/sample on held-out rows there, and its
-/// `best_known` train optima score up to 8 nats/sample below its default on held-out rows).
+/// check is printed only, because no initialisation meets it everywhere while keeping the best
+/// training likelihood (`examples/em_restarts.rs`, table in `docs/em-init.md`): there a fit
+/// with a higher training likelihood often generalises worse. The per-task GMM_A at K ≥ 4 have
+/// more parameters than their 1782 training rows, and the held-out rows are whole unseen
+/// episodes; scikit-learn's own `best_known` train optima miss its default's held-out value by
+/// more than 0.05 on 15 of the 49 entries (by up to 8.3 nats/sample).
 #[test]
 fn grid_is_at_least_sklearn_on_every_subset() {
     let (mut failures, mut beyond) = (Vec::new(), Vec::new());
@@ -147,33 +115,32 @@ fn grid_is_at_least_sklearn_on_every_subset() {
     for (subset, t) in grids() {
         let fits = fixture()["fits"][*subset].as_array().expect("fits");
         for (r, f) in t.grid.iter().zip(fits) {
-            assert_eq!(r.k as u64, f["K"].as_u64().expect("K"));
+            let sk = Reference::of(fixture(), subset, r.k).expect("sklearn's record");
             let test = r.holdout_mean_loglik.expect("holdout");
-            let (sk_train, sk_test) = (num(&f["train_mean_loglik"]), num(&f["test_mean_loglik"]));
             let best = &f["best_known"];
             println!(
                 "{subset:11} {:2} {:7.3} {:+6.3} {:+6.3}  {:7.3} {:+6.3} {:+6.3}  {:3}",
                 r.k,
                 r.train_mean_loglik,
-                r.train_mean_loglik - sk_train,
+                r.train_mean_loglik - sk.train,
                 r.train_mean_loglik - num(&best["train_mean_loglik"]),
                 test,
-                test - sk_test,
+                test - sk.test,
                 test - num(&best["test_mean_loglik"]),
                 r.fit.n_iter
             );
             if r.k < 2 {
                 continue;
             }
-            if r.train_mean_loglik < sk_train - 0.05 {
+            if !sk.train_ok(r.train_mean_loglik) {
                 failures.push(format!(
                     "{subset} K={} train {:+.3}",
                     r.k,
-                    r.train_mean_loglik - sk_train
+                    r.train_mean_loglik - sk.train
                 ));
             }
-            if test < sk_test - 0.05 {
-                let entry = format!("{subset} K={} test {:+.3}", r.k, test - sk_test);
+            if !sk.test_ok(test) {
+                let entry = format!("{subset} K={} test {:+.3}", r.k, test - sk.test);
                 if r.k <= t.file.k {
                     failures.push(entry);
                 } else {
@@ -181,14 +148,13 @@ fn grid_is_at_least_sklearn_on_every_subset() {
                 }
             }
         }
-        let sk_bic = fits
-            .iter()
-            .min_by(|a, b| num(&a["bic"]).total_cmp(&num(&b["bic"])))
-            .map(|f| f["K"].clone());
+        let sk_bic = (1..=fits.len())
+            .filter_map(|k| Reference::of(fixture(), subset, k).map(|r| (k, r.bic)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map_or("-".to_owned(), |(k, _)| k.to_string());
         println!(
-            "{subset}: BIC picks K = {} (sklearn's fits: K = {})",
-            t.file.k,
-            sk_bic.unwrap_or_default()
+            "{subset}: BIC picks K = {} (sklearn's fits: K = {sk_bic})",
+            t.file.k
         );
     }
     println!(

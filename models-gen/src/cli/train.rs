@@ -19,9 +19,13 @@ Features are standardised (mean 0, standard deviation 1) before fitting; the fil
 scaling and the mixture in the standardised space. --reg-covar keeps scikit-learn's meaning: \
 it is added to every covariance diagonal in RAW units, in every M-step including the initial \
 one (in the standardised space that is reg / s_j^2 on the j-th diagonal entry, exactly). \
-Initialisation (--init): greedy k-means++ seeding and Lloyd iterations on standardised or raw \
-features, or K random samples as means, then one M-step from the hard assignments. Of the --n-init restarts \
-per K the one with the best final lower bound is kept. Log-likelihoods and BIC are reported \
+Initialisation (--init): a full k-means (greedy k-means++ seeding, then Lloyd iterations to \
+convergence) on standardised or on raw features ('raw' is scikit-learn's init_params='kmeans'), \
+or K random samples as means, then one M-step from the hard assignments; the default 'cycle' \
+takes the three by turns over the restarts: with 3 restarts it falls short of scikit-learn's \
+training likelihood on fewer of the EM fixture's (subset, K) entries than any one kind alone \
+(6 of 49; raw k-means 9), see docs/em-init.md. Of the \
+--n-init restarts per K the one with the best final lower bound is kept. Log-likelihoods and BIC are reported \
 in raw units. The same seed gives the same file for any number of threads.";
 
 /// Arguments of `models-gen train` (see [`ABOUT`]).
@@ -102,7 +106,7 @@ pub enum Select {
 pub enum InitArg {
     /// k-means on standardised features.
     Standardised,
-    /// k-means on raw features.
+    /// k-means on raw features: scikit-learn's `init_params='kmeans'`.
     Raw,
     /// K random samples as means (scikit-learn's `random_from_data`).
     Points,

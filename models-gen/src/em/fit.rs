@@ -19,6 +19,7 @@ use super::kmeans::{kmeans, one_hot};
 use super::mixture::Mixture;
 use super::mstep::m_step;
 use super::samples::{BLOCK, Samples};
+use gmlmpc_codegen::gmm_file::Scaling;
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
 
@@ -66,6 +67,33 @@ impl Init {
             Init::Raw => StartKind::Raw,
             Init::Points => StartKind::Points,
             Init::Cycle => [StartKind::Standardised, StartKind::Raw, StartKind::Points][r % 3],
+        }
+    }
+}
+
+/// The k-means metrics of the standardised space: every feature alike, or raw units (weights
+/// `s_j²`, so that distances are those between the raw features).
+#[derive(Clone, Debug, PartialEq)]
+pub struct KMeansMetrics {
+    standardised: Vec<f64>,
+    raw: Vec<f64>,
+}
+
+impl KMeansMetrics {
+    /// The metrics for features standardised with `scaling`.
+    pub fn new(scaling: &Scaling) -> Self {
+        Self {
+            standardised: vec![1.0; scaling.scale.len()],
+            raw: scaling.scale.iter().map(|s| s * s).collect(),
+        }
+    }
+
+    /// The start of a restart of kind `kind`.
+    pub fn start(&self, kind: StartKind) -> Start<'_> {
+        match kind {
+            StartKind::Standardised => Start::KMeans(&self.standardised),
+            StartKind::Raw => Start::KMeans(&self.raw),
+            StartKind::Points => Start::Points,
         }
     }
 }
@@ -148,7 +176,9 @@ fn random_points(samples: &Samples, k: usize, rng: &mut impl RngCore) -> Vec<f64
 }
 
 /// One EM run from `start` seeded with `seed`; `None` when a covariance stops being positive
-/// definite (a [`Start::Points`] run needs `reg` > 0: its initial covariances are `reg` alone).
+/// definite (a [`Start::Points`] run needs `reg` > 0: its initial covariances are `reg` alone),
+/// or when k-means rejects `k` or its metric ([`super::kmeans::KMeansError`]; the grid checks
+/// both beforehand).
 pub fn fit_once(
     samples: &Samples,
     start: Start<'_>,
@@ -159,7 +189,7 @@ pub fn fit_once(
 ) -> Option<Fit> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut resp = match start {
-        Start::KMeans(metric) => one_hot(&kmeans(samples, metric, k, &mut rng), k),
+        Start::KMeans(metric) => one_hot(&kmeans(samples, metric, k, &mut rng).ok()?, k),
         Start::Points => random_points(samples, k, &mut rng),
     };
     let mut mixture = m_step(samples, &resp, k, reg)?;
@@ -187,20 +217,29 @@ pub fn fit_once(
     })
 }
 
-/// The run with the highest lower bound, the first among equals.
-pub fn best(runs: Vec<Option<Fit>>) -> Option<Fit> {
-    runs.into_iter()
-        .flatten()
-        .fold(None, |b: Option<Fit>, f| match b {
-            Some(b) if b.lower_bound >= f.lower_bound => Some(b),
-            _ => Some(f),
+/// Index of the highest of `lower_bounds` (`None`: a failed run), the first among equals: the
+/// restart that [`best`] keeps.
+pub fn best_index(lower_bounds: impl IntoIterator<Item = Option<f64>>) -> Option<usize> {
+    lower_bounds
+        .into_iter()
+        .enumerate()
+        .filter_map(|(i, b)| b.map(|b| (i, b)))
+        .fold(None, |kept: Option<(usize, f64)>, (i, b)| match kept {
+            Some((_, k)) if k >= b => kept,
+            _ => Some((i, b)),
         })
+        .map(|(i, _)| i)
+}
+
+/// The run with the highest lower bound, the first among equals.
+pub fn best(mut runs: Vec<Option<Fit>>) -> Option<Fit> {
+    let i = best_index(runs.iter().map(|f| f.as_ref().map(|f| f.lower_bound)))?;
+    runs.swap_remove(i)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use gmlmpc_codegen::gmm_file::Scaling;
 
     /// K distinct samples, each the only member of its component, in block layout.
     #[test]

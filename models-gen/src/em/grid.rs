@@ -6,7 +6,7 @@
 
 use super::error::TrainError;
 use super::estep::log_likelihood;
-use super::fit::{EmSettings, Fit, Start, StartKind, best, fit_once, restart_seed};
+use super::fit::{EmSettings, Fit, KMeansMetrics, best, fit_once, restart_seed};
 use super::samples::Samples;
 use super::scaling::{log_jacobian, scaled_reg};
 use gmlmpc_codegen::gmm_file::Scaling;
@@ -83,8 +83,7 @@ pub fn fit_grid(
         }
     }
     let restarts = settings.n_init.max(1);
-    let unit = vec![1.0; d];
-    let raw_metric: Vec<f64> = scaling.scale.iter().map(|s| s * s).collect();
+    let metrics = KMeansMetrics::new(scaling);
     let reg = scaled_reg(settings.reg_covar, scaling);
     let log_jacobian = log_jacobian(scaling);
     let jobs: Vec<(usize, usize)> = ks
@@ -94,14 +93,9 @@ pub fn fit_grid(
     let mut runs: Vec<Option<Fit>> = jobs
         .par_iter()
         .map(|&(k, r)| {
-            let start = match settings.init.start(r) {
-                StartKind::Standardised => Start::KMeans(&unit),
-                StartKind::Raw => Start::KMeans(&raw_metric),
-                StartKind::Points => Start::Points,
-            };
             let f = fit_once(
                 samples,
-                start,
+                metrics.start(settings.init.start(r)),
                 k,
                 &reg,
                 settings,

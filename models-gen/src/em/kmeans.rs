@@ -1,15 +1,24 @@
 //! Initialisation: greedy k-means++ seeding (Arthur & Vassilvitskii 2007, with `2 + ⌊ln K⌋`
 //! candidates per centre as in scikit-learn) followed by Lloyd iterations until no assignment
 //! changes, the centres stop moving ([`LLOYD_TOL`]) or [`LLOYD_MAX_ITER`] rounds, all in the
-//! standardised space. The hard assignments
-//! become one-hot responsibilities for the initial M-step.
+//! standardised space under a per-feature metric. The hard assignments become one-hot
+//! responsibilities for the initial M-step.
+//!
+//! With the raw-unit metric (`s_j²`, [`super::fit::KMeansMetrics`]) this is scikit-learn's
+//! `GaussianMixture(init_params='kmeans')`: a full `KMeans(n_init=1)` on the raw features
+//! (k-means++ then Lloyd to convergence, same tolerance and cap), its labels giving the first
+//! M-step. The one difference: a cluster that Lloyd empties keeps its centre here, where
+//! scikit-learn moves it to the farthest sample (k-means++ seeding makes that rare).
 
 use super::samples::{BLOCK, Samples};
 use multiversion::multiversion;
 use rand_core::RngCore;
+use thiserror::Error;
 
-/// Cap on Lloyd rounds after seeding.
-pub const LLOYD_MAX_ITER: usize = 100;
+/// Cap on Lloyd rounds after seeding (scikit-learn's `KMeans(max_iter=300)`). On the EM
+/// fixture's all_ex_a, task1_ex_a and task0_ex (24 restarts, K = 2..8) raw-unit Lloyd stopped
+/// within 80 rounds; one of the 504 standardised runs reached the former cap of 100.
+pub const LLOYD_MAX_ITER: usize = 300;
 
 /// Lloyd's relative tolerance on the centres' movement (scikit-learn's `KMeans(tol=1e-4)`).
 pub const LLOYD_TOL: f64 = 1e-4;
@@ -51,9 +60,43 @@ fn draw(weights: &[f64], rng: &mut impl RngCore) -> usize {
     weights.len() - 1
 }
 
-/// Cluster labels (one per sample, in order) from k-means++ seeding and Lloyd iterations.
-pub fn kmeans(samples: &Samples, w: &[f64], k: usize, rng: &mut impl RngCore) -> Vec<usize> {
+/// Why k-means cannot run on its input.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Error)]
+pub enum KMeansError {
+    /// K is 0, or larger than the number of samples.
+    #[error("k-means needs 1 ≤ K ≤ {n} (the number of samples), not K = {k}")]
+    ClusterCount {
+        /// Clusters asked for.
+        k: usize,
+        /// Samples.
+        n: usize,
+    },
+    /// The metric does not have one finite weight ≥ 0 per feature, at least one of them > 0.
+    #[error("the k-means metric needs {d} finite weights ≥ 0, not all 0")]
+    Metric {
+        /// Features.
+        d: usize,
+    },
+}
+
+/// Cluster labels (one per sample, in order) from k-means++ seeding and Lloyd iterations
+/// under the distance `Σ_l w_l (z_l − c_l)²`.
+///
+/// Deterministic for a given `rng` state: the same seed gives the same labels.
+pub fn kmeans(
+    samples: &Samples,
+    w: &[f64],
+    k: usize,
+    rng: &mut impl RngCore,
+) -> Result<Vec<usize>, KMeansError> {
     let (n, d) = (samples.n, samples.d);
+    if k == 0 || k > n {
+        return Err(KMeansError::ClusterCount { k, n });
+    }
+    if w.len() != d || !w.iter().all(|w| w.is_finite() && *w >= 0.0) || !w.iter().any(|w| *w > 0.0)
+    {
+        return Err(KMeansError::Metric { d });
+    }
     let mut centers = Vec::with_capacity(k * d);
     let first = (uniform(rng) * n as f64) as usize;
     centers.extend(samples.row(first.min(n - 1)));
@@ -82,7 +125,7 @@ pub fn kmeans(samples: &Samples, w: &[f64], k: usize, rng: &mut impl RngCore) ->
             closest.copy_from_slice(&best_d2);
         }
     }
-    lloyd(samples, w, k, centers)
+    Ok(lloyd(samples, w, k, centers))
 }
 
 /// Lloyd's algorithm from `centers`, stopped as scikit-learn's `KMeans` stops: when no
@@ -241,7 +284,8 @@ mod tests {
                 &[1.0, 1.0],
                 3,
                 &mut ChaCha8Rng::seed_from_u64(seed),
-            );
+            )
+            .expect("valid input");
             for i in 0..n {
                 assert_eq!(labels[i], labels[i % 3], "seed {seed}, sample {i}");
             }
@@ -251,5 +295,173 @@ mod tests {
         }
         let resp = one_hot(&[0, 1, 1], 2);
         assert_eq!(resp, [1.0, 0.0, 0.0, 0.0, 1.0, 1.0]);
+    }
+
+    /// `n` points of four overlapping uniform blobs in 3 dimensions, unscaled.
+    fn overlapping(n: usize) -> Samples {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let pts: Vec<f64> = (0..n)
+            .flat_map(|i| {
+                let c = [(i % 2) as f64, (i / 2 % 2) as f64, 0.0];
+                c.map(|c| 1.5 * c + uniform(&mut rng) * 2.0)
+            })
+            .collect();
+        let unit = Scaling {
+            offset: vec![0.0; 3],
+            scale: vec![1.0; 3],
+        };
+        Samples::new(&pts, 3, &unit)
+    }
+
+    /// Squared distances of sample `i` to the means of the clusters that `labels` form.
+    fn distances_to_cluster_means(
+        s: &Samples,
+        w: &[f64],
+        labels: &[usize],
+        k: usize,
+        i: usize,
+    ) -> Vec<f64> {
+        let d = s.d;
+        let mut sums = vec![0.0; k * d];
+        let mut counts = vec![0.0; k];
+        for (j, &c) in labels.iter().enumerate() {
+            counts[c] += 1.0;
+            for (l, x) in s.row(j).iter().enumerate() {
+                sums[c * d + l] += x;
+            }
+        }
+        let x = s.row(i);
+        (0..k)
+            .map(|c| {
+                (0..d)
+                    .map(|l| w[l] * (x[l] - sums[c * d + l] / counts[c]).powi(2))
+                    .sum()
+            })
+            .collect()
+    }
+
+    /// Lloyd runs to its fixed point on overlapping clusters (where seeding alone is far from
+    /// it): every sample is nearest to the mean of its own cluster, and every cluster is used.
+    #[test]
+    fn lloyd_reaches_its_fixed_point() {
+        let (n, k, w) = (600, 4, [1.0, 1.0, 1.0]);
+        let samples = overlapping(n);
+        for seed in 0..4 {
+            let labels =
+                kmeans(&samples, &w, k, &mut ChaCha8Rng::seed_from_u64(seed)).expect("valid");
+            for c in 0..k {
+                assert!(labels.contains(&c), "seed {seed}: cluster {c} empty");
+            }
+            for i in 0..n {
+                let dist = distances_to_cluster_means(&samples, &w, &labels, k, i);
+                let nearest = dist.iter().copied().fold(f64::INFINITY, f64::min);
+                assert!(
+                    dist[labels[i]] <= nearest + 1e-12,
+                    "seed {seed}, sample {i}: {dist:?} {}",
+                    labels[i]
+                );
+            }
+        }
+    }
+
+    /// The same seed gives the same labels; the labels depend on the seed only through the
+    /// seeding (two seeds reach the same partition of well-separated blobs, see above).
+    #[test]
+    fn labels_are_deterministic_for_a_seed() {
+        let samples = overlapping(300);
+        let run = |seed| {
+            kmeans(
+                &samples,
+                &[1.0, 1.0, 1.0],
+                5,
+                &mut ChaCha8Rng::seed_from_u64(seed),
+            )
+            .expect("valid")
+        };
+        assert_eq!(run(3), run(3));
+        assert_eq!(run(11), run(11));
+    }
+
+    /// The metric weighs the features: bimodal along x (small spread) and uniform along y
+    /// (a thousand times wider), the standardised metric splits the x modes, the raw one (`s²`
+    /// weights) cuts y in halves, as k-means on the raw features would.
+    #[test]
+    fn the_metric_chooses_the_split() {
+        let n = 400;
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let pts: Vec<f64> = (0..n)
+            .flat_map(|i| {
+                let x = if i % 2 == 0 { -1.0 } else { 1.0 } + 0.1 * uniform(&mut rng);
+                [x, 1000.0 * uniform(&mut rng)]
+            })
+            .collect();
+        let raw = Scaling {
+            offset: vec![0.0; 2],
+            scale: vec![1.0; 2],
+        };
+        let x_std = 1.0f64;
+        let y_std = 1000.0 / 12f64.sqrt();
+        let scaling = Scaling {
+            offset: vec![0.0, 500.0],
+            scale: vec![x_std, y_std],
+        };
+        let z = Samples::new(&pts, 2, &scaling);
+        let rows = Samples::new(&pts, 2, &raw);
+        let same = |a: &[usize], b: &dyn Fn(usize) -> bool| {
+            let first = b(0);
+            (0..n).all(|i| (a[i] == a[0]) == (b(i) == first))
+        };
+        let std_labels =
+            kmeans(&z, &[1.0, 1.0], 2, &mut ChaCha8Rng::seed_from_u64(0)).expect("valid");
+        assert!(same(&std_labels, &|i| rows.row(i)[0] > 0.0));
+        let raw_metric = [x_std * x_std, y_std * y_std];
+        let raw_labels =
+            kmeans(&z, &raw_metric, 2, &mut ChaCha8Rng::seed_from_u64(0)).expect("valid");
+        let (raw_labels, rows) = (&raw_labels, &rows);
+        let ys = |c: usize| {
+            (0..n)
+                .filter(move |&i| raw_labels[i] == c)
+                .map(move |i| rows.row(i)[1])
+        };
+        let mean0 = ys(0).sum::<f64>() / ys(0).count() as f64;
+        let (lo, hi) = if mean0 < 500.0 { (0, 1) } else { (1, 0) };
+        let top_of_low = ys(lo).fold(f64::NEG_INFINITY, f64::max);
+        let bottom_of_high = ys(hi).fold(f64::INFINITY, f64::min);
+        assert!(
+            top_of_low <= bottom_of_high + 1.0,
+            "{top_of_low} {bottom_of_high}"
+        );
+        assert!((400.0..600.0).contains(&top_of_low), "{top_of_low}");
+    }
+
+    /// K = 0, K > n and a metric of the wrong length, negative, non-finite or all zero are
+    /// errors, not panics.
+    #[test]
+    fn rejects_bad_input() {
+        let samples = overlapping(10);
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        let w = [1.0; 3];
+        assert_eq!(
+            kmeans(&samples, &w, 0, &mut rng),
+            Err(KMeansError::ClusterCount { k: 0, n: 10 })
+        );
+        assert_eq!(
+            kmeans(&samples, &w, 11, &mut rng),
+            Err(KMeansError::ClusterCount { k: 11, n: 10 })
+        );
+        for bad in [
+            &[1.0, 1.0][..],
+            &[1.0, -1.0, 1.0],
+            &[1.0, f64::NAN, 1.0],
+            &[f64::INFINITY, 1.0, 1.0],
+            &[0.0; 3],
+        ] {
+            assert_eq!(
+                kmeans(&samples, bad, 2, &mut rng),
+                Err(KMeansError::Metric { d: 3 }),
+                "{bad:?}"
+            );
+        }
+        assert_eq!(kmeans(&samples, &w, 10, &mut rng).map(|l| l.len()), Ok(10));
     }
 }

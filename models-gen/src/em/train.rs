@@ -8,7 +8,7 @@ use super::fit::EmSettings;
 use super::grid::{Criterion, KResult, choose, fit_grid};
 use super::samples::Samples;
 use super::scaling::{log_jacobian, standardise};
-use gmlmpc_codegen::gmm_file::{DataSource, FORMAT, GmmFile, KnownEnvironment, Role};
+use gmlmpc_codegen::gmm_file::{DataSource, FORMAT, GmmFile, KnownEnvironment, Role, Scaling};
 use std::path::PathBuf;
 
 /// What to train.
@@ -80,13 +80,23 @@ fn check(spec: &TrainSpec) -> Result<(), TrainError> {
     Ok(())
 }
 
-/// Runs the pipeline; `done` is called after each (K, restart) run, `jobs` tells how many
-/// there are before the first.
-pub fn train(
-    spec: &TrainSpec,
-    jobs: &dyn Fn(usize),
-    done: &(dyn Fn() + Sync),
-) -> Result<Trained, TrainError> {
+/// A spec's data, loaded and standardised: what EM runs on.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    /// The selected training columns, raw.
+    pub table: Table,
+    /// How many of the columns are inputs.
+    pub n_inputs: usize,
+    /// The standardisation of the training rows.
+    pub scaling: Scaling,
+    /// The training rows, standardised.
+    pub samples: Samples,
+    /// The held-out rows, standardised with the training rows' scaling, when given.
+    pub holdout: Option<Samples>,
+}
+
+/// Checks the settings, loads the training (and held-out) rows and standardises them.
+pub fn prepare(spec: &TrainSpec) -> Result<Prepared, TrainError> {
     check(spec)?;
     let mut specs = vec![spec.inputs.as_str()];
     specs.extend(spec.outputs.as_deref());
@@ -101,6 +111,30 @@ pub fn train(
         .map(|h| load(h, &pick_names(&table.columns), spec.filter.as_ref()))
         .transpose()?
         .map(|h| Samples::new(&h.values, d, &scaling));
+    Ok(Prepared {
+        table,
+        n_inputs,
+        scaling,
+        samples,
+        holdout,
+    })
+}
+
+/// Runs the pipeline; `done` is called after each (K, restart) run, `jobs` tells how many
+/// there are before the first.
+pub fn train(
+    spec: &TrainSpec,
+    jobs: &dyn Fn(usize),
+    done: &(dyn Fn() + Sync),
+) -> Result<Trained, TrainError> {
+    let Prepared {
+        table,
+        n_inputs,
+        scaling,
+        samples,
+        holdout,
+    } = prepare(spec)?;
+    let d = table.dim();
     jobs(spec.ks.len() * spec.settings.n_init);
     let grid = fit_grid(
         &samples,

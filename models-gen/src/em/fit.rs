@@ -12,7 +12,8 @@
 //! large-variance mass and force columns, i.e. on the parameter variation) is often better on
 //! single-task data; K random samples as means (scikit-learn's `random_from_data`) reach
 //! optima that split off whole variations where both k-means partitions cut across them.
-//! The default cycles through the three.
+//! The default cycles through the three; `docs/em-init.md` tabulates what each reaches on the
+//! fixture against scikit-learn, on training and held-out rows.
 
 use super::estep::{e_step, log_likelihood};
 use super::kmeans::{kmeans, one_hot};

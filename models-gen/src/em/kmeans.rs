@@ -364,8 +364,7 @@ mod tests {
         }
     }
 
-    /// The same seed gives the same labels; the labels depend on the seed only through the
-    /// seeding (two seeds reach the same partition of well-separated blobs, see above).
+    /// The same seed gives the same labels.
     #[test]
     fn labels_are_deterministic_for_a_seed() {
         let samples = overlapping(300);

@@ -4,7 +4,7 @@
 //! supervision timeouts relaxed (it measures latency, not faults). The
 //! controller is the configuration's (the posture hold of `configs/mobile_panda.toml` by
 //! default, standard MPC with `configs/mobile_panda_mpc.toml`, gmL-MPC carrying with
-//! `configs/mobile_panda_gml.toml` at its 40 Hz).
+//! `configs/mobile_panda_gml.toml` at its 20 Hz).
 //!
 //! ```text
 //! cargo run --release -p gmlmpc-adapter-linux --example loop_timing -- [RATE_HZ] [SECONDS] [CONFIG]
@@ -68,7 +68,7 @@ fn timing() -> Result<(), Error> {
         }
         ControllerConfig::Gml(g) => {
             let mpc = Mpc::gml(&config.robot, config.rate_hz, g)?;
-            ("gmL-MPC, H = 10", go(master, &config, mpc, cycles)?)
+            ("gmL-MPC, H = 5", go(master, &config, mpc, cycles)?)
         }
     };
     stop.store(true, Ordering::Relaxed);

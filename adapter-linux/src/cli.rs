@@ -28,7 +28,7 @@ use gmlmpc_sim::plant::Environment;
 use crate::config::{Config, ControllerConfig, NV};
 use crate::controller::{CycleController, Hold};
 use crate::monitor::{Monitor, stamp};
-use crate::mpc::{HORIZON, Mpc};
+use crate::mpc::{GML_HORIZON, HORIZON, Mpc};
 use crate::transport::socketcan::{DRIVE_FILTERS, MASTER_FILTERS, SocketCan};
 use crate::transport::{Received, Transport};
 use crate::vdrive::{Injection, Misbehaviour, READY, VirtualDrives};
@@ -273,7 +273,7 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
                     let mpc = Mpc::gml(&config.robot, config.rate_hz, g)
                         .map_err(|e| usage(e.to_string()))?;
                     log::info!(
-                        "controller: gmL-MPC following the {} task, horizon {HORIZON} nodes",
+                        "controller: gmL-MPC following the {} task, horizon {GML_HORIZON} nodes",
                         g.task
                     );
                     run_and_report(transport, &config, mpc, cycles, &stop)

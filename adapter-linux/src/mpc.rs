@@ -1,13 +1,14 @@
 //! The MPC of `core::controller` as the loop's [`CycleController`], over a horizon of
-//! [`HORIZON`] nodes, with any [`Estimator`]:
+//! `H` nodes, with any [`Estimator`]:
 //!
 //! - standard MPC ([`Mpc::standard`], `kind = "mpc"`, [`MpcConfig`]): no environment model,
-//!   holding the posture of the first measurement;
+//!   holding the posture of the first measurement, over [`HORIZON`] nodes;
 //! - gmL-MPC ([`Mpc::gml`], `kind = "gml"`, [`GmlConfig`]): the robot's baked bank
 //!   (`gmm::baked::mobile_panda` for the Panda) selects the task and estimates its environment,
 //!   and the MPC follows the reference of the same task in `gmlmpc_sim` (the one the models
 //!   were trained on) at the settings they were trained with
-//!   ([`RunConfig::for_robot`]), so that a run over CAN is comparable with `gmlmpc-sim run`.
+//!   ([`RunConfig::for_robot`], over [`GML_HORIZON`] nodes), so that a run over CAN is
+//!   comparable with `gmlmpc-sim run`.
 //!   Its [`report`](CycleController::report) names the selected task, the estimate and the
 //!   task's error metric at the last tick ([`EstimateReport`]).
 
@@ -19,7 +20,7 @@ use gmlmpc_core::controller::{
 };
 use gmlmpc_core::gmm::baked::{A_DIM, EX_DIM, TaskModels};
 use gmlmpc_core::multibody::{Data, Model};
-use gmlmpc_sim::closed_loop::{GML_WINDOW, MixtureBank, RunConfig};
+use gmlmpc_sim::closed_loop::{GML_WINDOW, MixtureBank, PANDA_HORIZON, RunConfig};
 use gmlmpc_sim::plant::{Environment, PlantConfig, RobotState};
 use gmlmpc_sim::tasks::{Robot, Task, TaskKind};
 use nalgebra::{SVector, Vector6};
@@ -28,8 +29,11 @@ use serde::Deserialize;
 use crate::config::{ConfigError, NV};
 use crate::controller::{CycleController, EstimateReport, JointState};
 
-/// Nodes of the horizon (short: the vcan VM emulates its CPU).
+/// Nodes of standard MPC's horizon (short: the vcan VM emulates its CPU).
 pub const HORIZON: usize = 10;
+/// Nodes of gmL-MPC's horizon: the mobile Panda's, which its models are trained with
+/// ([`PANDA_HORIZON`]).
+pub const GML_HORIZON: usize = PANDA_HORIZON;
 /// Task-error columns the estimator observes.
 pub const EX: usize = 6;
 const NX: usize = 2 * NV;
@@ -154,9 +158,9 @@ impl GmlConfig {
                 "the {robot} models are trained at {trained} Hz; rate_hz = {rate_hz}"
             )));
         }
-        if run.horizon != HORIZON {
+        if run.horizon != GML_HORIZON {
             return Err(invalid(format!(
-                "the {robot} models are trained with {} nodes; this build runs {HORIZON}",
+                "the {robot} models are trained with {} nodes; this build runs {GML_HORIZON}",
                 run.horizon
             )));
         }
@@ -183,9 +187,9 @@ enum Target {
 /// The gmL-MPC estimator on a baked bank over the full e_x layout.
 pub type Gml = GmlMpc<'static, TaskModels, EX_DIM, A_DIM, GML_WINDOW>;
 
-/// The MPC with estimator `E` observing `X` e_x columns.
-pub struct Mpc<E: Estimator<X>, const X: usize = EX> {
-    controller: Box<Controller<'static, E, NV, NX, X, HORIZON>>,
+/// The MPC with estimator `E` observing `X` e_x columns over `H` nodes.
+pub struct Mpc<E: Estimator<X>, const X: usize = EX, const H: usize = HORIZON> {
+    controller: Box<Controller<'static, E, NV, NX, X, H>>,
     model: &'static Model<NV>,
     ee: usize,
     data: Box<Data<NV>>,
@@ -204,7 +208,7 @@ impl Mpc<Standard> {
     }
 }
 
-impl Mpc<Gml, EX_DIM> {
+impl Mpc<Gml, EX_DIM, GML_HORIZON> {
     /// gmL-MPC of `robot` (named as in the configuration) at `rate_hz` following `config`'s
     /// task.
     pub fn gml(robot: &str, rate_hz: f64, config: &GmlConfig) -> Result<Self, ConfigError> {
@@ -245,7 +249,7 @@ impl<E: Estimator<EX>> Mpc<E> {
     }
 }
 
-impl<E: Estimator<X>, const X: usize> Mpc<E, X> {
+impl<E: Estimator<X>, const X: usize, const H: usize> Mpc<E, X, H> {
     fn with_core(
         model: &'static Model<NV>,
         core: Config<NV, X>,
@@ -269,7 +273,7 @@ impl<E: Estimator<X>, const X: usize> Mpc<E, X> {
     }
 }
 
-impl<E: Estimator<X>, const X: usize> CycleController<NV> for Mpc<E, X> {
+impl<E: Estimator<X>, const X: usize, const H: usize> CycleController<NV> for Mpc<E, X, H> {
     type Error = Fault;
 
     fn command(&mut self, s: &JointState<NV>, tau: &mut [f64; NV]) -> Result<(), Fault> {

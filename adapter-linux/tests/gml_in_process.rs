@@ -26,7 +26,7 @@ fn gml_config(task: &str) -> Config {
     let text = GML
         .replacen("task = \"carry\"", &format!("task = \"{task}\""), 1)
         .replacen(
-            "heartbeat_timeout_ms = 75 ",
+            "heartbeat_timeout_ms = 100 ",
             "heartbeat_timeout_ms = 200 ",
             1,
         )

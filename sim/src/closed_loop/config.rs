@@ -10,14 +10,16 @@ use crate::plant::SensorNoise;
 use crate::tasks::{BASE_JOINTS, NV, Robot, TaskKind};
 
 /// The mobile Panda's control rate (Hz): what the emulated vcan VM of the hardware-in-the-loop
-/// run sustains with gmL-MPC (its tick within about 60 % of the period there).
-pub const PANDA_RATE_HZ: f64 = 40.0;
+/// run sustains with gmL-MPC at [`PANDA_HORIZON`] (its cycle, plant included, within about
+/// half the period there on a loaded host; at 40 Hz it missed most deadlines).
+pub const PANDA_RATE_HZ: f64 = 20.0;
 
-/// The mobile Panda's horizon (running nodes, one control period each).
-pub const PANDA_HORIZON: usize = 10;
+/// The mobile Panda's horizon (running nodes, one control period each: 0.25 s). The vcan VM's
+/// gmL-MPC tick grows with it (p50 44 ms at 10 nodes, 23 ms at 5, on a loaded host).
+pub const PANDA_HORIZON: usize = 5;
 
 /// The horizons (running nodes) this build compiles; another is refused.
-pub const HORIZONS: [usize; 3] = [10, 25, 50];
+pub const HORIZONS: [usize; 4] = [5, 10, 25, 50];
 
 /// Settings of a run.
 #[derive(Clone, Copy, Debug, PartialEq)]

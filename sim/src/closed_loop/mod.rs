@@ -26,7 +26,7 @@ mod runner;
 #[cfg(test)]
 mod tests;
 
-pub use config::{HORIZONS, RunConfig};
+pub use config::{HORIZONS, PANDA_HORIZON, PANDA_RATE_HZ, RunConfig};
 pub use controller_kind::{ACMPC_GAINS, ControllerKind};
 pub use error::RunError;
 pub use mixtures::{GML_CONFIG, GML_WINDOW, MixtureBank, SINGLE_UPDATE, STATIC_OFFSET};

@@ -76,6 +76,7 @@ pub fn run_with_mixtures<M: TaskModel<EX, A_DIM> + Sync, const EX: usize>(
         std::thread::Builder::new()
             .stack_size(STACK_BYTES)
             .spawn_scoped(s, || match config.horizon {
+                5 => with_horizon::<M, EX, 5>(task, kind, config, mixtures),
                 10 => with_horizon::<M, EX, 10>(task, kind, config, mixtures),
                 25 => with_horizon::<M, EX, 25>(task, kind, config, mixtures),
                 50 => with_horizon::<M, EX, 50>(task, kind, config, mixtures),

@@ -29,11 +29,13 @@ use super::tables::{EnvParams, TABLE_I};
 use crate::tasks::{Robot, TaskKind};
 
 /// The mobile Panda's carried masses (kg): Table I's carry row, the zero-mass reference
-/// included (its hardware-in-the-loop payload, 1.23 kg, is not one of them).
-pub const PANDA_CARRY_MASSES: [f64; 4] = [0.0, 1.0, 3.0, 6.0];
+/// included, and 4.5 kg (its hardware-in-the-loop payload, 1.23 kg, is not one of them). Five
+/// runs of the 4 s task at 20 Hz are 400 rows, over the 350 that GMM_A's 25 columns need.
+pub const PANDA_CARRY_MASSES: [f64; 5] = [0.0, 1.0, 3.0, 4.5, 6.0];
 /// The mobile Panda's cart masses (kg), pulled on each of [`PANDA_PULL_MU`] (its
-/// hardware-in-the-loop cart, 15 kg on μ = 0.05, is an unseen mass on a known floor).
-pub const PANDA_PULL_MASSES: [f64; 4] = [5.0, 10.0, 20.0, 30.0];
+/// hardware-in-the-loop cart, 15 kg on μ = 0.05, is an unseen mass on a known floor); five,
+/// as for [`PANDA_CARRY_MASSES`].
+pub const PANDA_PULL_MASSES: [f64; 5] = [5.0, 10.0, 20.0, 25.0, 30.0];
 /// The mobile Panda's cart floors: one model `pull_mu<μ>` each.
 pub const PANDA_PULL_MU: [f64; 2] = [0.05, 0.1];
 

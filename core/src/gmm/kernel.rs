@@ -3,7 +3,10 @@
 //! [`MixtureRef`] and [`RegressionRef`] borrow a mixture's precomputed data as flat slices; the
 //! const-generic [`Gmm`](super::Gmm) and [`Gmr`](super::Gmr) lend theirs, and host tools build
 //! them over mixtures whose size is known only at run time (the fixture verifier), so both run
-//! the same arithmetic. The caller provides the scratch space, so nothing allocates.
+//! the same arithmetic. The caller provides the scratch space, so nothing allocates. The
+//! evaluations are `#[inline(always)]` so that the const-generic callers get them with their
+//! sizes as constants (out of line, the 24-D marginal's log-density ran with a run-time d, at
+//! 28 % more instructions).
 //!
 //! Layout, for K components over d dimensions (all in the scaled space z = (x − offset)/scale):
 //! - `log_weights[k]` = ln π_k, `log_norms[k]` = −½(d ln 2π + ln det Σ_k) − Σ_i ln scale_i;
@@ -143,9 +146,10 @@ impl<'a> MixtureRef<'a> {
     /// chains (each column needs the previous one's result) overlap.
     ///
     /// `point` holds d values and `whitened` K·d (the w_k, left there). `Err(NonFinite)` when
-    /// `x` has a NaN or infinity, `Err(Overflow)` when a distance overflows; `f` is not called
-    /// for any component then.
-    #[inline]
+    /// `x` has a NaN or infinity (`f` is not called then), `Err(Overflow)` when a distance
+    /// overflows (`f` has been called for the components before it; their terms are to be
+    /// discarded with the error).
+    #[inline(always)]
     pub fn for_each_component<F>(
         &self,
         x: &[f64],
@@ -184,13 +188,6 @@ impl<'a> MixtureRef<'a> {
                 forward_solve_column(j, chol, inv_diag, r);
             }
         }
-        let mut overflow = false;
-        for w in whitened.chunks_exact(d) {
-            overflow |= !norm_sq(w).is_finite();
-        }
-        if overflow {
-            return Err(GmmError::Overflow);
-        }
         let components = self
             .log_weights
             .iter()
@@ -198,6 +195,9 @@ impl<'a> MixtureRef<'a> {
             .zip(whitened.chunks_exact(d));
         for (index, ((&log_weight, &log_norm), w)) in components.enumerate() {
             let mahalanobis_sq = norm_sq(w);
+            if !mahalanobis_sq.is_finite() {
+                return Err(GmmError::Overflow);
+            }
             f(Component {
                 index,
                 log_weight,
@@ -212,7 +212,7 @@ impl<'a> MixtureRef<'a> {
     /// Writes ln π_k + ln N(x; μ_k, Σ_k) into `log_terms` (length K; `point` and `whitened` as
     /// for [`for_each_component`](Self::for_each_component)) and returns
     /// ln p(x) = logsumexp_k of them (eq. 5), finite however far `x` is in the tails.
-    #[inline]
+    #[inline(always)]
     pub fn log_density(
         &self,
         x: &[f64],
@@ -233,7 +233,7 @@ impl<'a> MixtureRef<'a> {
 
     /// Writes the log-responsibilities ln γ_k(x) = ln π_k N_k(x) − ln p(x) into `log_resp`
     /// (length K) and returns ln p(x).
-    #[inline]
+    #[inline(always)]
     pub fn log_responsibilities(
         &self,
         x: &[f64],
@@ -277,14 +277,14 @@ fn forward_solve_column(j: usize, chol: &[f64], inv_diag: &[f64], r: &mut [f64])
 }
 
 /// ‖w‖².
-#[inline]
+#[inline(always)]
 fn norm_sq(w: &[f64]) -> f64 {
     w.iter().map(|v| v * v).sum()
 }
 
 /// ln Σ_k exp(v_k) without overflow or underflow: the largest term is factored out and the
 /// rest summed with `log1p`. Returns −∞ for an empty slice or all-−∞ terms.
-#[inline]
+#[inline(always)]
 pub fn log_sum_exp(values: &[f64]) -> f64 {
     let (max, rest) = exp_terms(values, |_, _| ());
     if max.is_finite() {
@@ -297,7 +297,7 @@ pub fn log_sum_exp(values: &[f64]) -> f64 {
 /// The largest value m of `values` and Σ_{k ≠ argmax} exp(v_k − m), handing every term
 /// exp(v_k − m) to `term` (1 for the largest) so that normalised weights need no second `exp`.
 /// When m is not finite, no term is computed and the sum is 0.
-#[inline]
+#[inline(always)]
 fn exp_terms(values: &[f64], mut term: impl FnMut(usize, f64)) -> (f64, f64) {
     let (arg, max) =
         values
@@ -435,7 +435,7 @@ impl<'a> RegressionRef<'a> {
     ///
     /// The weights come from the same exponentials as the log-sum-exp of ln p(x_in): K − 1
     /// calls of `exp` and one of `log1p` in all.
-    #[inline]
+    #[inline(always)]
     pub fn condition(
         &self,
         x_in: &[f64],
@@ -493,7 +493,7 @@ impl<'a> RegressionRef<'a> {
 /// writes h_k into `weights`, E[y | x_in] = Σ_k h_k m_k into `mean` and
 /// Σ_k h_k (C_k + (m_k − m)(m_k − m)ᵀ) into `cov` (row-major), both in raw units, and returns
 /// ln p(x_in). The weights come from the exponentials of the log-sum-exp.
-#[inline]
+#[inline(always)]
 pub(crate) fn mix_conditionals(
     log_weights: &mut [f64],
     weights: &mut [f64],

@@ -1,8 +1,8 @@
 //! The run-time mixture evaluator on fixture (i) (d = 31 = 24 + 7, K = 4): one log-likelihood
-//! and one GMR prediction (24 → 7), beside the machine's rate on the solve's inner loop; and one
-//! tick of the gmL-MPC estimator over 10 tasks (the paper's carry, push and eight door
-//! variants) built from the same mixture: 10 GMM_B log-likelihoods (the 24-D marginal) and one
-//! GMR prediction.
+//! and one GMR prediction (24 → 7: mean and covariance, and the mean alone that eq. 8 uses),
+//! beside the machine's rate on the solve's inner loop; and one tick of the gmL-MPC estimator
+//! over 10 tasks (the paper's carry, push and eight door variants) built from the same mixture:
+//! 10 GMM_B log-likelihoods (the 24-D marginal) and one GMR mean.
 //!
 //! Arithmetic lower bound: K forward triangular solves of size d cost K·d² flops (d²/2 multiply
 //! and subtract pairs each). `machine/axpy_1024` runs the solve's inner loop, y −= l·w, over 1024
@@ -107,6 +107,9 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function("gmm/gmr_predict_24_to_7_k4", |b| {
         b.iter(|| gmr.predict(black_box(&x_in)))
+    });
+    c.bench_function("gmm/gmr_predict_mean_24_to_7_k4", |b| {
+        b.iter(|| gmr.predict_mean(black_box(&x_in)))
     });
 
     let marginal = spec.marginal(&(0..24).collect::<Vec<_>>()).unwrap();

@@ -67,8 +67,8 @@ pub(super) fn gmr_step<const EX: usize, const DO: usize>(
     current: &Params,
     dt: f64,
 ) -> Option<Params> {
-    let prediction = regression.predict(e_x).ok()?;
-    update.step(current, &prediction.mean, map, bounds, dt)
+    let mean = regression.predict_mean(e_x).ok()?;
+    update.step(current, &mean, map, bounds, dt)
 }
 
 impl<const EX: usize, const DO: usize> Estimator<EX> for SingleGmm<'_, EX, DO> {

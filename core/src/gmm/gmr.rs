@@ -182,6 +182,25 @@ impl<const DI: usize, const DO: usize, const K: usize> Gmr<DI, DO, K> {
     pub fn predict(&self, x_in: &[f64; DI]) -> Result<Prediction<DO>, GmmError> {
         self.condition(x_in).map(|c| c.prediction)
     }
+
+    /// E[y | x_in] alone (eq. 8's E(a)): the same mean as [`predict`](Self::predict)'s,
+    /// without the covariance's K·DO² terms.
+    pub fn predict_mean(&self, x_in: &[f64; DI]) -> Result<[f64; DO], GmmError> {
+        let (mut point, mut whitened) = ([0.0; DI], [[0.0; DI]; K]);
+        let (mut log_weights, mut weights) = ([0.0; K], [0.0; K]);
+        let mut comp_means = [[0.0; DO]; K];
+        let mut mean = [0.0; DO];
+        self.as_regression_ref().condition_mean(
+            x_in,
+            &mut point,
+            whitened.as_flattened_mut(),
+            &mut log_weights,
+            &mut weights,
+            comp_means.as_flattened_mut(),
+            &mut mean,
+        )?;
+        Ok(mean)
+    }
 }
 
 const fn all_finite(values: &[f64]) -> bool {
@@ -206,6 +225,10 @@ impl<const DI: usize, const DO: usize, const K: usize> Regression<DI, DO> for Gm
 
     fn predict(&self, x_in: &[f64; DI]) -> Result<Prediction<DO>, GmmError> {
         Gmr::predict(self, x_in)
+    }
+
+    fn predict_mean(&self, x_in: &[f64; DI]) -> Result<[f64; DO], GmmError> {
+        Gmr::predict_mean(self, x_in)
     }
 }
 
@@ -242,6 +265,29 @@ mod tests {
         assert!((c.prediction.mean[0] - 1.0).abs() < 1e-15);
         assert!((c.prediction.cov[0][0] - 2.0).abs() < 1e-15);
         assert_eq!(c.weights(), [1.0]);
+    }
+
+    #[test]
+    fn the_mean_alone_is_the_predictions_mean() {
+        // Two components over 2 inputs (the mixture tests' scaled pair) and 2 scaled outputs.
+        let g = Gmr::<2, 2, 2>::new(GmrParts {
+            input: crate::gmm::mixture::tests::two_component().parts().clone(),
+            out_means: [[0.5, 1.0], [-1.0, 2.0]],
+            cross: [[[0.3, -0.1], [0.1, 0.2]], [[-0.2, 0.0], [0.4, 0.5]]],
+            cond_cov: [[[2.0, 0.1], [0.1, 1.0]], [[0.5, 0.0], [0.0, 0.25]]],
+            out_offset: [1.0, -1.0],
+            out_scale: [2.0, 0.5],
+        })
+        .unwrap();
+        for x in [[1.0, -2.0], [4.0, -2.2], [7.0, -2.5], [2.0, -1.0]] {
+            let c = g.condition(&x).unwrap();
+            assert!(
+                c.weights().iter().all(|&h| h > 1e-6),
+                "{x:?}: weights not mixed"
+            );
+            assert_eq!(g.predict_mean(&x).unwrap(), c.prediction.mean);
+        }
+        assert_eq!(g.predict_mean(&[f64::NAN, 0.0]), Err(GmmError::NonFinite));
     }
 
     #[test]

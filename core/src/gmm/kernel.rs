@@ -447,12 +447,76 @@ impl<'a> RegressionRef<'a> {
         mean: &mut [f64],
         cov: &mut [f64],
     ) -> Result<f64, GmmError> {
+        let p = self.out_dim;
+        if cov.len() != p * p {
+            return Err(GmmError::Shape);
+        }
+        let log_p = self.condition_scaled(
+            x_in,
+            point,
+            whitened,
+            log_weights,
+            weights,
+            comp_means,
+            mean,
+        )?;
+        mix_covariances(
+            weights,
+            comp_means,
+            self.cond_cov,
+            mean,
+            self.out_scale,
+            cov,
+        );
+        self.unscale_mean(mean);
+        Ok(log_p)
+    }
+
+    /// [`condition`](Self::condition) without the covariance: the GMR log-weights, E[y | x_in]
+    /// (raw units) and ln p(x_in), with the same arguments and the same values. This is all
+    /// eq. (8) uses, and it skips the K·p² terms of the covariance.
+    #[inline(always)]
+    pub fn condition_mean(
+        &self,
+        x_in: &[f64],
+        point: &mut [f64],
+        whitened: &mut [f64],
+        log_weights: &mut [f64],
+        weights: &mut [f64],
+        comp_means: &mut [f64],
+        mean: &mut [f64],
+    ) -> Result<f64, GmmError> {
+        let log_p = self.condition_scaled(
+            x_in,
+            point,
+            whitened,
+            log_weights,
+            weights,
+            comp_means,
+            mean,
+        )?;
+        self.unscale_mean(mean);
+        Ok(log_p)
+    }
+
+    /// The weights, the per-component means m_k and their mixture Σ_k h_k m_k (scaled) into
+    /// `mean`; returns ln p(x_in).
+    #[inline(always)]
+    fn condition_scaled(
+        &self,
+        x_in: &[f64],
+        point: &mut [f64],
+        whitened: &mut [f64],
+        log_weights: &mut [f64],
+        weights: &mut [f64],
+        comp_means: &mut [f64],
+        mean: &mut [f64],
+    ) -> Result<f64, GmmError> {
         let (k, q, p) = (self.input.components(), self.input.dim(), self.out_dim);
         if log_weights.len() != k
             || weights.len() != k
             || comp_means.len() != k * p
             || mean.len() != p
-            || cov.len() != p * p
         {
             return Err(GmmError::Shape);
         }
@@ -475,34 +539,28 @@ impl<'a> RegressionRef<'a> {
                 }
             }
         })?;
-        Ok(mix_conditionals(
-            log_weights,
-            weights,
-            comp_means,
-            self.cond_cov,
-            self.out_offset,
-            self.out_scale,
-            mean,
-            cov,
-        ))
+        Ok(mix_means(log_weights, weights, comp_means, mean))
+    }
+
+    /// Scaled to raw outputs: y ← offset + scale ⊙ y.
+    #[inline(always)]
+    fn unscale_mean(&self, mean: &mut [f64]) {
+        for ((y, &o), &s) in mean.iter_mut().zip(self.out_offset).zip(self.out_scale) {
+            *y = o + s * *y;
+        }
     }
 }
 
-/// The end of every GMR (eq. 8): from each component's ln π_k N_k(x_in) in `log_weights` and
-/// its scaled conditional mean m_k in `comp_means` (K·p), turns `log_weights` into ln h_k,
-/// writes h_k into `weights`, E[y | x_in] = Σ_k h_k m_k into `mean` and
-/// Σ_k h_k (C_k + (m_k − m)(m_k − m)ᵀ) into `cov` (row-major), both in raw units, and returns
-/// ln p(x_in). The weights come from the exponentials of the log-sum-exp.
+/// The weights and mean of every GMR (eq. 8): from each component's ln π_k N_k(x_in) in
+/// `log_weights` and its scaled conditional mean m_k in `comp_means` (K·p), turns `log_weights`
+/// into ln h_k, writes h_k into `weights` and the scaled E[y | x_in] = Σ_k h_k m_k into `mean`,
+/// and returns ln p(x_in). The weights come from the exponentials of the log-sum-exp.
 #[inline(always)]
-pub(crate) fn mix_conditionals(
+fn mix_means(
     log_weights: &mut [f64],
     weights: &mut [f64],
     comp_means: &[f64],
-    cond_cov: &[f64],
-    out_offset: &[f64],
-    out_scale: &[f64],
     mean: &mut [f64],
-    cov: &mut [f64],
 ) -> f64 {
     let p = mean.len();
     weights.fill(0.0);
@@ -524,6 +582,22 @@ pub(crate) fn mix_conditionals(
     for (&h, m) in weights.iter().zip(comp_means.chunks_exact(p)) {
         mean.iter_mut().zip(m).for_each(|(y, &mk)| *y += h * mk);
     }
+    log_p
+}
+
+/// The covariance of the conditional mixture, Σ_k h_k (C_k + (m_k − m)(m_k − m)ᵀ), into `cov`
+/// (row-major, raw units) from the weights, the scaled m_k (`comp_means`, K·p), the scaled
+/// mean m and the C_k.
+#[inline(always)]
+fn mix_covariances(
+    weights: &[f64],
+    comp_means: &[f64],
+    cond_cov: &[f64],
+    mean: &[f64],
+    out_scale: &[f64],
+    cov: &mut [f64],
+) {
+    let p = mean.len();
     cov.fill(0.0);
     for ((&h, m), c) in weights
         .iter()
@@ -534,10 +608,10 @@ pub(crate) fn mix_conditionals(
             .chunks_exact_mut(p)
             .zip(c.chunks_exact(p))
             .zip(m)
-            .zip(mean.iter())
+            .zip(mean)
         {
             let da = ma - ya;
-            for (((v, &cab), &mb), &yb) in row.iter_mut().zip(c_row).zip(m).zip(mean.iter()) {
+            for (((v, &cab), &mb), &yb) in row.iter_mut().zip(c_row).zip(m).zip(mean) {
                 *v += h * (cab + da * (mb - yb));
             }
         }
@@ -547,10 +621,6 @@ pub(crate) fn mix_conditionals(
             .zip(out_scale)
             .for_each(|(v, &sb)| *v *= sa * sb);
     }
-    for ((y, &o), &s) in mean.iter_mut().zip(out_offset).zip(out_scale) {
-        *y = o + s * *y;
-    }
-    log_p
 }
 
 #[cfg(test)]

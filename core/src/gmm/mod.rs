@@ -47,4 +47,6 @@ pub trait Regression<const DI: usize, const DO: usize>: Sync {
     fn marginal_log_density(&self, x_in: &[f64; DI]) -> Result<f64, GmmError>;
     /// E[y | x_in] and Cov[y | x_in] of the conditional mixture (eq. 8), in raw units.
     fn predict(&self, x_in: &[f64; DI]) -> Result<Prediction<DO>, GmmError>;
+    /// E[y | x_in] alone, the same as [`predict`](Self::predict)'s mean (what eq. 8 uses).
+    fn predict_mean(&self, x_in: &[f64; DI]) -> Result<[f64; DO], GmmError>;
 }

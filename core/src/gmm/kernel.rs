@@ -3,7 +3,10 @@
 //! [`MixtureRef`] and [`RegressionRef`] borrow a mixture's precomputed data as flat slices; the
 //! const-generic [`Gmm`](super::Gmm) and [`Gmr`](super::Gmr) lend theirs, and host tools build
 //! them over mixtures whose size is known only at run time (the fixture verifier), so both run
-//! the same arithmetic. The caller provides the scratch space, so nothing allocates.
+//! the same arithmetic. The caller provides the scratch space, so nothing allocates. The
+//! evaluations are `#[inline(always)]` so that the const-generic callers get them with their
+//! sizes as constants (out of line, the 24-D marginal's log-density ran with a run-time d, at
+//! 28 % more instructions).
 //!
 //! Layout, for K components over d dimensions (all in the scaled space z = (x − offset)/scale):
 //! - `log_weights[k]` = ln π_k, `log_norms[k]` = −½(d ln 2π + ln det Σ_k) − Σ_i ln scale_i;
@@ -143,9 +146,10 @@ impl<'a> MixtureRef<'a> {
     /// chains (each column needs the previous one's result) overlap.
     ///
     /// `point` holds d values and `whitened` K·d (the w_k, left there). `Err(NonFinite)` when
-    /// `x` has a NaN or infinity, `Err(Overflow)` when a distance overflows; `f` is not called
-    /// for any component then.
-    #[inline]
+    /// `x` has a NaN or infinity (`f` is not called then), `Err(Overflow)` when a distance
+    /// overflows (`f` has been called for the components before it; their terms are to be
+    /// discarded with the error).
+    #[inline(always)]
     pub fn for_each_component<F>(
         &self,
         x: &[f64],
@@ -184,13 +188,6 @@ impl<'a> MixtureRef<'a> {
                 forward_solve_column(j, chol, inv_diag, r);
             }
         }
-        let mut overflow = false;
-        for w in whitened.chunks_exact(d) {
-            overflow |= !norm_sq(w).is_finite();
-        }
-        if overflow {
-            return Err(GmmError::Overflow);
-        }
         let components = self
             .log_weights
             .iter()
@@ -198,6 +195,9 @@ impl<'a> MixtureRef<'a> {
             .zip(whitened.chunks_exact(d));
         for (index, ((&log_weight, &log_norm), w)) in components.enumerate() {
             let mahalanobis_sq = norm_sq(w);
+            if !mahalanobis_sq.is_finite() {
+                return Err(GmmError::Overflow);
+            }
             f(Component {
                 index,
                 log_weight,
@@ -212,7 +212,7 @@ impl<'a> MixtureRef<'a> {
     /// Writes ln π_k + ln N(x; μ_k, Σ_k) into `log_terms` (length K; `point` and `whitened` as
     /// for [`for_each_component`](Self::for_each_component)) and returns
     /// ln p(x) = logsumexp_k of them (eq. 5), finite however far `x` is in the tails.
-    #[inline]
+    #[inline(always)]
     pub fn log_density(
         &self,
         x: &[f64],
@@ -233,7 +233,7 @@ impl<'a> MixtureRef<'a> {
 
     /// Writes the log-responsibilities ln γ_k(x) = ln π_k N_k(x) − ln p(x) into `log_resp`
     /// (length K) and returns ln p(x).
-    #[inline]
+    #[inline(always)]
     pub fn log_responsibilities(
         &self,
         x: &[f64],
@@ -277,14 +277,14 @@ fn forward_solve_column(j: usize, chol: &[f64], inv_diag: &[f64], r: &mut [f64])
 }
 
 /// ‖w‖².
-#[inline]
+#[inline(always)]
 fn norm_sq(w: &[f64]) -> f64 {
     w.iter().map(|v| v * v).sum()
 }
 
 /// ln Σ_k exp(v_k) without overflow or underflow: the largest term is factored out and the
 /// rest summed with `log1p`. Returns −∞ for an empty slice or all-−∞ terms.
-#[inline]
+#[inline(always)]
 pub fn log_sum_exp(values: &[f64]) -> f64 {
     let (max, rest) = exp_terms(values, |_, _| ());
     if max.is_finite() {
@@ -297,7 +297,7 @@ pub fn log_sum_exp(values: &[f64]) -> f64 {
 /// The largest value m of `values` and Σ_{k ≠ argmax} exp(v_k − m), handing every term
 /// exp(v_k − m) to `term` (1 for the largest) so that normalised weights need no second `exp`.
 /// When m is not finite, no term is computed and the sum is 0.
-#[inline]
+#[inline(always)]
 fn exp_terms(values: &[f64], mut term: impl FnMut(usize, f64)) -> (f64, f64) {
     let (arg, max) =
         values
@@ -435,7 +435,7 @@ impl<'a> RegressionRef<'a> {
     ///
     /// The weights come from the same exponentials as the log-sum-exp of ln p(x_in): K − 1
     /// calls of `exp` and one of `log1p` in all.
-    #[inline]
+    #[inline(always)]
     pub fn condition(
         &self,
         x_in: &[f64],
@@ -447,12 +447,76 @@ impl<'a> RegressionRef<'a> {
         mean: &mut [f64],
         cov: &mut [f64],
     ) -> Result<f64, GmmError> {
+        let p = self.out_dim;
+        if cov.len() != p * p {
+            return Err(GmmError::Shape);
+        }
+        let log_p = self.condition_scaled(
+            x_in,
+            point,
+            whitened,
+            log_weights,
+            weights,
+            comp_means,
+            mean,
+        )?;
+        mix_covariances(
+            weights,
+            comp_means,
+            self.cond_cov,
+            mean,
+            self.out_scale,
+            cov,
+        );
+        self.unscale_mean(mean);
+        Ok(log_p)
+    }
+
+    /// [`condition`](Self::condition) without the covariance: the GMR log-weights, E[y | x_in]
+    /// (raw units) and ln p(x_in), with the same arguments and the same values. This is all
+    /// eq. (8) uses, and it skips the K·p² terms of the covariance.
+    #[inline(always)]
+    pub fn condition_mean(
+        &self,
+        x_in: &[f64],
+        point: &mut [f64],
+        whitened: &mut [f64],
+        log_weights: &mut [f64],
+        weights: &mut [f64],
+        comp_means: &mut [f64],
+        mean: &mut [f64],
+    ) -> Result<f64, GmmError> {
+        let log_p = self.condition_scaled(
+            x_in,
+            point,
+            whitened,
+            log_weights,
+            weights,
+            comp_means,
+            mean,
+        )?;
+        self.unscale_mean(mean);
+        Ok(log_p)
+    }
+
+    /// The weights, the per-component means m_k and their mixture Σ_k h_k m_k (scaled) into
+    /// `mean`; returns ln p(x_in).
+    #[inline(always)]
+    fn condition_scaled(
+        &self,
+        x_in: &[f64],
+        point: &mut [f64],
+        whitened: &mut [f64],
+        log_weights: &mut [f64],
+        weights: &mut [f64],
+        comp_means: &mut [f64],
+        mean: &mut [f64],
+    ) -> Result<f64, GmmError> {
         let (k, q, p) = (self.input.components(), self.input.dim(), self.out_dim);
         if log_weights.len() != k
             || weights.len() != k
             || comp_means.len() != k * p
             || mean.len() != p
-            || cov.len() != p * p
         {
             return Err(GmmError::Shape);
         }
@@ -475,34 +539,28 @@ impl<'a> RegressionRef<'a> {
                 }
             }
         })?;
-        Ok(mix_conditionals(
-            log_weights,
-            weights,
-            comp_means,
-            self.cond_cov,
-            self.out_offset,
-            self.out_scale,
-            mean,
-            cov,
-        ))
+        Ok(mix_means(log_weights, weights, comp_means, mean))
+    }
+
+    /// Scaled to raw outputs: y ← offset + scale ⊙ y.
+    #[inline(always)]
+    fn unscale_mean(&self, mean: &mut [f64]) {
+        for ((y, &o), &s) in mean.iter_mut().zip(self.out_offset).zip(self.out_scale) {
+            *y = o + s * *y;
+        }
     }
 }
 
-/// The end of every GMR (eq. 8): from each component's ln π_k N_k(x_in) in `log_weights` and
-/// its scaled conditional mean m_k in `comp_means` (K·p), turns `log_weights` into ln h_k,
-/// writes h_k into `weights`, E[y | x_in] = Σ_k h_k m_k into `mean` and
-/// Σ_k h_k (C_k + (m_k − m)(m_k − m)ᵀ) into `cov` (row-major), both in raw units, and returns
-/// ln p(x_in). The weights come from the exponentials of the log-sum-exp.
-#[inline]
-pub(crate) fn mix_conditionals(
+/// The weights and mean of every GMR (eq. 8): from each component's ln π_k N_k(x_in) in
+/// `log_weights` and its scaled conditional mean m_k in `comp_means` (K·p), turns `log_weights`
+/// into ln h_k, writes h_k into `weights` and the scaled E[y | x_in] = Σ_k h_k m_k into `mean`,
+/// and returns ln p(x_in). The weights come from the exponentials of the log-sum-exp.
+#[inline(always)]
+fn mix_means(
     log_weights: &mut [f64],
     weights: &mut [f64],
     comp_means: &[f64],
-    cond_cov: &[f64],
-    out_offset: &[f64],
-    out_scale: &[f64],
     mean: &mut [f64],
-    cov: &mut [f64],
 ) -> f64 {
     let p = mean.len();
     weights.fill(0.0);
@@ -524,6 +582,22 @@ pub(crate) fn mix_conditionals(
     for (&h, m) in weights.iter().zip(comp_means.chunks_exact(p)) {
         mean.iter_mut().zip(m).for_each(|(y, &mk)| *y += h * mk);
     }
+    log_p
+}
+
+/// The covariance of the conditional mixture, Σ_k h_k (C_k + (m_k − m)(m_k − m)ᵀ), into `cov`
+/// (row-major, raw units) from the weights, the scaled m_k (`comp_means`, K·p), the scaled
+/// mean m and the C_k.
+#[inline(always)]
+fn mix_covariances(
+    weights: &[f64],
+    comp_means: &[f64],
+    cond_cov: &[f64],
+    mean: &[f64],
+    out_scale: &[f64],
+    cov: &mut [f64],
+) {
+    let p = mean.len();
     cov.fill(0.0);
     for ((&h, m), c) in weights
         .iter()
@@ -534,10 +608,10 @@ pub(crate) fn mix_conditionals(
             .chunks_exact_mut(p)
             .zip(c.chunks_exact(p))
             .zip(m)
-            .zip(mean.iter())
+            .zip(mean)
         {
             let da = ma - ya;
-            for (((v, &cab), &mb), &yb) in row.iter_mut().zip(c_row).zip(m).zip(mean.iter()) {
+            for (((v, &cab), &mb), &yb) in row.iter_mut().zip(c_row).zip(m).zip(mean) {
                 *v += h * (cab + da * (mb - yb));
             }
         }
@@ -547,10 +621,6 @@ pub(crate) fn mix_conditionals(
             .zip(out_scale)
             .for_each(|(v, &sb)| *v *= sa * sb);
     }
-    for ((y, &o), &s) in mean.iter_mut().zip(out_offset).zip(out_scale) {
-        *y = o + s * *y;
-    }
-    log_p
 }
 
 #[cfg(test)]

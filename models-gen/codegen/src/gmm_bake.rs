@@ -275,13 +275,16 @@ pub fn bake_source(
     Ok((src, dims))
 }
 
-/// The shared (EX_DIM, A_DIM), checking every file against the first.
+/// The shared (EX_DIM, A_DIM), checking every file against the first: the same inputs, and
+/// the same outputs among the `gmm_a` files and among the `single` files (a bank's GMM_A may
+/// predict the residuals `r_mass …` of a held estimate while the singles predict `mass …`,
+/// `scripts/train-models --residual`), all of one count.
 fn check_dims(loaded: &[Loaded]) -> Result<(usize, usize), ModelError> {
     let Some(first) = loaded.first() else {
         return Ok(DEFAULT_DIMS);
     };
     let reference_inputs = &first.file.inputs;
-    let mut outputs: Option<&Vec<String>> = None;
+    let mut outputs: [Option<&Vec<String>>; 2] = [None, None];
     for l in loaded {
         let fail = |field: &str, message: String| {
             Err(ModelError {
@@ -300,25 +303,39 @@ fn check_dims(loaded: &[Loaded]) -> Result<(usize, usize), ModelError> {
                 ),
             );
         }
-        if l.file.role != Role::GmmB {
-            match outputs {
-                Some(o) if *o != l.file.outputs => {
-                    return fail(
-                        "outputs",
-                        format!(
-                            "differ from the other gmm_a files' ({} vs {} columns)",
-                            l.file.outputs.len(),
-                            o.len()
-                        ),
-                    );
-                }
-                _ => outputs = Some(&l.file.outputs),
+        let (slot, role) = match l.file.role {
+            Role::GmmB => continue,
+            Role::GmmA => (0, "gmm_a"),
+            Role::Single => (1, "single"),
+        };
+        let count = outputs.iter().flatten().next().map(|o| o.len());
+        match (outputs[slot], count) {
+            (Some(o), _) if *o != l.file.outputs => {
+                return fail(
+                    "outputs",
+                    format!(
+                        "differ from the other {role} files' ({} vs {} columns)",
+                        l.file.outputs.len(),
+                        o.len()
+                    ),
+                );
             }
+            (None, Some(n)) if n != l.file.outputs.len() => {
+                return fail(
+                    "outputs",
+                    format!("{} columns, the other files {n}", l.file.outputs.len()),
+                );
+            }
+            _ => outputs[slot] = Some(&l.file.outputs),
         }
     }
     Ok((
         reference_inputs.len(),
-        outputs.map_or(DEFAULT_DIMS.1, Vec::len),
+        outputs
+            .iter()
+            .flatten()
+            .next()
+            .map_or(DEFAULT_DIMS.1, |o| o.len()),
     ))
 }
 
@@ -513,6 +530,28 @@ mod tests {
         assert!(src.contains("SingleModel { task: \"all\", regression: &SINGLE_0_GMM }"));
         assert!(src.contains("SingleModel { task: \"push\", regression: &SINGLE_1_GMM }"));
         assert!(src.contains("= Some(&SINGLE_0_GMM);"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// A bank's GMM_A over residuals (`r_mass`) beside a single over the environment (`mass`)
+    /// bakes: the outputs are compared within each role.
+    #[test]
+    fn residual_gmm_a_files_bake_beside_singles_over_the_environment() {
+        let mut a = example(Role::GmmA);
+        a.outputs = vec!["r_mass".into()];
+        a.columns[2] = "r_mass".into();
+        let mut single = example(Role::GmmA);
+        single.role = Role::Single;
+        single.task = "all".into();
+        let dir = folder(
+            "residual",
+            &[
+                ("a.json", json(&a)),
+                ("b.json", json(&example(Role::GmmB))),
+                ("s.json", json(&single)),
+            ],
+        );
+        assert_eq!(bake_mixtures(&dir, &dir).unwrap().len(), 3);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -21,8 +21,10 @@
 //! 18 e_x columns). Those mixtures were trained on closed-loop data of the mobile **iiwa14**
 //! (`sim`'s robot), not of the Panda: the e_x columns (end-effector pose and twist errors, base
 //! errors) mean the same on both robots, so the estimator runs, but its likelihoods and
-//! predictions are the iiwa14's. Switching to a bank trained on the Panda is the one line
-//! that defines [`BANK`] (and [`EX`], [`DA`] if its sizes differ).
+//! predictions are the iiwa14's. Its GMM_A predict residuals of a held estimate, so eq. (8)
+//! runs as the integral of [`GmlMpcConfig::RESIDUAL`]. Switching to a bank trained on the
+//! Panda is the one line that defines [`BANK`] (and [`EX`], [`DA`] if its sizes differ) and
+//! [`GmlMpcConfig::DEFAULT`] in [`configure`].
 //!
 //! **Footprint** of the release image (`llvm-size -A`, rustc 1.95, fat LTO, `opt-level = 3`):
 //!
@@ -160,7 +162,7 @@ fn configure(fw: &mut Firmware) -> Result<(), SetupError> {
     let ee = MOBILE_PANDA
         .frame_index("ee")
         .ok_or(SetupError::NoEndEffector)?;
-    let estimator = GmlMpc::new(BANK, GmlMpcConfig::DEFAULT).map_err(SetupError::Estimator)?;
+    let estimator = GmlMpc::new(BANK, GmlMpcConfig::RESIDUAL).map_err(SetupError::Estimator)?;
     fw.controller
         .configure(ee, config(), estimator)
         .map_err(SetupError::Controller)

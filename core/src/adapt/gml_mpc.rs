@@ -127,11 +127,15 @@ pub struct Selection {
     ///
     /// [`GmlMpcConfig::DEFAULT`] selects models. Selecting tasks picks the door within 0.52 s
     /// in experiment 1 where selecting models never picks one of the eight near-identical door
-    /// models, but it misses experiment 2's "below standardMPC" on doors E4 and E5 (a doorf
-    /// model's static force overshoots; `gmlmpc-sim experiment all --select task`), and the
-    /// mobile Panda's 15 kg pull diverges in simulation (measured with this set in the sim's
-    /// `GML_CONFIG` and `gmlmpc-sim run --robot mobile_panda --task push --controller gml
-    /// --mass 15 --mu 0.05 --duration 4`).
+    /// models. With the mobile iiwa14's residual bank and eq. (8)'s integral
+    /// (`gmlmpc-sim experiment all --select task`) the door's last third stays at 92 % of
+    /// standardMPC's and the carry run ends on a push model (its last third 1.3e-2 rad against
+    /// 1.6e-4 by model), though experiment 2 passes (every push and door selected at 0.29 s);
+    /// with the earlier bank and the filter it missed experiment 2's "below standardMPC" on
+    /// doors E4 and E5 (a doorf model's static force overshoots), and the mobile Panda's 15 kg
+    /// pull diverges in simulation (measured with this set in the sim's `GML_CONFIG` and
+    /// `gmlmpc-sim run --robot mobile_panda --task push --controller gml --mass 15 --mu 0.05
+    /// --duration 4`).
     pub by_task: bool,
 }
 
@@ -152,11 +156,12 @@ pub struct GmlMpcConfig<const DA: usize> {
 }
 
 impl GmlMpcConfig<7> {
-    /// The settings of the experiments and the firmware, for the baked models: [`ParamMap::A`],
-    /// default bounds, the eq. (8) filter with τ = 0.3 s ([`Update`] says why not the literal
-    /// integral), a task selected after leading the other tasks for 15 ticks (0.1 s at 150 Hz)
-    /// by 1 nat, and `f_s` acting at the centre of a 0.1 m object on the flange, 5 cm out along
-    /// its normal.
+    /// The settings of the firmware and of banks trained on standardMPC's data (the mobile
+    /// Panda's): [`ParamMap::A`], default bounds, the eq. (8) filter with τ = 0.3 s ([`Update`]
+    /// says why not the literal integral for such a bank, and why the mobile iiwa14's residual
+    /// bank runs the integral instead), a task selected after leading the other tasks for 15
+    /// ticks (0.1 s at 150 Hz) by 1 nat, and `f_s` acting at the centre of a 0.1 m object on
+    /// the flange, 5 cm out along its normal.
     pub const DEFAULT: Self = GmlMpcConfig {
         map: ParamMap::A,
         bounds: Bounds::DEFAULT,
@@ -167,6 +172,17 @@ impl GmlMpcConfig<7> {
             by_task: false,
         },
         static_offset: Vector3::new(0.0, 0.0, 0.05),
+    };
+
+    /// [`DEFAULT`](Self::DEFAULT) for a bank whose GMM_A predict the residual `r = a − â` of
+    /// the estimate held (the mobile iiwa14's baked bank, `scripts/train-models --residual`):
+    /// eq. (8) as the integral `â̇ = g E[r | e_x]` with `g = 2 /s`, one over the experiments'
+    /// 0.5 s horizon (25 nodes of 0.02 s), so that the estimate closes the residual no faster
+    /// than the MPC responds to it within its horizon and each step reads errors the previous
+    /// estimate has already shaped.
+    pub const RESIDUAL: Self = GmlMpcConfig {
+        update: Update::Integral { gain: 2.0 },
+        ..Self::DEFAULT
     };
 }
 

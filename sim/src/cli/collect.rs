@@ -1,14 +1,15 @@
-//! `gmlmpc-sim collect --out DIR [--seed S] [--robot mobile_iiwa14|mobile_panda]`: the
-//! training data of Table I on the iiwa14, or of the mobile Panda's task models at its
-//! hardware-in-the-loop settings (see `gmlmpc_sim::experiment::collect` and
-//! `training::models_for`). Exit code 0 when every run was written, 2 on a bad `--robot`, 1
+//! `gmlmpc-sim collect --out DIR [--seed S] [--robot mobile_iiwa14|mobile_panda]
+//! [--residual]`: the training data of Table I on the iiwa14, or of the mobile Panda's task
+//! models at its hardware-in-the-loop settings (see `gmlmpc_sim::experiment::collect` and
+//! `training::models_for`); with `--residual`, each variation run under every held fraction
+//! of `collect::RESIDUAL_ALPHAS`, labelled with the residuals. Exit code 0 when every run was written, 2 on a bad `--robot`, 1
 //! otherwise (one line on stderr).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use gmlmpc_sim::experiment::collect::{CollectSettings, collect};
+use gmlmpc_sim::experiment::collect::{CollectSettings, RESIDUAL_ALPHAS, collect};
 use gmlmpc_sim::experiment::training::models_for;
 use gmlmpc_sim::tasks::Robot;
 
@@ -24,6 +25,11 @@ pub struct Collect {
     /// The robot: `mobile_iiwa14` (Table I) or `mobile_panda`.
     #[arg(long, default_value = "mobile_iiwa14")]
     robot: String,
+    /// Run each variation with the controller holding α ∈ {0, 0.25, …, 1.25} of the true
+    /// `a` (and the true b, κ), and label the rows with the residuals `r_* = a − α a`
+    /// (the training data of eq. (8)'s integral); default: standardMPC only (α = 0).
+    #[arg(long)]
+    residual: bool,
 }
 
 impl Collect {
@@ -37,9 +43,15 @@ impl Collect {
             }
         };
         let models = models_for(robot);
+        let standard = CollectSettings::new(self.seed);
         let settings = CollectSettings {
             robot,
-            ..CollectSettings::new(self.seed)
+            alphas: if self.residual {
+                &RESIDUAL_ALPHAS
+            } else {
+                standard.alphas
+            },
+            ..standard
         };
         let bar = super::progress::runs_bar("collect");
         let result = collect(&models, &settings, &bar).and_then(|c| c.write(&self.out).map(|()| c));

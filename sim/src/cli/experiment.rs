@@ -1,5 +1,5 @@
 //! `gmlmpc-sim experiment exp1|exp2|all --out DIR [--update integral:G|filter:TAU]
-//! [--select task|model]`: the paper's simulated experiments with
+//! [--lgmm-update integral:G|filter:TAU] [--select task|model]`: the paper's simulated experiments with
 //! all four controllers (see `gmlmpc_sim::experiment::runs` and `::output`). Prints the
 //! markdown RMSE table. Exit code 0 when every run was made and written, 1 otherwise, 2 on
 //! bad input (one line on stderr).
@@ -33,10 +33,14 @@ pub struct ExperimentCmd {
     /// The folder to write into.
     #[arg(long, default_value = "target/experiments")]
     out: PathBuf,
-    /// The eq. (8) law of gmL-MPC and lgmmMPC: `integral:GAIN` (the literal â̇ = g·E[a | e_x])
-    /// or `filter:TAU` (a first-order filter toward E[a | e_x]); default: the configured one.
+    /// The eq. (8) law of gmL-MPC: `integral:GAIN` (the literal â̇ = g·E[a | e_x]) or
+    /// `filter:TAU` (a first-order filter toward E[a | e_x]); default: the baked bank's
+    /// (`integral:2`, `closed_loop::gml_config`: the iiwa14's GMM_A predict residuals).
     #[arg(long, value_parser = parse_update)]
     update: Option<Update>,
+    /// The eq. (8) law of lgmmMPC, as `--update`; default: the configured one (`filter:0.3`).
+    #[arg(long, value_parser = parse_update)]
+    lgmm_update: Option<Update>,
     /// What gmL-MPC's eq. (6) selects: `task` (the models grouped by task) or `model`;
     /// default: the configured one (`model`).
     #[arg(long, value_enum)]
@@ -84,6 +88,7 @@ impl ExperimentCmd {
         let bar = super::progress::runs_bar("experiment");
         let settings = ExperimentSettings {
             update: self.update,
+            single_update: self.lgmm_update,
             select_by_task: self.select.map(|s| matches!(s, Select::Task)),
             ..ExperimentSettings::default()
         };

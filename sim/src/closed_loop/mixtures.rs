@@ -37,12 +37,26 @@ pub struct MixtureBank<'a, M = TaskModels, const EX: usize = EX_DIM> {
 /// flange normal, so the lever hardly matters there.
 pub const STATIC_OFFSET: Vector3<f64> = Vector3::new(0.0, 0.0, PAYLOAD_EDGE / 2.0);
 
-/// gmL-MPC's default settings: core's [`GmlMpcConfig::DEFAULT`], with `f_s` at
+/// gmL-MPC's default settings: core's [`GmlMpcConfig::DEFAULT`] (eq. (8) as a filter, for a
+/// bank whose GMM_A predict the environment `a`, as the mobile Panda's), with `f_s` at
 /// [`STATIC_OFFSET`].
 pub const GML_CONFIG: GmlMpcConfig<A_DIM> = GmlMpcConfig {
     static_offset: STATIC_OFFSET,
     ..GmlMpcConfig::DEFAULT
 };
+
+/// gmL-MPC's settings with `robot`'s baked bank: [`GML_CONFIG`], with the integral of
+/// [`GmlMpcConfig::RESIDUAL`] on the mobile iiwa14 (its GMM_A are trained on residuals); the
+/// mobile Panda's bank predicts `a` and keeps the filter.
+pub fn gml_config(robot: Robot) -> GmlMpcConfig<A_DIM> {
+    match robot {
+        Robot::MobileIiwa14 => GmlMpcConfig {
+            update: GmlMpcConfig::RESIDUAL.update,
+            ..GML_CONFIG
+        },
+        Robot::MobilePanda => GML_CONFIG,
+    }
+}
 
 /// lgmmMPC's default eq. (8) update: τ = 0.3 s, as gmL-MPC's.
 pub const SINGLE_UPDATE: Update = Update::Filter { tau: 0.3 };
@@ -73,13 +87,17 @@ impl MixtureBank<'static> {
     }
 
     /// `robot`'s baked bank (`gmm::baked` for the iiwa14, `gmm::baked::mobile_panda` for the
-    /// Panda) over `columns`; `None` when it is empty.
+    /// Panda) over `columns`, with gmL-MPC's settings of [`gml_config`]; `None` when it is
+    /// empty.
     pub fn baked_for(robot: Robot, columns: ErrorColumns<EX_DIM>) -> Option<Self> {
         let (tasks, single) = match robot {
             Robot::MobileIiwa14 => (baked::TASKS, baked::SINGLE),
             Robot::MobilePanda => (baked::mobile_panda::TASKS, baked::mobile_panda::SINGLE),
         };
-        (!tasks.is_empty()).then(|| MixtureBank::new(tasks, single, columns))
+        (!tasks.is_empty()).then(|| MixtureBank {
+            gml: gml_config(robot),
+            ..MixtureBank::new(tasks, single, columns)
+        })
     }
 
     /// The baked mixtures when they are over the full e_x layout in its order

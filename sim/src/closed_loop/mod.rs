@@ -29,6 +29,6 @@ mod tests;
 pub use config::{HORIZONS, RunConfig};
 pub use controller_kind::{ACMPC_GAINS, ControllerKind};
 pub use error::RunError;
-pub use mixtures::{GML_CONFIG, GML_WINDOW, MixtureBank, SINGLE_UPDATE, STATIC_OFFSET};
+pub use mixtures::{GML_CONFIG, GML_WINDOW, MixtureBank, SINGLE_UPDATE, STATIC_OFFSET, gml_config};
 pub use record::{EnvironmentParams, Estimates, RunRecord, Sample, SolverSample, Summary};
-pub use runner::{run, run_with_mixtures};
+pub use runner::{run, run_known, run_with_mixtures};

@@ -16,7 +16,7 @@ use super::{
     Sample, Summary,
 };
 use crate::plant::{Plant, PlantConfig, PlantError};
-use crate::tasks::{NV, Task, TaskReference};
+use crate::tasks::{NV, Task, TaskReference, TrueEnvironment};
 
 /// States of the robot.
 const NX: usize = 2 * NV;
@@ -71,14 +71,43 @@ pub fn run_with_mixtures<M: TaskModel<EX, A_DIM> + Sync, const EX: usize>(
     config: &RunConfig,
     mixtures: Option<&MixtureBank<'_, M, EX>>,
 ) -> Result<RunRecord, RunError> {
+    run_inner(task, kind, config, mixtures, None)
+}
+
+/// [`run`] with the MPC given the fixed environment `known` instead of the truth, recorded as
+/// [`ControllerKind::Oracle`]: the controller holding an estimate that is not the truth (the
+/// residual training runs of [`collect`](crate::experiment::collect)).
+pub fn run_known(
+    task: &Task,
+    known: &TrueEnvironment,
+    config: &RunConfig,
+) -> Result<RunRecord, RunError> {
+    run_inner(
+        task,
+        ControllerKind::Oracle,
+        config,
+        None::<&MixtureBank<'_>>,
+        Some(known),
+    )
+}
+
+/// The run on a thread with a large stack, at the configured horizon; `known` replaces the
+/// oracle's truth.
+fn run_inner<M: TaskModel<EX, A_DIM> + Sync, const EX: usize>(
+    task: &Task,
+    kind: ControllerKind,
+    config: &RunConfig,
+    mixtures: Option<&MixtureBank<'_, M, EX>>,
+    known: Option<&TrueEnvironment>,
+) -> Result<RunRecord, RunError> {
     config.validate()?;
     std::thread::scope(|s| {
         std::thread::Builder::new()
             .stack_size(STACK_BYTES)
             .spawn_scoped(s, || match config.horizon {
-                10 => with_horizon::<M, EX, 10>(task, kind, config, mixtures),
-                25 => with_horizon::<M, EX, 25>(task, kind, config, mixtures),
-                50 => with_horizon::<M, EX, 50>(task, kind, config, mixtures),
+                10 => with_horizon::<M, EX, 10>(task, kind, config, mixtures, known),
+                25 => with_horizon::<M, EX, 25>(task, kind, config, mixtures, known),
+                50 => with_horizon::<M, EX, 50>(task, kind, config, mixtures, known),
                 h => Err(RunError::Horizon(h)),
             })
             .map_err(|e| RunError::Thread(e.to_string()))?
@@ -87,12 +116,14 @@ pub fn run_with_mixtures<M: TaskModel<EX, A_DIM> + Sync, const EX: usize>(
     })
 }
 
-/// The estimator of `kind` and the run with it.
+/// The estimator of `kind` (the oracle holding `known` when given, else the truth) and the
+/// run with it.
 fn with_horizon<M: TaskModel<EX, A_DIM>, const EX: usize, const H: usize>(
     task: &Task,
     kind: ControllerKind,
     config: &RunConfig,
     mixtures: Option<&MixtureBank<'_, M, EX>>,
+    known: Option<&TrueEnvironment>,
 ) -> Result<RunRecord, RunError> {
     let all = ErrorColumns::<E_X_LEN>::ALL;
     let bounds = Bounds::DEFAULT;
@@ -105,7 +136,10 @@ fn with_horizon<M: TaskModel<EX, A_DIM>, const EX: usize, const H: usize>(
             simulate::<_, E_X_LEN, H>(task, kind, config, all, e, 0)
         }
         ControllerKind::Oracle => {
-            let e = task.truth().estimator().map_err(RunError::Estimator)?;
+            let e = known
+                .unwrap_or(task.truth())
+                .estimator()
+                .map_err(RunError::Estimator)?;
             simulate::<_, E_X_LEN, H>(task, kind, config, all, e, 0)
         }
         ControllerKind::Lgmm => {

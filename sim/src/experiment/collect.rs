@@ -1,17 +1,30 @@
-//! Training data: every task run under every Table I variation with standardMPC (what the robot
-//! does before it knows the environment), one row per controller tick with the task errors
-//! e_x and the known environment, one CSV per task; and a manifest of the task models for the
-//! trainer (`models.csv`).
+//! Training data: every task run under every Table I variation, one row per controller tick
+//! with the task errors e_x and the known environment, one CSV per task; and a manifest of the
+//! task models for the trainer (`models.csv`).
 //!
-//! The dataset columns are `model` (the row's index in the manifest), `variation`, `t`, the
-//! Table I parameters `m, mu, b, kappa` (the paper's units), the environment in the
+//! By default each variation is run once with standardMPC (what the robot does before it knows
+//! the environment). A *residual* collection ([`RESIDUAL_ALPHAS`], `gmlmpc-sim collect
+//! --residual`) runs each variation once per fraction α with the controller holding the partial
+//! estimate `â = α a` of the true `a = [m, I, f_s]` and the true b and κ (what eq. (7) gives
+//! after selection; the model's known values), α = 0 being standardMPC (λ_c = 0, b and κ
+//! too): the states the estimator visits on its way to the truth. Each row is labelled with
+//! the residual `r = a − â`, so a GMM_A trained on it predicts `E[r | e_x]`, which is ≈ 0 at
+//! the right estimate, and eq. (8)'s integral `â̇ = g E[r | e_x]` stops there
+//! ([`Update::Integral`]).
+//!
+//! The dataset columns are `model` (the row's index in the manifest), `variation`, `alpha`,
+//! `t`, the Table I parameters `m, mu, b, kappa` (the paper's units), the environment in the
 //! controller's terms of eq. (3) ([`Task::truth`]) `mass, ixx, iyy, izz, fs_x, fs_y, fs_z,
-//! damping, stiffness`, then the e_x columns of [`E_X_NAMES`]. GMM_A is trained over the e_x
-//! columns and `mass … fs_z` (the paper's `a`, in [`ParamMap::A`]'s order), GMM_B over the
-//! e_x columns (see `scripts/train-models`).
+//! damping, stiffness`, the residuals [`RESIDUAL_COLUMNS`] (`r_mass … r_fs_z`, equal to
+//! `mass … fs_z` at α = 0), then the e_x columns of [`E_X_NAMES`]. GMM_A is trained over the
+//! e_x columns and `mass … fs_z` (the paper's `a`, in [`ParamMap::A`]'s order) or, on a
+//! residual collection, `r_mass … r_fs_z`; GMM_B over the e_x columns (see
+//! `scripts/train-models`).
 //!
 //! [`ParamMap::A`]: gmlmpc_core::adapt::ParamMap::A
+//! [`Update::Integral`]: gmlmpc_core::adapt::Update::Integral
 
+use gmlmpc_core::adapt::Params;
 use gmlmpc_core::controller::E_X_NAMES;
 use indicatif::ProgressBar;
 use rayon::prelude::*;
@@ -19,12 +32,13 @@ use std::path::Path;
 
 use super::ExperimentError;
 use super::training::ModelSpec;
-use crate::closed_loop::{ControllerKind, RunConfig, run};
+use crate::closed_loop::{ControllerKind, RunConfig, run, run_known};
 use crate::plant::{Environment, PlantConfig, SensorNoise};
 use crate::report::series::TimeSeries;
-use crate::tasks::{Robot, Task, TaskKind, Timing};
+use crate::tasks::{Robot, Task, TaskKind, Timing, TrueEnvironment};
 
-/// The parameter columns of a dataset, after `model`, `variation`, `t` and before e_x.
+/// The parameter columns of a dataset, after `model`, `variation`, `alpha`, `t` and before
+/// the residuals [`RESIDUAL_COLUMNS`].
 pub const PARAM_COLUMNS: [&str; 13] = [
     "m",
     "mu",
@@ -44,6 +58,15 @@ pub const PARAM_COLUMNS: [&str; 13] = [
 /// The GMM_A outputs, the paper's `a` in [`gmlmpc_core::adapt::ParamMap::A`]'s order.
 pub const A_COLUMNS: [&str; 7] = ["mass", "ixx", "iyy", "izz", "fs_x", "fs_y", "fs_z"];
 
+/// The residuals `r = a − â` of the GMM_A outputs, in [`A_COLUMNS`]' order.
+pub const RESIDUAL_COLUMNS: [&str; 7] = [
+    "r_mass", "r_ixx", "r_iyy", "r_izz", "r_fs_x", "r_fs_y", "r_fs_z",
+];
+
+/// The fractions α of the true `a` a residual collection's runs hold: from none (standardMPC)
+/// to a quarter too much, so that the residuals cover both signs around the truth.
+pub const RESIDUAL_ALPHAS: [f64; 6] = [0.0, 0.25, 0.5, 0.75, 1.0, 1.25];
+
 /// How the training runs are made.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CollectSettings {
@@ -59,6 +82,10 @@ pub struct CollectSettings {
     pub noise: Option<SensorNoise>,
     /// Seed of the sensor noise; run `n` uses `seed · 2⁶⁴/φ + n` (Weyl sequence).
     pub seed: u64,
+    /// The fractions α of the true `a` the controller holds, one run per variation each
+    /// (see the [module](self) docs); α = 0 is standardMPC. `[0.0]` (the default) is the
+    /// standard collection, [`RESIDUAL_ALPHAS`] the residual one.
+    pub alphas: &'static [f64],
 }
 
 impl CollectSettings {
@@ -71,6 +98,7 @@ impl CollectSettings {
             horizon: None,
             noise: Some(COLLECT_NOISE),
             seed,
+            alphas: &[0.0],
         }
     }
 
@@ -139,36 +167,46 @@ pub struct Collection {
     pub manifest: Vec<ManifestEntry>,
 }
 
-/// Runs every variation of every model (in parallel, one progress tick per run).
+/// Runs every variation of every model under every α of the settings (in parallel, one
+/// progress tick per run).
 pub fn collect(
     models: &[ModelSpec],
     settings: &CollectSettings,
     progress: &ProgressBar,
 ) -> Result<Collection, ExperimentError> {
-    let runs: Vec<(usize, usize)> = models
+    if settings.alphas.is_empty() || !settings.alphas.iter().all(|a| a.is_finite() && *a >= 0.0) {
+        return Err(ExperimentError::InvalidSettings(
+            "the collection needs fractions α, each finite and ≥ 0",
+        ));
+    }
+    let runs: Vec<(usize, usize, f64)> = models
         .iter()
         .enumerate()
-        .flat_map(|(m, spec)| (0..spec.variations.len()).map(move |v| (m, v)))
+        .flat_map(|(m, spec)| {
+            (0..spec.variations.len())
+                .flat_map(move |v| settings.alphas.iter().map(move |&alpha| (m, v, alpha)))
+        })
         .collect();
     progress.set_length(runs.len() as u64);
     let results: Vec<Result<Vec<Vec<f64>>, ExperimentError>> = runs
         .par_iter()
         .enumerate()
-        .map(|(n, &(m, v))| {
-            let rows = one_run(&models[m], m, v, n as u64, settings);
+        .map(|(n, &(m, v, alpha))| {
+            let rows = one_run(&models[m], (m, v, alpha), n as u64, settings);
             progress.inc(1);
             rows
         })
         .collect();
-    let mut columns: Vec<&str> = vec!["model", "variation", "t"];
+    let mut columns: Vec<&str> = vec!["model", "variation", "alpha", "t"];
     columns.extend(PARAM_COLUMNS);
+    columns.extend(RESIDUAL_COLUMNS);
     columns.extend(E_X_NAMES);
     let mut datasets: Vec<(TaskKind, TimeSeries)> = TaskKind::ALL
         .into_iter()
         .filter(|k| models.iter().any(|m| m.task == *k))
         .map(|k| (k, TimeSeries::new(columns.iter().copied())))
         .collect();
-    for (&(m, _), rows) in runs.iter().zip(results) {
+    for (&(m, _, _), rows) in runs.iter().zip(results) {
         let table = datasets
             .iter_mut()
             .find(|(k, _)| *k == models[m].task)
@@ -199,50 +237,71 @@ pub fn collect(
     Ok(Collection { datasets, manifest })
 }
 
-/// The rows of run `n`: model `m`'s variation `v`.
+/// The estimate a residual run holds: `α a` of the truth's `a = [m, I, f_s]`, its b and κ.
+pub fn held_estimate(truth: &TrueEnvironment, alpha: f64) -> TrueEnvironment {
+    let p = truth.params;
+    let scaled = |v: [f64; 3]| v.map(|x| alpha * x);
+    TrueEnvironment {
+        params: Params {
+            mass: alpha * p.mass,
+            inertia: scaled(p.inertia),
+            static_force: scaled(p.static_force),
+            ..p
+        },
+        static_offset: truth.static_offset,
+    }
+}
+
+/// The rows of run `n`: model `m`'s variation `v` holding `α` of the truth.
 fn one_run(
     spec: &ModelSpec,
-    m: usize,
-    v: usize,
+    (m, v, alpha): (usize, usize, f64),
     n: u64,
     settings: &CollectSettings,
 ) -> Result<Vec<Vec<f64>>, ExperimentError> {
     let params = spec.variations[v];
     let (timing, config) = settings.of_run(spec.task, n);
     let task = settings.task(spec.task, params.environment(spec.task), timing)?;
-    let record = run(&task, ControllerKind::Standard, &config, None)?;
+    let (record, held) = if alpha == 0.0 {
+        (
+            run(&task, ControllerKind::Standard, &config, None)?,
+            Params::ZERO,
+        )
+    } else {
+        let held = held_estimate(task.truth(), alpha);
+        (run_known(&task, &held, &config)?, held.params)
+    };
     if record.summary.diverged {
         return Err(ExperimentError::Diverged(format!(
-            "training run {} {params}",
+            "training run {} {params} at α = {alpha}",
             spec.name
         )));
     }
     let truth = task.truth().params;
-    let known = [
-        params.mass,
-        params.mu,
-        params.damping,
-        params.stiffness,
-        truth.mass,
-        truth.inertia[0],
-        truth.inertia[1],
-        truth.inertia[2],
-        truth.static_force[0],
-        truth.static_force[1],
-        truth.static_force[2],
-        truth.damping,
-        truth.stiffness,
-    ];
+    let (a, a_held) = (a_of(&truth), a_of(&held));
+    let table_i = [params.mass, params.mu, params.damping, params.stiffness];
+    let smd = [truth.damping, truth.stiffness];
+    let residual: [f64; 7] = core::array::from_fn(|i| a[i] - a_held[i]);
     Ok(record
         .samples
         .iter()
         .map(|s| {
-            let mut row = vec![m as f64, v as f64, s.t];
-            row.extend(known);
+            let mut row = vec![m as f64, v as f64, alpha, s.t];
+            row.extend(table_i);
+            row.extend(a);
+            row.extend(smd);
+            row.extend(residual);
             row.extend(s.e_x);
             row
         })
         .collect())
+}
+
+/// `a = [m, I_xx, I_yy, I_zz, f_sx, f_sy, f_sz]` of `p`, [`A_COLUMNS`]' order.
+fn a_of(p: &Params) -> [f64; 7] {
+    let [ix, iy, iz] = p.inertia;
+    let [fx, fy, fz] = p.static_force;
+    [p.mass, ix, iy, iz, fx, fy, fz]
 }
 
 impl Collection {
@@ -267,16 +326,9 @@ mod tests {
     use super::*;
     use crate::experiment::tables::EnvParams;
 
-    /// Two short training runs, twice with one seed and once with another: the same seed gives
-    /// the same data bit for bit, another seed other noise.
-    #[test]
-    fn collection_is_deterministic_for_a_seed() {
-        let models = [ModelSpec {
-            name: "carry".into(),
-            task: TaskKind::Carry,
-            variations: vec![EnvParams::mass_mu(0.0, 0.0), EnvParams::mass_mu(3.0, 0.0)],
-        }];
-        let settings = CollectSettings {
+    /// Short runs (0.3 s, 10 nodes) of the carry task with seed 7.
+    fn short(alphas: &'static [f64]) -> CollectSettings {
+        CollectSettings {
             robot: Robot::MobileIiwa14,
             timing: Some(Timing {
                 start: 0.05,
@@ -286,7 +338,34 @@ mod tests {
             horizon: Some(10),
             noise: Some(COLLECT_NOISE),
             seed: 7,
-        };
+            alphas,
+        }
+    }
+
+    fn carry(masses: &[f64]) -> [ModelSpec; 1] {
+        [ModelSpec {
+            name: "carry".into(),
+            task: TaskKind::Carry,
+            variations: masses.iter().map(|&m| EnvParams::mass_mu(m, 0.0)).collect(),
+        }]
+    }
+
+    fn bits(c: &Collection) -> Vec<u64> {
+        c.datasets[0]
+            .1
+            .rows()
+            .iter()
+            .flatten()
+            .map(|x| x.to_bits())
+            .collect()
+    }
+
+    /// Two short training runs, twice with one seed and once with another: the same seed gives
+    /// the same data bit for bit, another seed other noise.
+    #[test]
+    fn collection_is_deterministic_for_a_seed() {
+        let models = carry(&[0.0, 3.0]);
+        let settings = short(&[0.0]);
         let hidden = ProgressBar::hidden();
         let a = collect(&models, &settings, &hidden).unwrap();
         let b = collect(&models, &settings, &hidden).unwrap();
@@ -301,28 +380,73 @@ mod tests {
         .unwrap();
         assert_eq!(a.datasets.len(), 1);
         let table = &a.datasets[0].1;
-        let bits = |c: &Collection| {
-            c.datasets[0]
-                .1
-                .rows()
-                .iter()
-                .flatten()
-                .map(|x| x.to_bits())
-                .collect::<Vec<_>>()
-        };
         assert_eq!(bits(&a), bits(&b));
         assert_ne!(bits(&a), bits(&c));
         // 0.3 s at 150 Hz, two runs; the known mass and the controller-term truth columns.
         assert_eq!(table.rows().len(), 2 * 45);
         assert_eq!(
             table.columns().len(),
-            3 + PARAM_COLUMNS.len() + E_X_NAMES.len()
+            4 + PARAM_COLUMNS.len() + RESIDUAL_COLUMNS.len() + E_X_NAMES.len()
         );
         let mass = table.column("mass").unwrap();
         assert_eq!((mass[0], mass[89]), (0.0, 3.0));
         assert_eq!(table.column("variation").unwrap()[89], 1.0);
+        // Standard MPC holds nothing: the residual is the truth.
+        assert_eq!(table.column("r_mass").unwrap(), mass);
+        assert!(table.column("alpha").unwrap().iter().all(|&a| a == 0.0));
         assert!(table.rows().iter().flatten().all(|x| x.is_finite()));
         assert_eq!(a.manifest[0].name, "carry");
         assert_eq!((a.manifest[0].damping, a.manifest[0].stiffness), (0.0, 0.0));
+    }
+
+    /// A residual collection of one 3 kg payload at α = 0, 1 and 1.25: deterministic, one run
+    /// per α labelled with `r = (1 − α) a`, and holding the true payload (α = 1) leaves less
+    /// sag than holding none.
+    #[test]
+    fn residual_collection_labels_what_the_held_estimate_misses() {
+        let models = carry(&[3.0]);
+        let settings = short(&[0.0, 1.0, 1.25]);
+        let hidden = ProgressBar::hidden();
+        let a = collect(&models, &settings, &hidden).unwrap();
+        assert_eq!(
+            bits(&a),
+            bits(&collect(&models, &settings, &hidden).unwrap())
+        );
+        let table = &a.datasets[0].1;
+        assert_eq!(table.rows().len(), 3 * 45);
+        let (alpha, r_mass, r_fz, fz) = (
+            table.column("alpha").unwrap(),
+            table.column("r_mass").unwrap(),
+            table.column("r_fs_z").unwrap(),
+            table.column("fs_z").unwrap(),
+        );
+        for (n, want) in [(0, 0.0), (45, 1.0), (90, 1.25)] {
+            assert_eq!(alpha[n], want);
+            assert!(
+                (r_mass[n] - (1.0 - want) * 3.0).abs() < 1e-12,
+                "{}",
+                r_mass[n]
+            );
+            assert!((r_fz[n] - (1.0 - want) * fz[n]).abs() < 1e-9);
+        }
+        let sag = |run: usize| -> f64 {
+            let z = table.column("ee_pz").unwrap();
+            z[run * 45..(run + 1) * 45].iter().map(|e| e.abs()).sum()
+        };
+        // Measured 0.83 of it: the short run is mostly the start's transient.
+        assert!(
+            sag(1) < 0.9 * sag(0),
+            "held {} against none {}",
+            sag(1),
+            sag(0)
+        );
+        let bad = CollectSettings {
+            alphas: &[],
+            ..settings
+        };
+        assert!(matches!(
+            collect(&models, &bad, &hidden),
+            Err(ExperimentError::InvalidSettings(_))
+        ));
     }
 }

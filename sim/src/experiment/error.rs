@@ -32,6 +32,9 @@ pub enum ExperimentError {
     /// The build's mixtures do not hold a model an experiment needs.
     #[error("{0}")]
     Models(String),
+    /// The settings of a collection or an experiment are out of range.
+    #[error("{0}")]
+    InvalidSettings(&'static str),
     /// An invariant of the experiment code itself was broken.
     #[error("internal error: {0}")]
     Internal(&'static str),

@@ -77,12 +77,15 @@ pub struct ExperimentSettings {
     /// The MPC's horizon; `None` (the default): [`RunConfig::for_task`]'s. Measurements are
     /// exact (the paper's simulation).
     pub horizon: Option<usize>,
-    /// The eq. (8) law of gmL-MPC and lgmmMPC; `None` (the default):
-    /// [`GML_CONFIG`](crate::closed_loop::GML_CONFIG)'s and
-    /// [`SINGLE_UPDATE`](crate::closed_loop::SINGLE_UPDATE).
+    /// The eq. (8) law of gmL-MPC; `None` (the default): the baked bank's
+    /// ([`gml_config`](crate::closed_loop::gml_config): the integral of
+    /// [`GmlMpcConfig::RESIDUAL`](gmlmpc_core::adapt::GmlMpcConfig::RESIDUAL)).
     pub update: Option<Update>,
+    /// The eq. (8) law of lgmmMPC; `None` (the default):
+    /// [`SINGLE_UPDATE`](crate::closed_loop::SINGLE_UPDATE).
+    pub single_update: Option<Update>,
     /// Whether gmL-MPC selects tasks or models ([`Selection::by_task`]); `None` (the
-    /// default): [`GML_CONFIG`](crate::closed_loop::GML_CONFIG)'s.
+    /// default): [`GML_CONFIG`](crate::closed_loop::GML_CONFIG)'s (models).
     ///
     /// [`Selection::by_task`]: gmlmpc_core::adapt::Selection::by_task
     pub select_by_task: Option<bool>,
@@ -197,6 +200,8 @@ fn execute_one(spec: &RunSpec, settings: &ExperimentSettings) -> Result<Outcome,
         };
         if let Some(update) = settings.update {
             mixtures.gml.update = update;
+        }
+        if let Some(update) = settings.single_update {
             mixtures.single_update = update;
         }
         if let Some(by_task) = settings.select_by_task {

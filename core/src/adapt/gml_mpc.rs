@@ -133,7 +133,8 @@ pub struct Selection {
     /// 1.6e-4 by model), though experiment 2 passes (every push and door selected at 0.29 s);
     /// with the earlier bank and the filter it missed experiment 2's "below standardMPC" on
     /// doors E4 and E5 (a doorf model's static force overshoots), and the mobile Panda's 15 kg
-    /// pull diverges in simulation (measured with this set in the sim's `GML_CONFIG` and
+    /// pull diverged in simulation at its earlier 40 Hz, H = 10 settings and bank (measured
+    /// with this set in the sim's `GML_CONFIG` and
     /// `gmlmpc-sim run --robot mobile_panda --task push --controller gml --mass 15 --mu 0.05
     /// --duration 4`).
     pub by_task: bool,

@@ -259,10 +259,14 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
             }
             time.forward_ns += clock.now_ns().saturating_sub(t0);
             stop = (d[0] + 0.5 * d[1]).abs();
-            if step > s.th_stepdec {
+            // A search that accepted nothing counts as a zero step: with Crocoddyl's ten steps
+            // its last, 2⁻⁹, is below both thresholds anyway; a shorter search must not lower
+            // the regularisation after a failure or leave it as it was.
+            let taken = if accepted { step } else { 0.0 };
+            if taken > s.th_stepdec {
                 self.decrease_regularisation();
             }
-            let at_reg_max = if step <= s.th_stepinc {
+            let at_reg_max = if taken <= s.th_stepinc {
                 self.increase_regularisation();
                 self.preg >= s.reg_max
             } else {

@@ -394,6 +394,25 @@ fn indefinite_problem_fails_at_maximum_regularisation() {
 }
 
 #[test]
+fn a_failed_line_search_raises_the_regularisation_however_short_it_is() {
+    let (mut problem, _, guess) = lq_problem(5);
+    let mut solver = Box::new(Fddp::<NX, NU, H>::new());
+    let s = &mut solver.settings;
+    (s.max_iter, s.line_search_steps) = (3, 1);
+    // No step can meet these.
+    (s.th_acceptstep, s.th_acceptnegstep) = (1e6, -1e6);
+    let reg_min = s.reg_min;
+    solver.set_trajectory(&guess);
+    let stats = solver.solve(&mut problem, false).unwrap();
+    assert_eq!((stats.iterations, stats.step), (3, 1.0));
+    assert_eq!(stats.cost, stats.initial_cost);
+    assert!(
+        (stats.reg / (reg_min * 1e3) - 1.0).abs() < 1e-12,
+        "{stats:?}"
+    );
+}
+
+#[test]
 fn iteration_bound_is_respected_and_timed_with_a_clock() {
     struct Counter(core::cell::Cell<u64>);
     impl Clock for Counter {

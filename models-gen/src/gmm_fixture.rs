@@ -232,7 +232,7 @@ impl Evaluator for RuntimeEvaluator {
             &mut vec![0.0; k],
             &mut comp_means,
             &mut out.gmr_mean,
-            &mut out.gmr_cov,
+            Some(&mut out.gmr_cov),
         )?;
         Ok(out)
     }

@@ -102,7 +102,7 @@ proptest! {
         let (mut z, mut w) = (vec![0.0; inputs.len()], vec![0.0; inputs.len() * k]);
         let (mut lw, mut cm, mut mean, mut cov) = (vec![0.0; k], vec![0.0; k * outputs.len()], vec![0.0; outputs.len()], vec![0.0; outputs.len().pow(2)]);
         let x_in = &x[..inputs.len()];
-        let marginal = regression_ref(&r).unwrap().condition(x_in, &mut z, &mut w, &mut lw, &mut vec![0.0; k], &mut cm, &mut mean, &mut cov).unwrap();
+        let marginal = regression_ref(&r).unwrap().condition(x_in, &mut z, &mut w, &mut lw, &mut vec![0.0; k], &mut cm, &mut mean, Some(&mut cov)).unwrap();
         let (direct, log_resp) = log_density(&spec, &inputs, x_in);
         prop_assert_eq!(marginal, direct);
         prop_assert_eq!(lw, log_resp);

@@ -156,21 +156,9 @@ impl<const DI: usize, const DO: usize, const K: usize> Gmr<DI, DO, K> {
 
     /// Conditions on the raw input: prediction, GMR weights and marginal log-density.
     pub fn condition(&self, x_in: &[f64; DI]) -> Result<Conditional<DO, K>, GmmError> {
-        let (mut point, mut whitened) = ([0.0; DI], [[0.0; DI]; K]);
-        let (mut log_weights, mut weights) = ([0.0; K], [0.0; K]);
-        let mut comp_means = [[0.0; DO]; K];
-        let mut mean = [0.0; DO];
         let mut cov = [[0.0; DO]; DO];
-        let marginal_log_density = self.as_regression_ref().condition(
-            x_in,
-            &mut point,
-            whitened.as_flattened_mut(),
-            &mut log_weights,
-            &mut weights,
-            comp_means.as_flattened_mut(),
-            &mut mean,
-            cov.as_flattened_mut(),
-        )?;
+        let (mean, log_weights, marginal_log_density) =
+            self.conditioned(x_in, Some(cov.as_flattened_mut()))?;
         Ok(Conditional {
             prediction: Prediction { mean, cov },
             log_weights,
@@ -186,11 +174,21 @@ impl<const DI: usize, const DO: usize, const K: usize> Gmr<DI, DO, K> {
     /// E[y | x_in] alone (eq. 8's E(a)): the same mean as [`predict`](Self::predict)'s,
     /// without the covariance's K·DO² terms.
     pub fn predict_mean(&self, x_in: &[f64; DI]) -> Result<[f64; DO], GmmError> {
+        self.conditioned(x_in, None).map(|(mean, _, _)| mean)
+    }
+
+    /// The kernel's conditioning on its stack workspace: the mean, the log-weights and the
+    /// marginal log-density, and the covariance into `cov` when given.
+    fn conditioned(
+        &self,
+        x_in: &[f64; DI],
+        cov: Option<&mut [f64]>,
+    ) -> Result<([f64; DO], [f64; K], f64), GmmError> {
         let (mut point, mut whitened) = ([0.0; DI], [[0.0; DI]; K]);
         let (mut log_weights, mut weights) = ([0.0; K], [0.0; K]);
         let mut comp_means = [[0.0; DO]; K];
         let mut mean = [0.0; DO];
-        self.as_regression_ref().condition_mean(
+        let marginal_log_density = self.as_regression_ref().condition(
             x_in,
             &mut point,
             whitened.as_flattened_mut(),
@@ -198,8 +196,9 @@ impl<const DI: usize, const DO: usize, const K: usize> Gmr<DI, DO, K> {
             &mut weights,
             comp_means.as_flattened_mut(),
             &mut mean,
+            cov,
         )?;
-        Ok(mean)
+        Ok((mean, log_weights, marginal_log_density))
     }
 }
 

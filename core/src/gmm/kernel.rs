@@ -427,11 +427,12 @@ impl<'a> RegressionRef<'a> {
     }
 
     /// Conditions on the raw input `x_in` (eq. 8): writes the GMR log-weights ln h_k(x_in) into
-    /// `log_weights` (K), E[y | x_in] into `mean` (p) and the conditional mixture's covariance
-    /// Σ_k h_k (C_k + (m_k − m)(m_k − m)ᵀ) row-major into `cov` (p·p), both in raw units, and
-    /// returns the marginal ln p(x_in). `point` holds q values, `whitened` K·q, `weights` K
-    /// (the weights h_k, left there) and `comp_means` K·p (the per-component conditional means
-    /// m_k = μ_k,out + A_k (x_in − μ_k,in), scaled).
+    /// `log_weights` (K), E[y | x_in] into `mean` (p) and, when `cov` is given, the conditional
+    /// mixture's covariance Σ_k h_k (C_k + (m_k − m)(m_k − m)ᵀ) row-major into it (p·p), both
+    /// in raw units, and returns the marginal ln p(x_in). `point` holds q values, `whitened`
+    /// K·q, `weights` K (the weights h_k, left there) and `comp_means` K·p (the per-component
+    /// conditional means m_k = μ_k,out + A_k (x_in − μ_k,in), scaled). Without `cov` (all
+    /// eq. (8) uses) the K·p² terms of the covariance are skipped; the mean is the same.
     ///
     /// The weights come from the same exponentials as the log-sum-exp of ln p(x_in): K − 1
     /// calls of `exp` and one of `log1p` in all.
@@ -445,78 +446,14 @@ impl<'a> RegressionRef<'a> {
         weights: &mut [f64],
         comp_means: &mut [f64],
         mean: &mut [f64],
-        cov: &mut [f64],
-    ) -> Result<f64, GmmError> {
-        let p = self.out_dim;
-        if cov.len() != p * p {
-            return Err(GmmError::Shape);
-        }
-        let log_p = self.condition_scaled(
-            x_in,
-            point,
-            whitened,
-            log_weights,
-            weights,
-            comp_means,
-            mean,
-        )?;
-        mix_covariances(
-            weights,
-            comp_means,
-            self.cond_cov,
-            mean,
-            self.out_scale,
-            cov,
-        );
-        self.unscale_mean(mean);
-        Ok(log_p)
-    }
-
-    /// [`condition`](Self::condition) without the covariance: the GMR log-weights, E[y | x_in]
-    /// (raw units) and ln p(x_in), with the same arguments and the same values. This is all
-    /// eq. (8) uses, and it skips the K·p² terms of the covariance.
-    #[inline(always)]
-    pub fn condition_mean(
-        &self,
-        x_in: &[f64],
-        point: &mut [f64],
-        whitened: &mut [f64],
-        log_weights: &mut [f64],
-        weights: &mut [f64],
-        comp_means: &mut [f64],
-        mean: &mut [f64],
-    ) -> Result<f64, GmmError> {
-        let log_p = self.condition_scaled(
-            x_in,
-            point,
-            whitened,
-            log_weights,
-            weights,
-            comp_means,
-            mean,
-        )?;
-        self.unscale_mean(mean);
-        Ok(log_p)
-    }
-
-    /// The weights, the per-component means m_k and their mixture Σ_k h_k m_k (scaled) into
-    /// `mean`; returns ln p(x_in).
-    #[inline(always)]
-    fn condition_scaled(
-        &self,
-        x_in: &[f64],
-        point: &mut [f64],
-        whitened: &mut [f64],
-        log_weights: &mut [f64],
-        weights: &mut [f64],
-        comp_means: &mut [f64],
-        mean: &mut [f64],
+        cov: Option<&mut [f64]>,
     ) -> Result<f64, GmmError> {
         let (k, q, p) = (self.input.components(), self.input.dim(), self.out_dim);
         if log_weights.len() != k
             || weights.len() != k
             || comp_means.len() != k * p
             || mean.len() != p
+            || cov.as_ref().is_some_and(|c| c.len() != p * p)
         {
             return Err(GmmError::Shape);
         }
@@ -539,7 +476,20 @@ impl<'a> RegressionRef<'a> {
                 }
             }
         })?;
-        Ok(mix_means(log_weights, weights, comp_means, mean))
+        // The weights, the scaled m_k and their mixture Σ_k h_k m_k.
+        let log_p = mix_means(log_weights, weights, comp_means, mean);
+        if let Some(cov) = cov {
+            mix_covariances(
+                weights,
+                comp_means,
+                self.cond_cov,
+                mean,
+                self.out_scale,
+                cov,
+            );
+        }
+        self.unscale_mean(mean);
+        Ok(log_p)
     }
 
     /// Scaled to raw outputs: y ← offset + scale ⊙ y.

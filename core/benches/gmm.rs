@@ -148,6 +148,7 @@ fn bench(c: &mut Criterion) {
             consecutive: 1,
             margin: 0.0,
             by_task: false,
+            hold: false,
         },
         static_offset: Default::default(),
     };

@@ -181,6 +181,7 @@ pub fn gml_mpc<'a>(tasks: &'a [Task<'a, EX, DA>]) -> GmlMpc<'a, Task<'a, EX, DA>
                 consecutive: 5,
                 margin: 0.0,
                 by_task: false,
+                hold: false,
             },
             static_offset: Vector3::zeros(),
         },

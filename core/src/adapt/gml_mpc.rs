@@ -125,19 +125,23 @@ pub struct Selection {
     /// tick — or among the models themselves (`false`: every model is a task of its own, and
     /// eq. (8) uses the selected model).
     ///
-    /// [`GmlMpcConfig::DEFAULT`] selects models. Selecting tasks picks the door within 0.52 s
-    /// in experiment 1 where selecting models never picks one of the eight near-identical door
-    /// models. With the mobile iiwa14's residual bank and eq. (8)'s integral
-    /// (`gmlmpc-sim experiment all --select task`) the door's last third stays at 92 % of
-    /// standardMPC's and the carry run ends on a push model (its last third 1.3e-2 rad against
-    /// 1.6e-4 by model), though experiment 2 passes (every push and door selected at 0.29 s);
-    /// with the earlier bank and the filter it missed experiment 2's "below standardMPC" on
-    /// doors E4 and E5 (a doorf model's static force overshoots), and the mobile Panda's 15 kg
-    /// pull diverged in simulation at its earlier 40 Hz, H = 10 settings and bank (measured
-    /// with this set in the sim's `GML_CONFIG` and
-    /// `gmlmpc-sim run --robot mobile_panda --task push --controller gml --mass 15 --mu 0.05
-    /// --duration 4`).
+    /// [`GmlMpcConfig::DEFAULT`] selects models, [`GmlMpcConfig::RESIDUAL`] tasks (held, see
+    /// [`hold`](Self::hold)). Selecting tasks picks the door within 0.52 s in experiment 1 where
+    /// selecting models never picks one of the eight near-identical door models. Without the
+    /// hold, the mobile iiwa14's residual bank and eq. (8)'s integral let the carry run end on
+    /// a push model (its last third 1.3e-2 rad against 1.6e-4 with the hold); with the earlier
+    /// bank and the filter, selecting tasks missed experiment 2's "below standardMPC" on doors
+    /// E4 and E5 (a doorf model's static force overshoots), and the mobile Panda's 15 kg pull
+    /// diverged in simulation at its earlier 40 Hz, H = 10 settings and bank (measured with
+    /// this set in the sim's `GML_CONFIG` and `gmlmpc-sim run --robot mobile_panda --task push
+    /// --controller gml --mass 15 --mu 0.05 --duration 4`).
     pub by_task: bool,
+    /// Whether a selected task is *held*: eq. (6)'s selection "is performed until convergence
+    /// to a specific task is achieved" (section II-C), so once a task is selected no other
+    /// can take its place; only when every model scores −∞ is the selection dropped (back to
+    /// standard MPC, and selecting anew). Without it a selected task stays selected until
+    /// another task passes the same convergence test.
+    pub hold: bool,
 }
 
 /// Configuration of a [`GmlMpc`].
@@ -171,6 +175,7 @@ impl GmlMpcConfig<7> {
             consecutive: 15,
             margin: 1.0,
             by_task: false,
+            hold: false,
         },
         static_offset: Vector3::new(0.0, 0.0, 0.05),
     };
@@ -180,9 +185,16 @@ impl GmlMpcConfig<7> {
     /// eq. (8) as the integral `â̇ = g E[r | e_x]` with `g = 2 /s`, one over the experiments'
     /// 0.5 s horizon (25 nodes of 0.02 s), so that the estimate closes the residual no faster
     /// than the MPC responds to it within its horizon and each step reads errors the previous
-    /// estimate has already shaped.
+    /// estimate has already shaped. Eq. (6) selects a *task* among the models grouped by
+    /// task and holds it ([`Selection::by_task`], [`Selection::hold`]), with
+    /// [`DEFAULT`](Self::DEFAULT)'s streak and margin.
     pub const RESIDUAL: Self = GmlMpcConfig {
         update: Update::Integral { gain: 2.0 },
+        selection: Selection {
+            by_task: true,
+            hold: true,
+            ..Self::DEFAULT.selection
+        },
         ..Self::DEFAULT
     };
 }
@@ -315,6 +327,9 @@ impl<'a, M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize>
             }
         }
         let sel = self.config.selection;
+        if sel.hold && self.selected.is_some() {
+            return;
+        }
         let leads = self.windows[best].is_full() && best_s - second >= sel.margin;
         if !leads || self.selected == Some(best) {
             (self.candidate, self.streak) = (None, 0);
@@ -514,6 +529,37 @@ mod tests {
     }
 
     #[test]
+    fn a_held_task_survives_a_sustained_change_until_every_model_scores_minus_infinity() {
+        let bank = Bank::new();
+        let tasks = bank.tasks();
+        let mut cfg = config();
+        cfg.selection.hold = true;
+        let mut est = GmlMpc::<_, 2, 7, 4>::new(&tasks, cfg).unwrap();
+        let mut run = |centre: [f64; 2], ticks: usize| {
+            let mut task = None;
+            for k in 0..ticks {
+                task = est.update(&at(near(centre, k)), 0.01).unwrap().status.task;
+            }
+            task
+        };
+        assert_eq!(run([1.0, 0.0], 20), Some(0));
+        // Task 1's errors for as long as it took to switch without the hold: still task 0.
+        assert_eq!(run([-1.0, 0.0], 20), Some(0));
+        // Nothing explains the errors: dropped, then task 1 is selected anew.
+        let e = est.update(&at([1.0e200, -1.0e200]), 0.01).unwrap();
+        assert_eq!(e.status.task, None);
+        let mut task = None;
+        for k in 0..20 {
+            task = est
+                .update(&at(near([-1.0, 0.0], k)), 0.01)
+                .unwrap()
+                .status
+                .task;
+        }
+        assert_eq!(task, Some(1));
+    }
+
+    #[test]
     fn damping_and_stiffness_follow_eq_7() {
         let bank = Bank::new();
         let tasks = bank.tasks();
@@ -522,6 +568,7 @@ mod tests {
             consecutive: 1,
             margin: 0.0,
             by_task: true,
+            hold: false,
         };
         let mut est = GmlMpc::<_, 2, 7, 3>::new(&tasks, cfg).unwrap();
         // Three samples slightly on task 1's side of the middle.

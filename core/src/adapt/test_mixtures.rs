@@ -101,6 +101,7 @@ pub(crate) fn config() -> GmlMpcConfig<7> {
             consecutive: 3,
             margin: 1.0,
             by_task: true,
+            hold: false,
         },
         static_offset: nalgebra::Vector3::zeros(),
     }

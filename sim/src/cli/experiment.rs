@@ -1,5 +1,5 @@
 //! `gmlmpc-sim experiment exp1|exp2|all --out DIR [--update integral:G|filter:TAU]
-//! [--lgmm-update integral:G|filter:TAU] [--select task|model]`: the paper's simulated experiments with
+//! [--lgmm-update integral:G|filter:TAU] [--select task|model] [--hold-selection BOOL]`: the paper's simulated experiments with
 //! all four controllers (see `gmlmpc_sim::experiment::runs` and `::output`). Prints the
 //! markdown RMSE table. Exit code 0 when every run was made and written, 1 otherwise, 2 on
 //! bad input (one line on stderr).
@@ -42,9 +42,14 @@ pub struct ExperimentCmd {
     #[arg(long, value_parser = parse_update)]
     lgmm_update: Option<Update>,
     /// What gmL-MPC's eq. (6) selects: `task` (the models grouped by task) or `model`;
-    /// default: the configured one (`model`).
+    /// default: the configured one (`task`, held, on the mobile iiwa14).
     #[arg(long, value_enum)]
     select: Option<Select>,
+    /// Whether gmL-MPC holds a selected task (`true`: eq. (6) runs until convergence, then
+    /// the task stays until every model scores −∞) or lets another task take over (`false`);
+    /// default: the configured one.
+    #[arg(long)]
+    hold_selection: Option<bool>,
 }
 
 /// What eq. (6) selects.
@@ -90,6 +95,7 @@ impl ExperimentCmd {
             update: self.update,
             single_update: self.lgmm_update,
             select_by_task: self.select.map(|s| matches!(s, Select::Task)),
+            hold_selection: self.hold_selection,
             ..ExperimentSettings::default()
         };
         let result = execute(&specs, &settings, &bar)

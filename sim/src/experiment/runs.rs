@@ -85,10 +85,16 @@ pub struct ExperimentSettings {
     /// [`SINGLE_UPDATE`](crate::closed_loop::SINGLE_UPDATE).
     pub single_update: Option<Update>,
     /// Whether gmL-MPC selects tasks or models ([`Selection::by_task`]); `None` (the
-    /// default): [`GML_CONFIG`](crate::closed_loop::GML_CONFIG)'s (models).
+    /// default): [`gml_config`](crate::closed_loop::gml_config)'s (tasks on the mobile
+    /// iiwa14).
     ///
     /// [`Selection::by_task`]: gmlmpc_core::adapt::Selection::by_task
     pub select_by_task: Option<bool>,
+    /// Whether gmL-MPC holds a selected task ([`Selection::hold`]); `None` (the default): the
+    /// configured one.
+    ///
+    /// [`Selection::hold`]: gmlmpc_core::adapt::Selection::hold
+    pub hold_selection: Option<bool>,
 }
 
 /// A finished run: what was asked, the names of the task models its controller had, and the
@@ -206,6 +212,9 @@ fn execute_one(spec: &RunSpec, settings: &ExperimentSettings) -> Result<Outcome,
         }
         if let Some(by_task) = settings.select_by_task {
             mixtures.gml.selection.by_task = by_task;
+        }
+        if let Some(hold) = settings.hold_selection {
+            mixtures.gml.selection.hold = hold;
         }
         let record = run(&task, spec.controller, &config, Some(&mixtures))?;
         (record, names)

@@ -517,15 +517,16 @@ mod tests {
             assert_eq!(e.status.task, Some(0));
         }
         // A sustained change switches.
+        assert_eq!(task_after(&mut est, [-1.0, 0.0], 20), Some(1));
+    }
+
+    /// The selected task after `ticks` updates with errors near `centre`.
+    fn task_after(est: &mut impl Estimator<2>, centre: [f64; 2], ticks: usize) -> Option<usize> {
         let mut task = None;
-        for k in 0..20 {
-            task = est
-                .update(&at(near([-1.0, 0.0], k)), 0.01)
-                .unwrap()
-                .status
-                .task;
+        for k in 0..ticks {
+            task = est.update(&at(near(centre, k)), 0.01).unwrap().status.task;
         }
-        assert_eq!(task, Some(1));
+        task
     }
 
     #[test]
@@ -535,28 +536,13 @@ mod tests {
         let mut cfg = config();
         cfg.selection.hold = true;
         let mut est = GmlMpc::<_, 2, 7, 4>::new(&tasks, cfg).unwrap();
-        let mut run = |centre: [f64; 2], ticks: usize| {
-            let mut task = None;
-            for k in 0..ticks {
-                task = est.update(&at(near(centre, k)), 0.01).unwrap().status.task;
-            }
-            task
-        };
-        assert_eq!(run([1.0, 0.0], 20), Some(0));
+        assert_eq!(task_after(&mut est, [1.0, 0.0], 20), Some(0));
         // Task 1's errors for as long as it took to switch without the hold: still task 0.
-        assert_eq!(run([-1.0, 0.0], 20), Some(0));
+        assert_eq!(task_after(&mut est, [-1.0, 0.0], 20), Some(0));
         // Nothing explains the errors: dropped, then task 1 is selected anew.
         let e = est.update(&at([1.0e200, -1.0e200]), 0.01).unwrap();
         assert_eq!(e.status.task, None);
-        let mut task = None;
-        for k in 0..20 {
-            task = est
-                .update(&at(near([-1.0, 0.0], k)), 0.01)
-                .unwrap()
-                .status
-                .task;
-        }
-        assert_eq!(task, Some(1));
+        assert_eq!(task_after(&mut est, [-1.0, 0.0], 20), Some(1));
     }
 
     #[test]

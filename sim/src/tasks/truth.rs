@@ -11,15 +11,23 @@
 //! |---|---|---|---|---|---|
 //! | payload of mass m | m | m e²/6 (cube of edge e = 0.1 m about its centre) | 0 | 0 | −m g = (0, 0, m·9.81), at the cube's centre (0, 0, e/2) in `ee` axes |
 //! | cube of mass m, floor μ | m | 0 | 0 | 0 | μ m g along the push (the reference's base direction) |
-//! | door of mass m, hinge b, κ, floor μ | I_h / r² | 0 | b / r² | κ / r² | μ m g (W/2) / r along the handle's opening direction at half the goal angle |
+//! | door of mass m, hinge b, κ, floor μ | I_h / r² | 0 | b / r² | κ / r² | μ m g (W/2) / r along the handle's opening direction at half the goal angle, plus κ (θ₀ + θ_goal) / r along it at the goal angle |
 //!
 //! with `I_h = m (W²/3 + T²/12)` the leaf's inertia about the hinge and `r` the handle's
 //! distance from it: a hinge torque `τ` is a force `τ / r` at the handle, a hinge rate `θ̇` a
 //! handle speed `r θ̇`, so the rotational `I_h`, `b`, `κ` become `I_h / r²`, `b / r²`,
-//! `κ / r²` along the handle's path. Two approximations remain: eq. (3)'s stiffness acts on
-//! the end effector's tracking error, while the hinge spring acts on the opening angle (its
-//! force `κ θ / r` grows as the door opens and is not a constant `f_s`); and the door's floor
-//! friction turns with the leaf, while `f_s` is fixed (taken at half the goal angle).
+//! `κ / r²` along the handle's path. The hinge spring acts on the opening angle `θ` (from
+//! closed): the handle must push `κ θ / r` to hold the leaf against it, which eq. (3)'s
+//! stiffness term `K e` cannot say, since it acts on the end effector's tracking error `e` and
+//! vanishes on the reference. So `f_s` carries the spring's holding force at the goal,
+//! `κ (θ₀ + θ_goal) / r` (`θ₀` the initial angle), what the handle pushes once the door is
+//! there; without it the frictionless door has `f_s = 0` and no label the spring's force
+//! (measured: the oracle's last third on experiment 1's door was 6.61e-3 rad, standardMPC's
+//! level, and is 3.78e-4 with it). Two approximations remain: the holding force grows as the
+//! door opens, so the constant `f_s` overstates it on the way (it is exact at the goal), and
+//! `K e` keeps eq. (3)'s `κ / r²` on the tracking error, a spring around the reference rather
+//! than the hinge's; and the door's floor friction turns with the leaf, while its part of
+//! `f_s` is fixed (taken at half the goal angle).
 //! The cube's and door's `H_env` is isotropic (`m` on z too), though they only move in the
 //! plane; a payload's `λ_s` is exact at rest.
 //!
@@ -105,14 +113,19 @@ pub fn true_environment(
             let hinge_inertia = Door::hinge_inertia(mass);
             let friction = mu * mass * gravity * DOOR_WIDTH / 2.0 / door.handle_radius;
             // The handle moves along the leaf's normal, counter-clockwise seen from above.
-            let yaw = door.closed_direction + door.initial_angle + door_goal / 2.0;
-            let (s, c) = yaw.sin_cos();
+            let along = |angle: f64, force: f64| {
+                let (s, c) = (door.closed_direction + angle).sin_cos();
+                [-s * force, c * force]
+            };
+            let moving = along(door.initial_angle + door_goal / 2.0, friction);
+            let goal = door.initial_angle + door_goal;
+            let holding = along(goal, stiffness * goal / door.handle_radius);
             TrueEnvironment {
                 params: Params {
                     mass: hinge_inertia / r2,
                     damping: damping / r2,
                     stiffness: stiffness / r2,
-                    static_force: [-s * friction, c * friction, 0.0],
+                    static_force: [moving[0] + holding[0], moving[1] + holding[1], 0.0],
                     ..Params::ZERO
                 },
                 ..none
@@ -170,5 +183,34 @@ mod tests {
             Vector6::new(12.0 / r2, 12.0 / r2, 12.0 / r2, 0.0, 0.0, 0.0)
         );
         assert_eq!(e.inertia[0], d.params.mass);
+        // Experiment 1's frictionless door at its goal π/6 (leaf at yaw π/2 + π/6): the
+        // spring's holding force 12 (π/6) / 0.9 = 2π/0.9 N along (−sin, cos)(2π/3) =
+        // (−√3/2, −1/2), i.e. (−π√3/0.9, −π/0.9) = (−6.0460, −3.4907) N.
+        let frictionless = Environment::Door {
+            mass: 5.0,
+            damping: 2.5,
+            stiffness: 12.0,
+            mu: 0.0,
+        };
+        let goal = core::f64::consts::FRAC_PI_6;
+        let h = true_environment(&frictionless, g, [1.0, 0.0], &door, goal);
+        let f = h.params.static_force;
+        assert!((f[0] + 6.045_997_880_780_726).abs() < 1e-12, "{f:?}");
+        assert!((f[1] + 3.490_658_503_988_659).abs() < 1e-12, "{f:?}");
+        assert_eq!(f[2], 0.0);
+        assert_eq!(h.params.stiffness, d.params.stiffness);
+        // The spring holds from the closed leaf: an initial angle of 0.5 rad with the leaf
+        // closed along +x holds 12 (0.5 + π/6) / 0.9 N at yaw 0.5 + π/6.
+        let ajar = DoorGeometry {
+            closed_direction: 0.0,
+            initial_angle: 0.5,
+            ..door
+        };
+        let f = true_environment(&frictionless, g, [1.0, 0.0], &ajar, goal)
+            .params
+            .static_force;
+        let (s, c) = (0.5 + goal).sin_cos();
+        let holding = 12.0 * (0.5 + goal) / 0.9;
+        assert!((f[0] + s * holding).abs() < 1e-12 && (f[1] - c * holding).abs() < 1e-12);
     }
 }

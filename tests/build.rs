@@ -13,6 +13,7 @@ use gmlmpc_codegen::gmm_file::{DataSource, FORMAT, GmmFile, KnownEnvironment, Ro
 use gmlmpc_models_gen::em::data::RowFilter;
 use gmlmpc_models_gen::em::fit::EmSettings;
 use gmlmpc_models_gen::em::grid::Criterion;
+use gmlmpc_models_gen::em::scaling::ConstantOutputs;
 use gmlmpc_models_gen::em::train::{TrainSpec, train};
 use serde_json::Value;
 use std::path::PathBuf;
@@ -38,6 +39,7 @@ fn trained(fixtures: &std::path::Path, outputs: Option<&str>, role: Role) -> Gmm
         data: fixtures.join("em_train.csv"),
         inputs: "ee_*,base_*".to_string(),
         outputs: outputs.map(str::to_string),
+        constant_outputs: ConstantOutputs::Refuse,
         filter: Some(RowFilter::parse("task=0").unwrap()),
         holdout: Some(fixtures.join("em_test.csv")),
         ks: vec![2],

@@ -7,7 +7,7 @@ use gmlmpc_models_gen::em::data::{load, pick_specs};
 use gmlmpc_models_gen::em::fit::EmSettings;
 use gmlmpc_models_gen::em::grid::fit_grid;
 use gmlmpc_models_gen::em::samples::Samples;
-use gmlmpc_models_gen::em::scaling::standardise;
+use gmlmpc_models_gen::em::scaling::{ConstantOutputs, standardise};
 use std::hint::black_box;
 use std::path::Path;
 
@@ -23,7 +23,8 @@ fn bench(c: &mut Criterion) {
         None,
     )
     .expect("fixture loads");
-    let scaling = standardise(&table, table.dim()).expect("fixture standardises");
+    let scaling =
+        standardise(&table, table.dim(), ConstantOutputs::Refuse).expect("fixture standardises");
     let samples = Samples::new(&table.values, table.dim(), &scaling);
     let grid: Vec<usize> = (1..=8).collect();
     let mut group = c.benchmark_group("em_train");

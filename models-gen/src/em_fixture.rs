@@ -5,6 +5,7 @@
 use crate::em::data::RowFilter;
 use crate::em::fit::EmSettings;
 use crate::em::grid::Criterion;
+use crate::em::scaling::ConstantOutputs;
 use crate::em::train::TrainSpec;
 use gmlmpc_codegen::gmm_file::{KnownEnvironment, Role};
 use serde_json::Value;
@@ -42,6 +43,7 @@ pub fn spec(dir: &Path, subset: &str, ks: Vec<usize>, settings: EmSettings) -> T
         data: dir.join("em_train.csv"),
         inputs: EX.into(),
         outputs: gmm_a.then(|| A.to_owned()),
+        constant_outputs: ConstantOutputs::Refuse,
         filter: task.map(|t| RowFilter {
             column: "task".into(),
             value: t.into(),

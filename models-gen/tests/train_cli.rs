@@ -1,7 +1,8 @@
 //! `models-gen train` end to end: a model file on good input, one error line and a non-zero
 //! exit on every kind of bad input.
 
-use gmlmpc_codegen::gmm_file::{GmmFile, Role};
+use gmlmpc_codegen::gmm_file::{Factorised, GmmFile, Role};
+use gmlmpc_models_gen::gmm_fixture::regression_ref;
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -203,6 +204,83 @@ fn constant_column_is_an_error() {
         data += &format!("{i},0.25\n");
     }
     fails_with("const", &data, &[], "column 'y' is constant (0.25)");
+    // An input stays refused when constant outputs are kept.
+    fails_with(
+        "const-keep",
+        &data,
+        &["--constant-outputs", "keep"],
+        "column 'y' is constant (0.25)",
+    );
+}
+
+/// `csv(n)` with an output column `c` that is 0.75 in every row.
+fn with_constant_output(n: usize) -> String {
+    csv(n)
+        .lines()
+        .enumerate()
+        .map(|(i, line)| format!("{line},{}\n", if i == 0 { "c" } else { "0.75" }))
+        .collect()
+}
+
+/// A constant output is refused by default, the error naming it; with `--constant-outputs
+/// keep` it is stored with offset 0.75 and scale 1 and GMR predicts exactly 0.75 anywhere.
+#[test]
+fn constant_output_is_refused_unless_kept() {
+    let data = with_constant_output(400);
+    let outputs = ["--outputs", "u,c"];
+    fails_with(
+        "const-out",
+        &data,
+        &outputs,
+        "output column 'c' is constant (0.75) over the training rows; drop it or pass --constant-outputs keep",
+    );
+    let dir = scratch("const-out-keep");
+    let (file, out) = (dir.join("data.csv"), dir.join("m.json"));
+    std::fs::write(&file, &data).expect("write");
+    let (ok, err) = run(&[
+        file.to_str().expect("utf-8"),
+        "--inputs",
+        "x,y",
+        "--outputs",
+        "u,c",
+        "--constant-outputs",
+        "keep",
+        "--k",
+        "1..3",
+        "--task",
+        "t",
+        "-q",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert!(ok, "{err}");
+    let m = GmmFile::load(&out).expect("model");
+    assert_eq!(m.k, 2, "two clusters");
+    assert_eq!((m.scaling.offset[3], m.scaling.scale[3]), (0.75, 1.0));
+    assert!(m.means.iter().all(|mu| mu[3] == 0.0));
+    let Factorised::Regression(gmr) = m.factorise().expect("factorises") else {
+        panic!("a gmm_a file factorises to a regression");
+    };
+    let r = regression_ref(&gmr).expect("regression");
+    let (k, q, p) = (m.k, 2, 2);
+    let (mut point, mut whitened) = (vec![0.0; q], vec![0.0; k * q]);
+    let (mut log_weights, mut weights) = (vec![0.0; k], vec![0.0; k]);
+    let (mut comp_means, mut mean, mut cov) = (vec![0.0; k * p], vec![0.0; p], vec![0.0; p * p]);
+    for x in [[0.0, 0.0], [5.0, -3.0], [2.5, -1.5], [-40.0, 70.0]] {
+        r.condition(
+            &x,
+            &mut point,
+            &mut whitened,
+            &mut log_weights,
+            &mut weights,
+            &mut comp_means,
+            &mut mean,
+            Some(&mut cov),
+        )
+        .expect("conditions");
+        assert_eq!(mean[1], 0.75, "at {x:?}");
+        assert!(mean[0].is_finite());
+    }
 }
 
 #[test]

@@ -2,7 +2,11 @@
 //!
 //! One file holds one full-covariance Gaussian mixture (paper eq. 5) over `columns`, in the
 //! *standardised* space `z = (x − offset) / scale` that the trainer fitted in. The run-time
-//! evaluator applies the same scaling, so callers pass raw units.
+//! evaluator applies the same scaling, so callers pass raw units. An output column that was
+//! constant over the training rows (kept by `models-gen train --constant-outputs keep`) has
+//! `offset` its value and `scale` 1: its scaled values are all 0, so every component has mean 0,
+//! variance `reg_covar` and zero covariance with the other columns there, and GMR predicts
+//! `offset` exactly.
 //!
 //! Roles (`role`):
 //! - `gmm_a` — a task's GMM_A over `[e_x, a]`: `inputs` are the e_x columns, `outputs` the
@@ -35,9 +39,11 @@ pub enum Role {
 /// Per-feature affine scaling: `z = (x − offset) / scale`, one entry per column.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Scaling {
-    /// Subtracted from each raw feature (the training mean when standardised).
+    /// Subtracted from each raw feature (the training mean when standardised; a kept constant
+    /// output's value).
     pub offset: Vec<f64>,
-    /// Divides each centred feature (the training standard deviation when standardised); > 0.
+    /// Divides each centred feature (the training standard deviation when standardised; 1 for
+    /// a kept constant output); > 0.
     pub scale: Vec<f64>,
 }
 

@@ -5,6 +5,7 @@ use gmlmpc_codegen::gmm_file::{KnownEnvironment, Role};
 use gmlmpc_models_gen::em::data::RowFilter;
 use gmlmpc_models_gen::em::fit::{EmSettings, Init};
 use gmlmpc_models_gen::em::grid::Criterion;
+use gmlmpc_models_gen::em::scaling::ConstantOutputs;
 use gmlmpc_models_gen::em::train::{TrainSpec, Trained, train};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
@@ -16,7 +17,9 @@ pub const ABOUT: &str =
     "Fit a full-covariance Gaussian mixture by EM and write it as JSON (gmlmpc-gmm/1).
 
 Features are standardised (mean 0, standard deviation 1) before fitting; the file stores that \
-scaling and the mixture in the standardised space. --reg-covar keeps scikit-learn's meaning: \
+scaling and the mixture in the standardised space. A column with one value in every training \
+row is an error, except an output under --constant-outputs keep: it is stored with offset its \
+value and scale 1, so GMR predicts that value exactly. --reg-covar keeps scikit-learn's meaning: \
 it is added to every covariance diagonal in RAW units, in every M-step including the initial \
 one (in the standardised space that is reg / s_j^2 on the j-th diagonal entry, exactly). \
 Initialisation (--init): a full k-means (greedy k-means++ seeding, then Lloyd iterations to \
@@ -40,6 +43,13 @@ pub struct TrainArgs {
     /// GMM_B over the inputs only.
     #[arg(long)]
     pub outputs: Option<String>,
+    /// An output column with one value in every training row: 'refuse' (an error naming it)
+    /// or 'keep' it with offset its value and scale 1, so its variance is --reg-covar, its
+    /// cross-covariances 0 and GMR predicts the constant exactly (for banks whose files share
+    /// their outputs while a task does not vary one, e.g. a pushed cube's inertia). A constant
+    /// input is always an error.
+    #[arg(long, value_enum, default_value_t = ConstantOutputsArg::Refuse)]
+    pub constant_outputs: ConstantOutputsArg,
     /// Keep only rows where COLUMN equals VALUE (training and held-out), e.g. 'task=0'.
     #[arg(long, value_name = "COLUMN=VALUE")]
     pub filter: Option<String>,
@@ -90,6 +100,15 @@ pub struct TrainArgs {
     /// Print no progress bar and no summary.
     #[arg(long, short)]
     pub quiet: bool,
+}
+
+/// `--constant-outputs`.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum ConstantOutputsArg {
+    /// A constant output column is an error.
+    Refuse,
+    /// A constant output column is kept and predicted exactly.
+    Keep,
 }
 
 /// `--select`.
@@ -169,6 +188,10 @@ impl TrainArgs {
             data: self.data.clone(),
             inputs: self.inputs.clone(),
             outputs: self.outputs.clone(),
+            constant_outputs: match self.constant_outputs {
+                ConstantOutputsArg::Refuse => ConstantOutputs::Refuse,
+                ConstantOutputsArg::Keep => ConstantOutputs::Keep,
+            },
             filter: self
                 .filter
                 .as_deref()

@@ -67,9 +67,20 @@ pub enum TrainError {
         /// The cell as written.
         value: String,
     },
-    /// A selected column has the same value in every row, so it cannot be standardised.
+    /// An input column has the same value in every row, so it cannot be standardised.
     #[error("column '{column}' is constant ({value}) over the training rows; drop it")]
     ConstantColumn {
+        /// The column.
+        column: String,
+        /// Its only value.
+        value: f64,
+    },
+    /// An output column has the same value in every row, and constant outputs are refused
+    /// ([`ConstantOutputs::Refuse`](super::scaling::ConstantOutputs::Refuse)).
+    #[error(
+        "output column '{column}' is constant ({value}) over the training rows; drop it or pass --constant-outputs keep"
+    )]
+    ConstantOutput {
         /// The column.
         column: String,
         /// Its only value.

@@ -13,13 +13,30 @@ use super::data::Table;
 use super::error::TrainError;
 use gmlmpc_codegen::gmm_file::Scaling;
 
-/// The per-column mean and population standard deviation of `table` (divisor n).
+/// What [`standardise`] does with an output column that is constant over the training rows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ConstantOutputs {
+    /// An error naming the column ([`TrainError::ConstantOutput`]): a constant column is
+    /// usually a selection mistake.
+    #[default]
+    Refuse,
+    /// Keep it with offset its value and scale 1 (an environment parameter that one task does
+    /// not vary, such as a pushed cube's inertia, in a bank whose files share their outputs):
+    /// its standardised values are all 0, so EM gives it mean 0, variance `reg_covar` and zero
+    /// cross-covariances in every component, and GMR predicts the constant exactly.
+    Keep,
+}
+
+/// The per-column mean and population standard deviation of `table` (divisor n); the columns
+/// from `outputs` on are the outputs.
 ///
-/// A column before `outputs` (an input) that is constant is an error: its density would be a
-/// spike. A constant column from `outputs` on (an environment parameter that one task does not
-/// vary, such as a payload's horizontal static force) is kept with offset its value and scale
-/// 1, so its variance is `reg_covar` and GMR predicts the constant.
-pub fn standardise(table: &Table, outputs: usize) -> Result<Scaling, TrainError> {
+/// A constant input is an error ([`TrainError::ConstantColumn`]): its density would be a spike.
+/// A constant output is an error too, or kept as [`ConstantOutputs::Keep`] says.
+pub fn standardise(
+    table: &Table,
+    outputs: usize,
+    constant_outputs: ConstantOutputs,
+) -> Result<Scaling, TrainError> {
     let (n, d) = (table.rows, table.dim());
     let mut offset = vec![0.0; d];
     let mut scale = vec![0.0; d];
@@ -28,16 +45,17 @@ pub fn standardise(table: &Table, outputs: usize) -> Result<Scaling, TrainError>
         let (lo, hi) = col().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
             (lo.min(v), hi.max(v))
         });
-        if lo == hi && j >= outputs && lo.is_finite() {
+        if lo == hi && lo.is_finite() {
+            let column = table.columns[j].clone();
+            if j < outputs {
+                return Err(TrainError::ConstantColumn { column, value: lo });
+            }
+            if constant_outputs == ConstantOutputs::Refuse {
+                return Err(TrainError::ConstantOutput { column, value: lo });
+            }
             offset[j] = lo;
             scale[j] = 1.0;
             continue;
-        }
-        if lo == hi {
-            return Err(TrainError::ConstantColumn {
-                column: table.columns[j].clone(),
-                value: lo,
-            });
         }
         let mean = col().sum::<f64>() / n as f64;
         let var = col().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n as f64;
@@ -79,7 +97,12 @@ mod tests {
 
     #[test]
     fn mean_and_population_std() {
-        let s = standardise(&table(vec![1.0, 10.0, 3.0, 10.0, 5.0, 40.0], 2), 2).unwrap();
+        let s = standardise(
+            &table(vec![1.0, 10.0, 3.0, 10.0, 5.0, 40.0], 2),
+            2,
+            ConstantOutputs::Refuse,
+        )
+        .unwrap();
         assert_eq!(s.offset, [3.0, 20.0]);
         assert!((s.scale[0] - (8.0f64 / 3.0).sqrt()).abs() < 1e-15);
         assert!((s.scale[1] - 200.0f64.sqrt()).abs() < 1e-12);
@@ -87,26 +110,42 @@ mod tests {
 
     #[test]
     fn overflowing_column_is_an_error() {
-        let e = standardise(&table(vec![1e300, -1e300, 1.0, 2.0], 2), 2).unwrap_err();
+        let e = standardise(
+            &table(vec![1e300, -1e300, 1.0, 2.0], 2),
+            2,
+            ConstantOutputs::Refuse,
+        )
+        .unwrap_err();
         assert_eq!(
             e.to_string(),
             "column 'c0': the values are too large to standardise"
         );
     }
 
+    /// A constant input is an error even with [`ConstantOutputs::Keep`].
     #[test]
-    fn constant_column_is_an_error() {
-        let e = standardise(&table(vec![1.0, 0.1, 2.0, 0.1, 3.0, 0.1], 2), 2).unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            "column 'c1' is constant (0.1) over the training rows; drop it"
-        );
+    fn constant_input_is_an_error() {
+        let t = table(vec![1.0, 0.1, 2.0, 0.1, 3.0, 0.1], 2);
+        for policy in [ConstantOutputs::Refuse, ConstantOutputs::Keep] {
+            let e = standardise(&t, 2, policy).unwrap_err();
+            assert_eq!(
+                e.to_string(),
+                "column 'c1' is constant (0.1) over the training rows; drop it"
+            );
+        }
     }
 
-    /// A constant output keeps its value as offset and a unit scale.
+    /// A constant output is an error by default and, with [`ConstantOutputs::Keep`], keeps its
+    /// value as offset and a unit scale.
     #[test]
-    fn constant_output_column_is_kept() {
-        let s = standardise(&table(vec![1.0, 0.1, 2.0, 0.1, 3.0, 0.1], 2), 1).unwrap();
+    fn constant_output_is_refused_unless_kept() {
+        let t = table(vec![1.0, 0.1, 2.0, 0.1, 3.0, 0.1], 2);
+        let e = standardise(&t, 1, ConstantOutputs::Refuse).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "output column 'c1' is constant (0.1) over the training rows; drop it or pass --constant-outputs keep"
+        );
+        let s = standardise(&t, 1, ConstantOutputs::Keep).unwrap();
         assert_eq!(s.offset, [2.0, 0.1]);
         assert_eq!(s.scale[1], 1.0);
     }

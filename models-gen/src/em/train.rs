@@ -7,7 +7,7 @@ use super::estep::log_likelihood;
 use super::fit::EmSettings;
 use super::grid::{Criterion, KResult, choose, fit_grid};
 use super::samples::Samples;
-use super::scaling::{log_jacobian, standardise};
+use super::scaling::{ConstantOutputs, log_jacobian, standardise};
 use gmlmpc_codegen::gmm_file::{DataSource, FORMAT, GmmFile, KnownEnvironment, Role, Scaling};
 use std::path::PathBuf;
 
@@ -20,6 +20,8 @@ pub struct TrainSpec {
     pub inputs: String,
     /// Output columns (GMM_A, single); `None` for GMM_B.
     pub outputs: Option<String>,
+    /// Whether an output column constant over the training rows is an error or kept.
+    pub constant_outputs: ConstantOutputs,
     /// Keep only rows where a column has a value (both files).
     pub filter: Option<RowFilter>,
     /// Held-out CSV, scored with the same columns.
@@ -102,7 +104,7 @@ pub fn prepare(spec: &TrainSpec) -> Result<Prepared, TrainError> {
     specs.extend(spec.outputs.as_deref());
     let table = load(&spec.data, &pick_specs(&specs), spec.filter.as_ref())?;
     let n_inputs = count_inputs(&table, spec)?;
-    let scaling = standardise(&table, n_inputs)?;
+    let scaling = standardise(&table, n_inputs, spec.constant_outputs)?;
     let d = table.dim();
     let samples = Samples::new(&table.values, d, &scaling);
     let holdout = spec

@@ -6,8 +6,10 @@
 //! `valgrind --tool=callgrind target/release/examples/tick_profile payload 100`
 //!
 //! (the count of the `N` ticks is the difference to a run with `N = 0`). Prints the median
-//! and p99 tick time and the last torque and predicted state in full, so that two builds can
-//! be checked for the same results.
+//! and p99 tick time, the solver's statistics over the `N` ticks (ticks whose line search
+//! accepted no step, FDDP iterations in total and at most per tick), which are deterministic
+//! where times are not, and the last torque and predicted state in full, so that two builds
+//! can be checked for the same results.
 
 use std::time::Instant;
 
@@ -22,10 +24,15 @@ use setup::{EX, fixed_payload, gml_models, gml_mpc, gml_tasks, run, settled};
 fn profile<E: Estimator<EX>>(estimator: E, n: usize) {
     let clock = InstantClock(Instant::now());
     let (mut ctrl, reference, mut state) = settled(estimator, &clock);
-    let mut times: Vec<u64> = run(&mut ctrl, &reference, &mut state, n, &clock)
-        .iter()
-        .map(|t| t.total_ns)
-        .collect();
+    let statuses = run(&mut ctrl, &reference, &mut state, n, &clock);
+    let solves: Vec<_> = statuses.iter().filter_map(|s| s.solver).collect();
+    println!(
+        "solver: {} of {n} ticks accepted no step; {} iterations, at most {} per tick",
+        solves.iter().filter(|s| s.accepted == 0).count(),
+        solves.iter().map(|s| s.iterations).sum::<usize>(),
+        solves.iter().map(|s| s.iterations).max().unwrap_or(0),
+    );
+    let mut times: Vec<u64> = statuses.iter().map(|s| s.time.total_ns).collect();
     times.sort_unstable();
     if let (Some(median), Some(p99)) = (
         times.get(times.len() / 2),

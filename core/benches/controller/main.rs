@@ -35,10 +35,13 @@ fn bench_estimator<E: Estimator<EX>>(c: &mut Criterion, name: &str, estimator: E
     c.bench_function(&format!("controller_T{H}/{name}/tick"), |b| {
         b.iter_custom(|iters| {
             let times = run(&mut ctrl, &reference, &mut state, iters as usize, &clock);
-            Duration::from_nanos(times.iter().map(|t| t.total_ns).sum())
+            Duration::from_nanos(times.iter().map(|s| s.time.total_ns).sum())
         })
     });
-    let times = run(&mut ctrl, &reference, &mut state, TICKS, &clock);
+    let times: Vec<TickTimes> = run(&mut ctrl, &reference, &mut state, TICKS, &clock)
+        .iter()
+        .map(|s| s.time)
+        .collect();
     let sorted = |f: fn(&TickTimes) -> u64| {
         let mut v: Vec<u64> = times.iter().map(f).collect();
         v.sort_unstable();

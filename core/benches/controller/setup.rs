@@ -9,7 +9,7 @@ use gmlmpc_core::adapt::{
 };
 use gmlmpc_core::contact::PdGains;
 use gmlmpc_core::controller::{
-    Config, Controller, ErrorColumns, JumpLimits, Measurement, NodeReference, Reference, TickTimes,
+    Config, Controller, ErrorColumns, JumpLimits, Measurement, NodeReference, Reference, Status,
     Weights,
 };
 use gmlmpc_core::gmm::baked::KnownEnvironment;
@@ -203,14 +203,14 @@ pub fn settled<E: Estimator<EX>, C: Clock>(
     (ctrl, reference, state)
 }
 
-/// Runs `n` closed-loop ticks from where the controller is; the tick times.
+/// Runs `n` closed-loop ticks from where the controller is; the tick reports.
 pub fn run<E: Estimator<EX>, C: Clock>(
     c: &mut Ctrl<E>,
     reference: &Switching,
     state: &mut (SVector<f64, NX>, f64),
     n: usize,
     clock: &C,
-) -> Vec<TickTimes> {
+) -> Vec<Status> {
     (0..n)
         .map(|_| {
             let (x, t) = *state;
@@ -222,7 +222,7 @@ pub fn run<E: Estimator<EX>, C: Clock>(
             let out = c.step_with_clock(&m, reference, clock);
             assert_eq!(out.status.fault, None, "tick at t = {t}");
             *state = (c.solver().trajectory().xs[1], t + DT);
-            out.status.time
+            out.status
         })
         .collect()
 }

@@ -206,6 +206,7 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
         let (mut stop, mut step) = (f64::INFINITY, 0.0);
         let mut termination = Termination::IterationLimit;
         let mut iterations = 0;
+        let mut accepted_steps = 0;
         let alphas = (0..s.line_search_steps).map(|i| libm::ldexp(1.0, -(i as i32)));
         while iterations < s.max_iter {
             // Direction: derivatives once, then backward passes with growing regularisation.
@@ -254,6 +255,7 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
                     self.accept(cost_try, was_feasible || alpha == 1.0);
                     recalc = true;
                     accepted = true;
+                    accepted_steps += 1;
                     break;
                 }
             }
@@ -296,6 +298,7 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
         Ok(Stats {
             termination,
             iterations,
+            accepted: accepted_steps,
             initial_cost,
             cost: self.cost,
             stop,

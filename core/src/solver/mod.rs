@@ -216,6 +216,9 @@ pub struct Stats {
     /// Iterations performed (backward passes that succeeded; Crocoddyl's `iter` + 1 on
     /// convergence).
     pub iterations: usize,
+    /// Iterations whose line search accepted a step (`iterations − accepted` kept their
+    /// iterate).
+    pub accepted: usize,
     /// Cost of the initial guess.
     pub initial_cost: f64,
     /// Cost of the returned trajectory.

@@ -385,3 +385,74 @@ fn a_warm_tick_bounds_its_line_search_and_a_cold_one_does_not() {
     c.step(&at_rest(q_home(), 1.0 / 150.0), &reference);
     assert_eq!(steps(&c), 2);
 }
+
+/// Two held configurations, the second from time `at` (s) on.
+struct Step {
+    before: NodeReference<NV>,
+    after: NodeReference<NV>,
+    at: f64,
+}
+
+impl Reference<NV> for Step {
+    fn at(&self, t: f64) -> NodeReference<NV> {
+        if t < self.at { self.before } else { self.after }
+    }
+}
+
+/// A reference step entering a 0.5 s horizon (50 nodes of 10 ms) with an inertial environment
+/// (13 kg, 1 kg·m², the controller bench's gmL-MPC estimate), closed on the controller's own
+/// prediction: eq. (4)'s `H_env K_P e` pushes hard on the plan's end, far from the stepped
+/// reference. The warm start's new last node holds its velocity under that node's dynamics,
+/// so every tick accepts a step; repeating the last control opened a gap of about 100 rad/s
+/// at the end of the warm start (110–213, ∞-norm), after which 28 of these 40 ticks accepted
+/// no step.
+#[test]
+fn a_reference_step_entering_the_horizon_does_not_stall_the_line_search() {
+    const LONG: usize = 50;
+    // The controller (about 1.9 MB) is built on the stack before it is boxed.
+    let run = || {
+        let payload = Params {
+            mass: 13.0,
+            inertia: [1.0; 3],
+            static_force: [0.0, 0.0, 13.0 * 9.81],
+            ..Params::ZERO
+        };
+        let estimate = Fixed::new(payload, Vector3::zeros(), &Bounds::DEFAULT).unwrap();
+        let mut cfg = config();
+        (cfg.node_dt, cfg.period, cfg.cold_iterations) = (0.01, 0.01, 20);
+        cfg.jump = JumpLimits::NONE;
+        let mut c = Box::new(
+            Controller::<_, NV, NX, EX, LONG>::new(&MOBILE_IIWA14, ee(), cfg, estimate).unwrap(),
+        );
+        let mut q = q_home();
+        q[3] += 0.4;
+        q[5] -= 0.3;
+        let reference = Step {
+            before: hold(&q_home()),
+            after: hold(&q),
+            at: 0.6,
+        };
+        let mut x = SVector::<f64, NX>::zeros();
+        x.fixed_rows_mut::<NV>(0).copy_from(&q_home());
+        let mut stalled = 0;
+        for tick in 0..40 {
+            let m = Measurement {
+                q: x.fixed_rows::<NV>(0).into_owned(),
+                v: x.fixed_rows::<NV>(NV).into_owned(),
+                t: tick as f64 * 0.01,
+            };
+            let out = c.step(&m, &reference);
+            assert_eq!(out.status.fault, None, "tick {tick}");
+            stalled += usize::from(out.status.solver.is_some_and(|s| s.accepted == 0));
+            x = c.solver().trajectory().xs[1];
+        }
+        stalled
+    };
+    let stalled = std::thread::Builder::new()
+        .stack_size(32 << 20)
+        .spawn(run)
+        .unwrap()
+        .join()
+        .unwrap();
+    assert_eq!(stalled, 0);
+}

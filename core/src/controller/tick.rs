@@ -18,7 +18,7 @@ use crate::ocp::{
     ControlRegularisation, FramePlacement, FreeFwdData, FreeFwdEuler, Integrator, NodeContact,
     Problem, StateRegularisation, TerminalCosts,
 };
-use crate::solver::{BoxFddp, Clock, NoClock, Settings, Trajectory};
+use crate::solver::{BoxFddp, Clock, NoClock, Settings, SolverError, Trajectory};
 use crate::spatial::Se3;
 use crate::zero::vector;
 
@@ -407,7 +407,15 @@ where
             .set_x0(x)
             .map_err(|_| Fault::NonFiniteMeasurement)?;
         let (max_iter, line_search_steps) = if self.warm {
-            self.solver.shift();
+            // The old terminal state becomes the last running state, under the torque that
+            // holds its velocity on that node (not the repeated last control, which leaves a
+            // gap there: `H_env K_P e` of eq. 4 pushes hard where the plan's end is far from
+            // a reference that has just moved).
+            let x_last = self.solver.trajectory().x_terminal;
+            let (u_last, x_terminal) = self.problem.running()[H - 1]
+                .zero_acceleration_step(&mut self.data, &x_last)
+                .map_err(|e| Fault::Solver(SolverError::Model(e)))?;
+            self.solver.shift_with(u_last, x_terminal);
             (self.config.max_iterations, self.config.line_search_steps)
         } else {
             self.solver.set_trajectory(&Trajectory::constant(x, u_ref));

@@ -1,6 +1,8 @@
 //! Central finite differences of every cost term and of the action models (Crocoddyl's
 //! `ActionModelNumDiff` check): first derivatives exactly, Hessians as Gauss–Newton.
 
+use std::boxed::Box;
+
 use nalgebra::{SMatrix, SVector, Vector3};
 
 use super::*;
@@ -189,6 +191,33 @@ fn contact_enters_the_dynamics() {
     let (next_free, _) = free.calc(&mut free.create_data(), &x, &u).unwrap();
     let (next_touching, _) = touching.calc(&mut touching.create_data(), &x, &u).unwrap();
     assert!((next_free - next_touching).amax() > 1e-4);
+}
+
+/// The zero-acceleration step is the node's own step under its torque, with and without the
+/// contact, for both integrators; the contact changes the torque.
+#[test]
+fn zero_acceleration_step_is_a_step_of_the_node() {
+    let (x, _) = point(0.3);
+    let mut scratch = Box::new(crate::multibody::Data::new());
+    let mut torques = [SVector::<f64, NU>::zeros(); 2];
+    for integrator in [Integrator::SemiImplicitEuler, Integrator::ExplicitEuler] {
+        for (node, torque) in [running(integrator), running_in_contact(integrator)]
+            .iter()
+            .zip(torques.iter_mut())
+        {
+            let (u, x_next) = node.zero_acceleration_step(&mut scratch, &x).unwrap();
+            let (stepped, _) = node.calc(&mut node.create_data(), &x, &u).unwrap();
+            close(&stepped, &x_next, 1e-9, "x_next");
+            assert_eq!(x_next.fixed_rows::<NV>(NV), x.fixed_rows::<NV>(NV));
+            *torque = u;
+        }
+    }
+    assert!((torques[0] - torques[1]).amax() > 1.0);
+    assert!(
+        running(Integrator::SemiImplicitEuler)
+            .zero_acceleration_step(&mut scratch, &SVector::repeat(f64::NAN))
+            .is_err()
+    );
 }
 
 /// End-effector kinematics (placement and Jacobian) at `x`.

@@ -22,7 +22,8 @@ use super::action::{
 use super::cost::{Cost, CostInput, FrameKinematics};
 use crate::algorithms::{
     Error, ReferenceFrame, aba, aba_derivatives, aba_derivatives_state_fext, aba_state_fext,
-    forward_kinematics, frame_jacobian, frame_jacobian_from_placements, frame_placement,
+    forward_kinematics, frame_jacobian, frame_jacobian_from_placements, frame_placement, rnea,
+    rnea_fext,
 };
 use crate::contact::{EeContact, Error as ContactError, FrameReference};
 use crate::multibody::{Data, Model};
@@ -207,6 +208,42 @@ impl<C, const NV: usize, const NX: usize, const NU: usize> FreeFwdEuler<'_, C, N
                 Ok(true)
             }
         }
+    }
+}
+
+impl<C, const NV: usize, const NX: usize, const NU: usize> FreeFwdEuler<'_, C, NV, NX, NU> {
+    /// The torque under which state `x = (q, v)` does not accelerate on this node, contact
+    /// included, `τ = rnea(q, v, 0, fext(q, v)) = C(q, v) v + g(q) + J_eeᵀ λ_c(q, v)`, and the
+    /// state this node steps `x` to under it, `(q + dt·v, v)`: a last node and terminal state
+    /// consistent with the node's dynamics, for a receding-horizon warm start
+    /// ([`Solver::shift_with`](crate::solver::Solver::shift_with)). The torque is not clamped
+    /// to the bounds (BoxFDDP clamps its initial guess). `data` is scratch.
+    ///
+    /// With the contact's PD surrogate (eq. 4) a state far from the node's reference is pushed
+    /// hard by `H_env K_P e`; the torque that merely repeats the previous last control does not
+    /// balance it, and the shifted warm start then opens a large gap at its end.
+    pub fn zero_acceleration_step(
+        &self,
+        data: &mut Data<NV>,
+        x: &SVector<f64, NX>,
+    ) -> Result<(SVector<f64, NU>, SVector<f64, NX>), ModelError> {
+        const { assert!(NX == 2 * NV && NU == NV, "x = (q, v) and u = τ") };
+        finite(x)?;
+        let (q, v) = split::<NV, NX>(x);
+        let zero = SVector::<f64, NV>::zeros();
+        let tau = match &self.contact {
+            None => *rnea(self.model, data, &q, &v, &zero),
+            Some(c) => {
+                let (_, fext) = c.model.calc(data, &q, &v, &c.reference)?;
+                *rnea_fext(self.model, data, &q, &v, &zero, &fext)
+            }
+        };
+        finite(&tau)?;
+        let u = SVector::<f64, NU>::from_fn(|i, _| tau[i]);
+        let dt = self.dt;
+        let x_next =
+            SVector::<f64, NX>::from_fn(|i, _| if i < NV { q[i] + dt * v[i] } else { v[i - NV] });
+        Ok((u, x_next))
     }
 }
 

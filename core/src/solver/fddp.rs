@@ -134,6 +134,25 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
     /// the last control and the terminal state) and the gains with it.
     pub fn shift(&mut self) {
         self.traj.shift();
+        self.shift_gains();
+    }
+
+    /// Warm start for the next control tick with a new last node: shifts the trajectory by
+    /// one node ([`Trajectory::shift_with`]: the old terminal state becomes the last running
+    /// state, with control `u_last`, and `x_terminal` the new terminal state) and the gains
+    /// with it.
+    ///
+    /// Repeating the last control ([`shift`](Self::shift)) leaves a gap at the end when the
+    /// last node's dynamics move the old terminal state away from itself under that control;
+    /// with a `u_last` and `x_terminal` consistent with the last node's dynamics (e.g.
+    /// [`FreeFwdEuler::zero_acceleration_step`](crate::ocp::FreeFwdEuler::zero_acceleration_step))
+    /// the shifted trajectory has no gap there.
+    pub fn shift_with(&mut self, u_last: SVector<f64, NU>, x_terminal: SVector<f64, NX>) {
+        self.traj.shift_with(u_last, x_terminal);
+        self.shift_gains();
+    }
+
+    fn shift_gains(&mut self) {
         if H > 1 {
             self.k.copy_within(1.., 0);
             self.gain.copy_within(1.., 0);

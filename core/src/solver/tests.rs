@@ -454,6 +454,26 @@ fn shifted_warm_start_repeats_the_last_node() {
     assert_eq!(after.us[H - 1], before.us[H - 1]);
 }
 
+#[test]
+fn a_warm_start_shifted_with_a_new_last_node_takes_it() {
+    let (mut problem, _, guess) = lq_problem(10);
+    let mut solver = Box::new(Fddp::<NX, NU, H>::new());
+    solver.set_trajectory(&guess);
+    solver.solve(&mut problem, false).unwrap();
+    let before = *solver.trajectory();
+    let gains = *solver.feedback_gains();
+    let (u_last, x_terminal) = (SVector::repeat(0.25), SVector::repeat(-0.5));
+    solver.shift_with(u_last, x_terminal);
+    let after = solver.trajectory();
+    for t in 0..H - 1 {
+        assert_eq!(after.xs[t], before.xs[t + 1]);
+        assert_eq!(after.us[t], before.us[t + 1]);
+        assert_eq!(solver.feedback_gains()[t], gains[t + 1]);
+    }
+    assert_eq!(after.xs[H - 1], before.x_terminal);
+    assert_eq!((after.us[H - 1], after.x_terminal), (u_last, x_terminal));
+}
+
 // ---------------------------------------------------------------------------------------
 // A nonlinear problem: a damped pendulum swung up, semi-implicit Euler.
 

@@ -45,11 +45,22 @@ impl<const NX: usize, const NU: usize, const H: usize> Trajectory<NX, NU, H> {
     /// Receding-horizon warm start: drops the first node and repeats the last one
     /// (`x_t ← x_{t+1}`, `u_t ← u_{t+1}`; the terminal state and the last control stay).
     pub fn shift(&mut self) {
+        if let Some(&u_last) = self.us.last() {
+            self.shift_with(u_last, self.x_terminal);
+        }
+    }
+
+    /// Receding-horizon warm start with a new last node: drops the first node
+    /// (`x_t ← x_{t+1}`, `u_t ← u_{t+1}`), so the old terminal state becomes the last running
+    /// state, which gets the control `u_last`; the new terminal state is `x_terminal`.
+    pub fn shift_with(&mut self, u_last: SVector<f64, NU>, x_terminal: SVector<f64, NX>) {
         if H == 0 {
             return;
         }
         self.xs.copy_within(1.., 0);
         self.xs[H - 1] = self.x_terminal;
         self.us.copy_within(1.., 0);
+        self.us[H - 1] = u_last;
+        self.x_terminal = x_terminal;
     }
 }

@@ -4,11 +4,12 @@
 //! node) and gmL-MPC over three hand-made tasks (12 task-error columns, K = 4, a 50-sample
 //! window). The loop is closed on the controller's own prediction: each tick measures the
 //! state its previous plan predicted, and the reference switches between two configurations
-//! every 2 s so the solve keeps working.
+//! every 2 s so the solve keeps working: stepping, and (`…/smooth/tick`) along 1 s
+//! minimum-jerk moves, as the tasks' references do.
 //!
 //! Criterion reports the median tick; each estimator then runs `TICKS` ticks timed by the
-//! tick's own clock and prints the median, p99 and maximum, and the medians of the estimator
-//! and solver parts.
+//! tick's own clock and prints the median, p99 and maximum, the medians of the estimator
+//! and solver parts, and the ticks whose line search accepted no step.
 //!
 //! `cargo bench -p gmlmpc-core --bench controller` (the set-up is in `setup.rs`, shared with the
 //! `tick_profile` example)
@@ -17,11 +18,14 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use gmlmpc_core::adapt::{Estimator, Standard};
-use gmlmpc_core::controller::TickTimes;
+use gmlmpc_core::controller::{Reference, TickTimes};
 use gmlmpc_sim::ocp::InstantClock;
 
 mod setup;
-use setup::{EX, H, fixed_payload, gml_models, gml_mpc, gml_tasks, run, settled};
+use setup::{
+    EX, H, NV, fixed_payload, gml_models, gml_mpc, gml_tasks, reference, run, settled,
+    smooth_reference,
+};
 
 const TICKS: usize = 2000;
 
@@ -29,19 +33,26 @@ fn percentile(sorted: &[u64], p: f64) -> u64 {
     sorted[((sorted.len() - 1) as f64 * p).round() as usize]
 }
 
-fn bench_estimator<E: Estimator<EX>>(c: &mut Criterion, name: &str, estimator: E) {
+fn bench_estimator<E: Estimator<EX>, R: Reference<NV>>(
+    c: &mut Criterion,
+    name: &str,
+    estimator: E,
+    reference: &R,
+) {
     let clock = InstantClock(Instant::now());
-    let (mut ctrl, reference, mut state) = settled(estimator, &clock);
+    let (mut ctrl, mut state) = settled(estimator, reference, &clock);
     c.bench_function(&format!("controller_T{H}/{name}/tick"), |b| {
         b.iter_custom(|iters| {
-            let times = run(&mut ctrl, &reference, &mut state, iters as usize, &clock);
+            let times = run(&mut ctrl, reference, &mut state, iters as usize, &clock);
             Duration::from_nanos(times.iter().map(|s| s.time.total_ns).sum())
         })
     });
-    let times: Vec<TickTimes> = run(&mut ctrl, &reference, &mut state, TICKS, &clock)
+    let statuses = run(&mut ctrl, reference, &mut state, TICKS, &clock);
+    let stalled = statuses
         .iter()
-        .map(|s| s.time)
-        .collect();
+        .filter(|s| s.solver.is_some_and(|s| s.accepted == 0))
+        .count();
+    let times: Vec<TickTimes> = statuses.iter().map(|s| s.time).collect();
     let sorted = |f: fn(&TickTimes) -> u64| {
         let mut v: Vec<u64> = times.iter().map(f).collect();
         v.sort_unstable();
@@ -54,7 +65,8 @@ fn bench_estimator<E: Estimator<EX>>(c: &mut Criterion, name: &str, estimator: E
     let us = |ns: u64| ns as f64 / 1e3;
     println!(
         "controller_T{H}/{name}: {TICKS} ticks: median {:.1} µs, p99 {:.1} µs, max {:.1} µs; \
-         medians: errors {:.1} µs, estimator {:.1} µs, solver {:.1} µs; task {:?}",
+         medians: errors {:.1} µs, estimator {:.1} µs, solver {:.1} µs; no step accepted in \
+         {stalled} ticks; task {:?}",
         us(percentile(&total, 0.5)),
         us(percentile(&total, 0.99)),
         us(*total.last().unwrap()),
@@ -66,11 +78,15 @@ fn bench_estimator<E: Estimator<EX>>(c: &mut Criterion, name: &str, estimator: E
 }
 
 fn bench(c: &mut Criterion) {
-    bench_estimator(c, "standard", Standard);
-    bench_estimator(c, "fixed_payload", fixed_payload());
+    let (stepping, smooth) = (reference(), smooth_reference());
+    bench_estimator(c, "standard", Standard, &stepping);
+    bench_estimator(c, "fixed_payload", fixed_payload(), &stepping);
     let models = gml_models();
     let tasks = gml_tasks(&models);
-    bench_estimator(c, "gml_mpc_3_tasks_12d_k4", gml_mpc(&tasks));
+    bench_estimator(c, "gml_mpc_3_tasks_12d_k4", gml_mpc(&tasks), &stepping);
+    bench_estimator(c, "standard/smooth", Standard, &smooth);
+    bench_estimator(c, "fixed_payload/smooth", fixed_payload(), &smooth);
+    bench_estimator(c, "gml_mpc_3_tasks_12d_k4/smooth", gml_mpc(&tasks), &smooth);
 }
 
 criterion_group! {

@@ -1,7 +1,9 @@
 //! The controller tick's benchmark set-up, shared by the `controller` bench and the
 //! `tick_profile` example: `MOBILE_IIWA14` at T = 50 with three estimators (standard MPC, a
 //! known 12 kg payload, gmL-MPC over three hand-made 12-D tasks), closed on the controller's
-//! own prediction while the reference switches between two configurations every 2 s.
+//! own prediction while the reference switches between two configurations every 2 s, either
+//! stepping ([`Switching`]) or along 1 s minimum-jerk moves as the tasks' references do
+//! ([`SmoothSwitching`]).
 
 use gmlmpc_codegen::gmm_factor::MixtureSpec;
 use gmlmpc_core::adapt::{
@@ -18,6 +20,7 @@ use gmlmpc_core::multibody::Data;
 use gmlmpc_core::robots::MOBILE_IIWA14;
 use gmlmpc_core::solver::Clock;
 use gmlmpc_models_gen::gmm_fixture::{mixture_ref, regression_ref};
+use gmlmpc_sim::tasks::{JointTrajectory, MinJerk, TaskReference};
 use nalgebra::{SVector, Vector3, Vector6};
 
 pub const NV: usize = 10;
@@ -73,16 +76,69 @@ fn q_home() -> SVector<f64, NV> {
     SVector::from_column_slice(&[0.0, 0.0, 0.0, 0.0, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0])
 }
 
-pub fn reference() -> Switching {
-    let ee = MOBILE_IIWA14.frame_index("ee").unwrap();
-    let mut data = Box::new(Data::new());
-    let a = NodeReference::hold(&MOBILE_IIWA14, &mut data, ee, &q_home()).unwrap();
+/// The second configuration: the base 0.2 m ahead, two arm joints moved.
+fn q_other() -> SVector<f64, NV> {
     let mut q = q_home();
     q[0] += 0.2;
     q[3] += 0.4;
     q[5] -= 0.3;
-    let b = NodeReference::hold(&MOBILE_IIWA14, &mut data, ee, &q).unwrap();
+    q
+}
+
+/// The reference stepping between the two configurations every 2 s.
+pub fn reference() -> Switching {
+    let ee = MOBILE_IIWA14.frame_index("ee").unwrap();
+    let mut data = Box::new(Data::new());
+    let a = NodeReference::hold(&MOBILE_IIWA14, &mut data, ee, &q_home()).unwrap();
+    let b = NodeReference::hold(&MOBILE_IIWA14, &mut data, ee, &q_other()).unwrap();
     Switching { a, b, every: 2.0 }
+}
+
+/// The two configurations of [`reference`], each held until a switch every `every` seconds
+/// starts a minimum-jerk move of `MOVE` seconds to the other (the first at `every`).
+pub struct SmoothSwitching {
+    there: TaskReference<NV>,
+    back: TaskReference<NV>,
+    every: f64,
+}
+
+/// Duration of each of [`SmoothSwitching`]'s moves (s).
+const MOVE: f64 = 1.0;
+
+impl Reference<NV> for SmoothSwitching {
+    fn at(&self, t: f64) -> NodeReference<NV> {
+        let switches = (t / self.every).floor().max(0.0);
+        let since = t - switches * self.every;
+        if switches as u64 % 2 == 1 {
+            self.there.at(since)
+        } else if switches == 0.0 {
+            self.back.at(MOVE)
+        } else {
+            self.back.at(since)
+        }
+    }
+}
+
+/// The smooth variant of [`reference`].
+pub fn smooth_reference() -> SmoothSwitching {
+    let ee = MOBILE_IIWA14.frame_index("ee").unwrap();
+    let profile = MinJerk {
+        start: 0.0,
+        duration: MOVE,
+    };
+    let (a, b) = (q_home(), q_other());
+    let moving = |from, to| {
+        TaskReference::new(
+            &MOBILE_IIWA14,
+            ee,
+            JointTrajectory::MinJerk { from, to, profile },
+        )
+    };
+    SmoothSwitching {
+        there: moving(a, b),
+        back: moving(b, a),
+        every: 2.0,
+    }
 }
 
 /// The known 12 kg payload (the contact model active in every node).
@@ -189,24 +245,24 @@ pub fn gml_mpc<'a>(tasks: &'a [Task<'a, EX, DA>]) -> GmlMpc<'a, Task<'a, EX, DA>
 }
 
 /// A boxed controller with `estimator`, at the home configuration at rest, after `SETTLE`
-/// ticks; with its reference and the closed-loop state `(x, t)`.
-pub fn settled<E: Estimator<EX>, C: Clock>(
+/// ticks on `reference`; with the closed-loop state `(x, t)`.
+pub fn settled<E: Estimator<EX>, R: Reference<NV>, C: Clock>(
     estimator: E,
+    reference: &R,
     clock: &C,
-) -> (Box<Ctrl<E>>, Switching, (SVector<f64, NX>, f64)) {
+) -> (Box<Ctrl<E>>, (SVector<f64, NX>, f64)) {
     let ee = MOBILE_IIWA14.frame_index("ee").unwrap();
     let mut ctrl = Box::new(Controller::new(&MOBILE_IIWA14, ee, config(), estimator).unwrap());
-    let reference = reference();
     let x0 = SVector::<f64, NX>::from_fn(|i, _| if i < NV { q_home()[i] } else { 0.0 });
     let mut state = (x0, 0.0);
-    run(&mut ctrl, &reference, &mut state, SETTLE, clock);
-    (ctrl, reference, state)
+    run(&mut ctrl, reference, &mut state, SETTLE, clock);
+    (ctrl, state)
 }
 
 /// Runs `n` closed-loop ticks from where the controller is; the tick reports.
-pub fn run<E: Estimator<EX>, C: Clock>(
+pub fn run<E: Estimator<EX>, R: Reference<NV>, C: Clock>(
     c: &mut Ctrl<E>,
-    reference: &Switching,
+    reference: &R,
     state: &mut (SVector<f64, NX>, f64),
     n: usize,
     clock: &C,

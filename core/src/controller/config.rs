@@ -108,9 +108,10 @@ pub struct Config<const NV: usize, const EX: usize> {
 
 impl<const NV: usize, const EX: usize> Config<NV, EX> {
     /// The warm tick's line-search length the sim, the adapter and the firmware use: steps
-    /// 1, ½, ¼ and ⅛. On the controller bench's gmL-MPC run every accepted step was ≥ ⅛, and
-    /// 6.5 % of the ticks rejected all ten of Crocoddyl's steps, which put the six futile
-    /// rollouts below ⅛ into the tick's p99.
+    /// 1, ½, ¼ and ⅛. On the controller bench's gmL-MPC run with the stepping reference every
+    /// accepted step is ≥ ⅛ (5 of 2000 ticks at ⅛) and every tick accepts one; before the warm
+    /// start's last node held its velocity, 6.5 % of the ticks rejected all ten of Crocoddyl's
+    /// steps, which put the six futile rollouts below ⅛ into the tick's p99.
     pub const LINE_SEARCH_STEPS: usize = 4;
 
     /// What a blank controller holds until it is configured: every number zero (so its safe

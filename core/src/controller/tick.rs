@@ -62,8 +62,10 @@ pub struct Command<const NV: usize> {
 /// One [`step`](Self::step) per control period: checks the measurement, forms the task errors
 /// `e_x` and the end-effector motion, updates the estimator, puts the estimated environment's
 /// contact wrench (eq. 3, with the PD surrogate of eq. 4) and the sampled references into every
-/// node, warm-starts BoxFDDP from the previous solution shifted by one node, solves with a
-/// bounded number of iterations, and outputs `τ = u₀` (the measured state is `x₀`, so the
+/// node, warm-starts BoxFDDP from the previous solution shifted by one node (the old terminal
+/// state becomes the last running state, under the torque that holds its velocity there, see
+/// [`FreeFwdEuler::zero_acceleration_step`](crate::ocp::FreeFwdEuler::zero_acceleration_step)),
+/// solves with a bounded number of iterations, and outputs `τ = u₀` (the measured state is `x₀`, so the
 /// feedback term `K₀ (x − x₀)` vanishes) clamped to the torque limits. Any failure gives the
 /// safe command (gravity compensation, see [`safe_command`](super::safe_command)) with a
 /// [`Fault`], and the next tick starts cold.

@@ -69,7 +69,7 @@ pub struct MpcConfig {
     pub max_iterations: usize,
     /// Solver iterations of a cold tick.
     pub cold_iterations: usize,
-    /// Line-search steps of a warm tick (optional; default `Config::LINE_SEARCH_STEPS`, 4).
+    /// Line-search steps of a warm tick (optional; default `Config::LINE_SEARCH_STEPS`, 10).
     #[serde(default = "line_search_steps")]
     pub line_search_steps: usize,
     /// Largest plausible position change between ticks (rad, m).

@@ -95,10 +95,11 @@ pub struct Config<const NV: usize, const EX: usize> {
     /// Solver iterations of a cold start: the first tick and the first after a fault (≥ 1).
     pub cold_iterations: usize,
     /// Step lengths the line search of a warm tick tries: `1, ½, …, 2^−(n−1)`, `1 ≤ n ≤ 10`
-    /// (a cold start tries all 10, as Crocoddyl does). This bounds a tick's work: when no
-    /// step is accepted the tick keeps its warm start, so shorter trials only cost time, and
-    /// with one iteration per tick the regularisation a failed search raises is reset before
-    /// it is used ([`Config::LINE_SEARCH_STEPS`]).
+    /// (a cold start tries all 10, as Crocoddyl does). Fewer bound the work of a tick that
+    /// accepts nothing (it keeps its warm start), but a search cut short can reject tick after
+    /// tick where a shorter step would have been accepted: with one iteration per tick the
+    /// regularisation a failed search raises is reset before it is used
+    /// ([`Config::LINE_SEARCH_STEPS`]).
     pub line_search_steps: usize,
     /// Plausibility limits between consecutive measurements.
     pub jump: JumpLimits,
@@ -107,12 +108,16 @@ pub struct Config<const NV: usize, const EX: usize> {
 }
 
 impl<const NV: usize, const EX: usize> Config<NV, EX> {
-    /// The warm tick's line-search length the sim, the adapter and the firmware use: steps
-    /// 1, ½, ¼ and ⅛. On the controller bench's gmL-MPC run with the stepping reference every
-    /// accepted step is ≥ ⅛ (5 of 2000 ticks at ⅛) and every tick accepts one; before the warm
-    /// start's last node held its velocity, 6.5 % of the ticks rejected all ten of Crocoddyl's
-    /// steps, which put the six futile rollouts below ⅛ into the tick's p99.
-    pub const LINE_SEARCH_STEPS: usize = 4;
+    /// The warm tick's line-search length the sim, the adapter and the firmware use:
+    /// Crocoddyl's ten steps, 1 … 2⁻⁹.
+    ///
+    /// On the controller bench and in the experiments every tick accepts a step ≥ ⅛, so a
+    /// search stopped at ⅛ (4 steps, this constant for a while) changes nothing there. Before
+    /// the warm start's last node held its velocity, 6.5 % of the bench's gmL-MPC ticks
+    /// rejected every step, and 4 steps saved them six futile rollouts. But with 5 nodes of
+    /// 10 ms, a 13 kg / 1 kg·m² estimate and a reference step, the plan needs steps of 1/16:
+    /// stopped at ⅛, 47 of 60 ticks accepted nothing and the plan drifted away.
+    pub const LINE_SEARCH_STEPS: usize = 10;
 
     /// What a blank controller holds until it is configured: every number zero (so its safe
     /// command, clamped to zero torque limits, is zero torque); not a valid configuration.

@@ -399,18 +399,12 @@ impl Reference<NV> for Step {
     }
 }
 
-/// A reference step entering a 0.5 s horizon (50 nodes of 10 ms) with an inertial environment
-/// (13 kg, 1 kg·m², the controller bench's gmL-MPC estimate), closed on the controller's own
-/// prediction: eq. (4)'s `H_env K_P e` pushes hard on the plan's end, far from the stepped
-/// reference. The warm start's new last node holds its velocity under that node's dynamics,
-/// so every tick accepts a step; repeating the last control opened a gap of about 100 rad/s
-/// at the end of the warm start (110–213, ∞-norm), after which 28 of these 40 ticks accepted
-/// no step.
-#[test]
-fn a_reference_step_entering_the_horizon_does_not_stall_the_line_search() {
-    const LONG: usize = 50;
-    // The controller (about 1.9 MB) is built on the stack before it is boxed.
-    let run = || {
+/// Ticks whose line search accepted no step among `ticks` ticks of a controller with `LONG`
+/// nodes of 10 ms and an inertial environment (13 kg, 1 kg·m², the controller bench's gmL-MPC
+/// estimate), closed on its own prediction, while the reference steps at `at` (s).
+fn stalled_ticks_after_a_reference_step<const LONG: usize>(ticks: usize, at: f64) -> usize {
+    // The controller (about 1.9 MB at 50 nodes) is built on the stack before it is boxed.
+    let run = move || {
         let payload = Params {
             mass: 13.0,
             inertia: [1.0; 3],
@@ -430,12 +424,12 @@ fn a_reference_step_entering_the_horizon_does_not_stall_the_line_search() {
         let reference = Step {
             before: hold(&q_home()),
             after: hold(&q),
-            at: 0.6,
+            at,
         };
         let mut x = SVector::<f64, NX>::zeros();
         x.fixed_rows_mut::<NV>(0).copy_from(&q_home());
         let mut stalled = 0;
-        for tick in 0..40 {
+        for tick in 0..ticks {
             let m = Measurement {
                 q: x.fixed_rows::<NV>(0).into_owned(),
                 v: x.fixed_rows::<NV>(NV).into_owned(),
@@ -448,11 +442,29 @@ fn a_reference_step_entering_the_horizon_does_not_stall_the_line_search() {
         }
         stalled
     };
-    let stalled = std::thread::Builder::new()
+    std::thread::Builder::new()
         .stack_size(32 << 20)
         .spawn(run)
         .unwrap()
         .join()
-        .unwrap();
-    assert_eq!(stalled, 0);
+        .unwrap()
+}
+
+/// A reference step entering a 0.5 s horizon (50 nodes): eq. (4)'s `H_env K_P e` pushes hard
+/// on the plan's end, far from the stepped reference. The warm start's new last node holds its
+/// velocity under that node's dynamics, so every tick accepts a step; repeating the last
+/// control opened a gap at the end of the warm start (110–213, ∞-norm), after which 28 of
+/// these 40 ticks accepted no step, with a line search of 4 steps or of 10.
+#[test]
+fn a_reference_step_entering_the_horizon_does_not_stall_the_line_search() {
+    assert_eq!(stalled_ticks_after_a_reference_step::<50>(40, 0.6), 0);
+}
+
+/// The same step on a 5-node horizon: from a feasible warm start the plan needs steps of
+/// 1/16, which Crocoddyl's ten-step line search finds on every tick; stopped at ⅛ (4 steps)
+/// it rejected 47 of these 60 ticks and the plan drifted away from the reference (53 with ten
+/// steps and the repeated last control).
+#[test]
+fn a_short_horizon_after_a_reference_step_finds_its_short_steps() {
+    assert_eq!(stalled_ticks_after_a_reference_step::<5>(60, 0.1), 0);
 }

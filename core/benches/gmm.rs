@@ -15,8 +15,9 @@ use gmlmpc_core::adapt::{
     Update,
 };
 use gmlmpc_core::gmm::baked::KnownEnvironment;
-use gmlmpc_core::gmm::kernel::{MixtureRef, RegressionRef};
+use gmlmpc_core::gmm::kernel::MixtureRef;
 use gmlmpc_core::gmm::{Gmm, Gmr};
+use gmlmpc_models_gen::gmm_fixture::{InverseForm, regression_ref};
 use serde_json::Value;
 use std::hint::black_box;
 
@@ -76,28 +77,8 @@ fn bench(c: &mut Criterion) {
     let r = spec
         .regression(&(0..24).collect::<Vec<_>>(), &(24..31).collect::<Vec<_>>())
         .unwrap();
-    let i = &r.input;
-    let input = MixtureRef::new(
-        i.dim,
-        &i.log_weights,
-        &i.log_norms,
-        &i.means,
-        &i.chol_columns,
-        &i.inv_diag,
-        &i.offset,
-        &i.inv_scale,
-    )
-    .unwrap();
-    let rr = RegressionRef::new(
-        input,
-        r.out_dim,
-        &r.out_means,
-        &r.cross,
-        &r.cond_cov,
-        &r.out_offset,
-        &r.out_scale,
-    )
-    .unwrap();
+    let inverse = InverseForm::new(&r).unwrap();
+    let rr = regression_ref(&r, &inverse).unwrap();
     let gmr = Box::new(Gmr::<24, 7, 4>::from_regression_ref(&rr).unwrap());
     let x: [f64; 31] = queries[0].clone().try_into().unwrap();
     let x_in: [f64; 24] = x[..24].try_into().unwrap();

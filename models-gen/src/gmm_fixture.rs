@@ -8,7 +8,7 @@
 //! themselves) plug in through [`Evaluator`].
 
 use gmlmpc_codegen::gmm_factor::{FactorisedGmm, FactorisedGmr, FieldError, MixtureSpec};
-use gmlmpc_core::gmm::kernel::{MixtureRef, RegressionRef};
+use gmlmpc_core::gmm::kernel::{MixtureRef, RegressionRef, inverse_form};
 use gmlmpc_core::gmm::{GmmError, LoglikWindow};
 use serde::Deserialize;
 use std::fmt;
@@ -151,6 +151,8 @@ pub struct RuntimeEvaluator {
     pub mixture: FactorisedGmm,
     /// The regression of the fixture's outputs on its inputs.
     pub regression: FactorisedGmr,
+    /// Its inverse form.
+    pub inverse: InverseForm,
     inputs: Vec<usize>,
 }
 
@@ -160,9 +162,16 @@ impl RuntimeEvaluator {
         let spec = f.spec();
         let inputs = f.gmr.input_dims.clone();
         let regression = spec.regression(&inputs, &f.gmr.output_dims)?;
+        let inverse = InverseForm::new(&regression).map_err(|e| {
+            FieldError::new(
+                "covariances",
+                format!("no inverse form of the regression: {e}"),
+            )
+        })?;
         Ok(Self {
             mixture: spec.factorise()?,
             regression,
+            inverse,
             inputs,
         })
     }
@@ -182,13 +191,59 @@ pub fn mixture_ref(g: &FactorisedGmm) -> Result<MixtureRef<'_>, GmmError> {
     )
 }
 
-/// Borrows a factorised regression as core's slice view.
-pub fn regression_ref(r: &FactorisedGmr) -> Result<RegressionRef<'_>, GmmError> {
+/// The inverse form of a factorised regression (core's [`inverse_form`] of every component):
+/// the columns of L_k,in⁻¹ and of the regression matrices A_k, which core's [`RegressionRef`]
+/// evaluates with.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InverseForm {
+    /// L_k,in⁻¹ by columns, `[K·q·q]`.
+    pub inv_factor: Vec<f64>,
+    /// A_k = Σ_out,in Σ_in,in⁻¹ by columns, `[K·q·p]`.
+    pub regression: Vec<f64>,
+}
+
+impl InverseForm {
+    /// Computes it from the Cholesky form; `Err(Shape)` when the lengths do not fit.
+    pub fn new(r: &FactorisedGmr) -> Result<Self, GmmError> {
+        let (k, q, p) = (r.input.components(), r.input.dim, r.out_dim);
+        let mut out = Self {
+            inv_factor: vec![0.0; k * q * q],
+            regression: vec![0.0; k * q * p],
+        };
+        if r.input.chol_columns.len() != k * q * q || r.cross.len() != k * q * p {
+            return Err(GmmError::Shape);
+        }
+        let components = r
+            .input
+            .chol_columns
+            .chunks_exact(q * q)
+            .zip(r.cross.chunks_exact(q * p))
+            .zip(out.inv_factor.chunks_exact_mut(q * q))
+            .zip(out.regression.chunks_exact_mut(q * p));
+        for (((chol, cross), inv), a) in components {
+            inverse_form(q, p, chol, cross, inv, a)?;
+        }
+        Ok(out)
+    }
+}
+
+/// Borrows a factorised regression and its inverse form as core's slice view.
+pub fn regression_ref<'a>(
+    r: &'a FactorisedGmr,
+    inverse: &'a InverseForm,
+) -> Result<RegressionRef<'a>, GmmError> {
+    let i = &r.input;
     RegressionRef::new(
-        mixture_ref(&r.input)?,
+        i.dim,
         r.out_dim,
+        &i.log_weights,
+        &i.log_norms,
+        &i.means,
+        &inverse.inv_factor,
+        &inverse.regression,
+        &i.offset,
+        &i.inv_scale,
         &r.out_means,
-        &r.cross,
         &r.cond_cov,
         &r.out_offset,
         &r.out_scale,
@@ -212,8 +267,8 @@ impl Evaluator for RuntimeEvaluator {
         })?;
         out.loglik = m.log_responsibilities(x, &mut point, &mut whitened, &mut out.log_resp)?;
 
-        let r = regression_ref(&self.regression)?;
-        let (q, p) = (r.input().dim(), r.out_dim());
+        let r = regression_ref(&self.regression, &self.inverse)?;
+        let (q, p) = (r.in_dim(), r.out_dim());
         let x_in: Vec<f64> = self
             .inputs
             .iter()

@@ -3,7 +3,9 @@
 
 use gmlmpc_codegen::gmm_factor::{FactorisedGmm, FactorisedGmr};
 use gmlmpc_core::gmm::{Gmm, GmmError, Gmr};
-use gmlmpc_models_gen::gmm_fixture::{Evaluator, PointEval, mixture_ref, regression_ref};
+use gmlmpc_models_gen::gmm_fixture::{
+    Evaluator, InverseForm, PointEval, mixture_ref, regression_ref,
+};
 
 /// A fixture evaluator over core's const-generic types: a mixture over D = DI + DO dimensions
 /// and its regression of the last DO on the first DI.
@@ -20,9 +22,12 @@ impl<const D: usize, const DI: usize, const DO: usize, const K: usize>
     /// Builds both from codegen's factorisations (inputs must be the leading DI dimensions).
     pub fn new(mixture: &FactorisedGmm, regression: &FactorisedGmr) -> Result<Self, GmmError> {
         const { assert!(D == DI + DO) };
+        let inverse = InverseForm::new(regression)?;
         Ok(Self {
             gmm: Box::new(Gmm::from_mixture_ref(&mixture_ref(mixture)?)?),
-            gmr: Box::new(Gmr::from_regression_ref(&regression_ref(regression)?)?),
+            gmr: Box::new(Gmr::from_regression_ref(&regression_ref(
+                regression, &inverse,
+            )?)?),
         })
     }
 }

@@ -4,7 +4,7 @@
 //! is the same as the equivalent raw-unit mixture.
 
 use gmlmpc_codegen::gmm_factor::MixtureSpec;
-use gmlmpc_models_gen::gmm_fixture::{mixture_ref, regression_ref};
+use gmlmpc_models_gen::gmm_fixture::{InverseForm, mixture_ref, regression_ref};
 use proptest::prelude::*;
 
 /// A random mixture: d in 2..6, K in 1..4, covariances A Aᵀ + 0.1 I, raw scaling.
@@ -102,10 +102,16 @@ proptest! {
         let (mut z, mut w) = (vec![0.0; inputs.len()], vec![0.0; inputs.len() * k]);
         let (mut lw, mut cm, mut mean, mut cov) = (vec![0.0; k], vec![0.0; k * outputs.len()], vec![0.0; outputs.len()], vec![0.0; outputs.len().pow(2)]);
         let x_in = &x[..inputs.len()];
-        let marginal = regression_ref(&r).unwrap().condition(x_in, &mut z, &mut w, &mut lw, &mut vec![0.0; k], &mut cm, &mut mean, Some(&mut cov)).unwrap();
+        let inverse = InverseForm::new(&r).unwrap();
+        let marginal = regression_ref(&r, &inverse).unwrap().condition(x_in, &mut z, &mut w, &mut lw, &mut vec![0.0; k], &mut cm, &mut mean, Some(&mut cov)).unwrap();
+        // The regression whitens with L⁻¹ (its inverse form), the marginal by solves with L:
+        // the same values to rounding.
         let (direct, log_resp) = log_density(&spec, &inputs, x_in);
-        prop_assert_eq!(marginal, direct);
-        prop_assert_eq!(lw, log_resp);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(1.0);
+        prop_assert!(close(marginal, direct), "{marginal} vs {direct}");
+        for (a, b) in lw.iter().zip(&log_resp) {
+            prop_assert!(close(*a, *b), "log-weights {lw:?} vs {log_resp:?}");
+        }
         // The covariance of the conditional mixture is symmetric with a non-negative diagonal.
         let p = outputs.len();
         for a in 0..p {

@@ -17,7 +17,7 @@ use gmlmpc_core::gmm::{Gmm, Gmr};
 use gmlmpc_core::multibody::Data;
 use gmlmpc_core::robots::MOBILE_IIWA14;
 use gmlmpc_core::solver::Clock;
-use gmlmpc_models_gen::gmm_fixture::{mixture_ref, regression_ref};
+use gmlmpc_models_gen::gmm_fixture::{InverseForm, mixture_ref, regression_ref};
 use nalgebra::{SVector, Vector3, Vector6};
 
 pub const NV: usize = 10;
@@ -139,7 +139,8 @@ fn task_models(spec: &MixtureSpec) -> TaskModels {
     let inputs: Vec<usize> = (0..EX).collect();
     let outputs: Vec<usize> = (EX..EX + DA).collect();
     let r = spec.regression(&inputs, &outputs).unwrap();
-    let gmr = Box::new(Gmr::from_regression_ref(&regression_ref(&r).unwrap()).unwrap());
+    let inverse = InverseForm::new(&r).unwrap();
+    let gmr = Box::new(Gmr::from_regression_ref(&regression_ref(&r, &inverse).unwrap()).unwrap());
     let marginal = spec.marginal(&inputs).unwrap();
     let gmm = Box::new(Gmm::from_mixture_ref(&mixture_ref(&marginal).unwrap()).unwrap());
     (gmr, gmm)

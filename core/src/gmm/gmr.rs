@@ -1,10 +1,11 @@
 //! `Gmr<DI, DO, K>`: Gaussian mixture regression of DO outputs given DI inputs (eq. 8).
 
-use super::kernel::RegressionRef;
-use super::{Gmm, GmmError, GmmParts, Regression};
+use super::kernel::{RegressionRef, copy, inverse_form};
+use super::{GmmError, GmmParts, Regression};
 
-/// The precomputed data of a [`Gmr`], as `gmlmpc-codegen` emits them (scaled space; see
-/// [`RegressionRef`] for what `cross` and `cond_cov` are).
+/// The Cholesky form of a [`Gmr`], as `gmlmpc-codegen` emits it (scaled space; see
+/// [`RegressionRef`] for what `cross` and `cond_cov` are); [`Gmr::new`] turns it into the
+/// inverse form it evaluates.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GmrParts<const DI: usize, const DO: usize, const K: usize> {
     /// The input marginal: the inputs' block of every component (its Cholesky factor is the
@@ -51,23 +52,36 @@ impl<const DO: usize, const K: usize> Conditional<DO, K> {
 }
 
 /// Gaussian mixture regression p(y | x_in) of a mixture over [x_in, y] (eq. 8), with every
-/// factor that does not depend on x_in computed at build time.
+/// factor that does not depend on x_in computed when it is built: the inverse form of
+/// [`RegressionRef`] (the columns of L_k,in⁻¹ and of the regression matrix
+/// A_k = Σ_k,out,in Σ_k,in,in⁻¹), so that conditioning is matrix–vector products.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Gmr<const DI: usize, const DO: usize, const K: usize> {
-    input: Gmm<DI, K>,
+    log_weights: [f64; K],
+    log_norms: [f64; K],
+    in_means: [[f64; DI]; K],
+    inv_factor: [[[f64; DI]; DI]; K],
+    regression: [[[f64; DO]; DI]; K],
+    offset: [f64; DI],
+    inv_scale: [f64; DI],
     out_means: [[f64; DO]; K],
-    cross: [[[f64; DO]; DI]; K],
     cond_cov: [[[f64; DO]; DO]; K],
     out_offset: [f64; DO],
     out_scale: [f64; DO],
 }
 
 impl<const DI: usize, const DO: usize, const K: usize> Gmr<DI, DO, K> {
-    /// Builds a regression from precomputed data (usable in a `static` initialiser);
-    /// `Err(InvalidModel)` on a non-finite entry or a non-positive scale (finiteness is checked
-    /// first, so the comparison sees no NaN).
+    /// Builds a regression from its Cholesky form (usable in a `static` initialiser, where
+    /// the inverse form is computed at compile time); `Err(InvalidModel)` on a non-finite entry,
+    /// a positive log-weight, a non-positive scale or a non-positive factor diagonal
+    /// (finiteness is checked first, so the comparisons see no NaN).
     pub const fn new(parts: GmrParts<DI, DO, K>) -> Result<Self, GmmError> {
-        const { assert!(DO > 0, "a regression needs at least one output") };
+        const {
+            assert!(
+                DI > 0 && DO > 0 && K > 0,
+                "a regression needs an input, an output and a component"
+            )
+        };
         let GmrParts {
             input,
             out_means,
@@ -76,61 +90,123 @@ impl<const DI: usize, const DO: usize, const K: usize> Gmr<DI, DO, K> {
             out_offset,
             out_scale,
         } = parts;
-        let input = match Gmm::new(input) {
-            Ok(g) => g,
-            Err(e) => return Err(e),
-        };
-        if !all_finite(out_means.as_flattened())
-            || !all_finite(cross.as_flattened().as_flattened())
-            || !all_finite(cond_cov.as_flattened().as_flattened())
-            || !all_finite(&out_offset)
-            || !all_finite(&out_scale)
-        {
+        let mut inv_factor = [[[0.0; DI]; DI]; K];
+        let mut regression = [[[0.0; DO]; DI]; K];
+        let mut k = 0;
+        while k < K {
+            if let Err(e) = inverse_form(
+                DI,
+                DO,
+                input.chol_columns[k].as_flattened(),
+                cross[k].as_flattened(),
+                inv_factor[k].as_flattened_mut(),
+                regression[k].as_flattened_mut(),
+            ) {
+                return Err(e);
+            }
+            k += 1;
+        }
+        Self {
+            log_weights: input.log_weights,
+            log_norms: input.log_norms,
+            in_means: input.means,
+            inv_factor,
+            regression,
+            offset: input.offset,
+            inv_scale: input.inv_scale,
+            out_means,
+            cond_cov,
+            out_offset,
+            out_scale,
+        }
+        .validated()
+    }
+
+    /// `Ok(self)` when every entry is finite, the log-weights ≤ 0, the inverse factors'
+    /// diagonals and the scales > 0, else `Err(InvalidModel)`.
+    const fn validated(self) -> Result<Self, GmmError> {
+        let finite = all_finite(&self.log_weights)
+            && all_finite(&self.log_norms)
+            && all_finite(self.in_means.as_flattened())
+            && all_finite(self.inv_factor.as_flattened().as_flattened())
+            && all_finite(self.regression.as_flattened().as_flattened())
+            && all_finite(&self.offset)
+            && all_finite(&self.inv_scale)
+            && all_finite(self.out_means.as_flattened())
+            && all_finite(self.cond_cov.as_flattened().as_flattened())
+            && all_finite(&self.out_offset)
+            && all_finite(&self.out_scale);
+        if !finite {
             return Err(GmmError::InvalidModel);
+        }
+        let mut k = 0;
+        while k < K {
+            if self.log_weights[k] > 0.0 {
+                return Err(GmmError::InvalidModel);
+            }
+            let mut j = 0;
+            while j < DI {
+                if self.inv_factor[k][j][j] <= 0.0 {
+                    return Err(GmmError::InvalidModel);
+                }
+                j += 1;
+            }
+            k += 1;
+        }
+        let mut i = 0;
+        while i < DI {
+            if self.inv_scale[i] <= 0.0 {
+                return Err(GmmError::InvalidModel);
+            }
+            i += 1;
         }
         let mut o = 0;
         while o < DO {
-            if out_scale[o] <= 0.0 {
+            if self.out_scale[o] <= 0.0 {
                 return Err(GmmError::InvalidModel);
             }
             o += 1;
         }
-        Ok(Self {
-            input,
-            out_means,
-            cross,
-            cond_cov,
-            out_offset,
-            out_scale,
-        })
+        Ok(self)
     }
 
     /// Copies a slice view of the same sizes into a regression (e.g. one factorised at run time
     /// by a host tool); `Err(Shape)` when a size differs, `Err(InvalidModel)` as [`Gmr::new`].
     pub fn from_regression_ref(r: &RegressionRef<'_>) -> Result<Self, GmmError> {
-        let mut parts = GmrParts {
-            input: GmmParts {
-                log_weights: [0.0; K],
-                log_norms: [0.0; K],
-                means: [[0.0; DI]; K],
-                chol_columns: [[[0.0; DI]; DI]; K],
-                inv_diag: [[0.0; DI]; K],
-                offset: [0.0; DI],
-                inv_scale: [0.0; DI],
-            },
+        if r.in_dim != DI || r.out_dim != DO || r.components() != K {
+            return Err(GmmError::Shape);
+        }
+        let mut g = Self {
+            log_weights: [0.0; K],
+            log_norms: [0.0; K],
+            in_means: [[0.0; DI]; K],
+            inv_factor: [[[0.0; DI]; DI]; K],
+            regression: [[[0.0; DO]; DI]; K],
+            offset: [0.0; DI],
+            inv_scale: [0.0; DI],
             out_means: [[0.0; DO]; K],
-            cross: [[[0.0; DO]; DI]; K],
             cond_cov: [[[0.0; DO]; DO]; K],
             out_offset: [0.0; DO],
             out_scale: [0.0; DO],
         };
-        r.copy_to(&mut parts)?;
-        Self::new(parts)
-    }
-
-    /// The input marginal as a mixture of its own.
-    pub fn marginal(&self) -> &Gmm<DI, K> {
-        &self.input
+        copy(r.log_weights, &mut g.log_weights);
+        copy(r.log_norms, &mut g.log_norms);
+        copy(r.in_means, g.in_means.as_flattened_mut());
+        copy(
+            r.inv_factor,
+            g.inv_factor.as_flattened_mut().as_flattened_mut(),
+        );
+        copy(
+            r.regression,
+            g.regression.as_flattened_mut().as_flattened_mut(),
+        );
+        copy(r.offset, &mut g.offset);
+        copy(r.inv_scale, &mut g.inv_scale);
+        copy(r.out_means, g.out_means.as_flattened_mut());
+        copy(r.cond_cov, g.cond_cov.as_flattened_mut().as_flattened_mut());
+        copy(r.out_offset, &mut g.out_offset);
+        copy(r.out_scale, &mut g.out_scale);
+        g.validated()
     }
 
     /// The conditional covariance C_k = Σ_k,out,out − Σ_k,out,in Σ_k,in,in⁻¹ Σ_k,in,out of every
@@ -143,15 +219,21 @@ impl<const DI: usize, const DO: usize, const K: usize> Gmr<DI, DO, K> {
 
     /// The slice view every evaluation runs on.
     pub fn as_regression_ref(&self) -> RegressionRef<'_> {
-        RegressionRef::from_checked(
-            self.input.as_mixture_ref(),
-            DO,
-            self.out_means.as_flattened(),
-            self.cross.as_flattened().as_flattened(),
-            self.cond_cov.as_flattened().as_flattened(),
-            &self.out_offset,
-            &self.out_scale,
-        )
+        RegressionRef {
+            in_dim: DI,
+            out_dim: DO,
+            log_weights: &self.log_weights,
+            log_norms: &self.log_norms,
+            in_means: self.in_means.as_flattened(),
+            inv_factor: self.inv_factor.as_flattened().as_flattened(),
+            regression: self.regression.as_flattened().as_flattened(),
+            offset: &self.offset,
+            inv_scale: &self.inv_scale,
+            out_means: self.out_means.as_flattened(),
+            cond_cov: self.cond_cov.as_flattened().as_flattened(),
+            out_offset: &self.out_offset,
+            out_scale: &self.out_scale,
+        }
     }
 
     /// Conditions on the raw input: prediction, GMR weights and marginal log-density.
@@ -219,7 +301,7 @@ impl<const DI: usize, const DO: usize, const K: usize> Regression<DI, DO> for Gm
     }
 
     fn marginal_log_density(&self, x_in: &[f64; DI]) -> Result<f64, GmmError> {
-        self.input.log_density(x_in)
+        self.conditioned(x_in, None).map(|(_, _, log_p)| log_p)
     }
 
     fn predict(&self, x_in: &[f64; DI]) -> Result<Prediction<DO>, GmmError> {

@@ -5,7 +5,7 @@
 //!   log-sum-exp, per-component log-densities, Mahalanobis distances and responsibilities;
 //! - [`Gmr`] — Gaussian mixture regression of an output block given the input block: the
 //!   conditional mean E[a | e_x] of eq. (8), its covariance, the GMR weights and the input
-//!   marginal (a [`Gmm`] itself);
+//!   marginal's log-density;
 //! - [`LoglikWindow`] — the mean log-likelihood over the last N samples of eq. (6);
 //! - [`baked`] — the mixtures baked into `static` data at build time, one GMM_A and one GMM_B per
 //!   task with the task's known damping and stiffness (eq. 7);
@@ -15,8 +15,11 @@
 //! Every mixture is built from data precomputed by `gmlmpc-codegen`: log-weights, means, the
 //! lower Cholesky factors of the covariances (as columns) with the reciprocals of their diagonals,
 //! the log normalisers, and the per-feature scaling z = (x − offset) / scale. Callers pass raw
-//! units; the densities are densities of x (they include −Σ ln scale). Nothing here allocates,
-//! inverts a covariance, or panics on run-time input: non-finite input is an error.
+//! units; the densities are densities of x (they include −Σ ln scale). A [`Gmr`] turns its
+//! Cholesky form into products with fixed matrices when it is built (the inverse input factors
+//! L_k,in⁻¹ and the regression matrices A_k, at compile time for a baked `static`), so nothing
+//! is inverted at run time. Nothing here allocates or panics on run-time input: non-finite input
+//! is an error.
 
 pub mod baked;
 mod error;

@@ -16,6 +16,9 @@
 
 use super::GmmError;
 
+mod regression;
+pub use regression::{RegressionRef, inverse_form};
+
 /// ln(2π).
 pub const LN_2PI: f64 = 1.837_877_066_409_345_5;
 
@@ -155,7 +158,7 @@ impl<'a> MixtureRef<'a> {
         x: &[f64],
         point: &mut [f64],
         whitened: &mut [f64],
-        mut f: F,
+        f: F,
     ) -> Result<(), GmmError>
     where
         F: FnMut(Component<'_>),
@@ -164,16 +167,7 @@ impl<'a> MixtureRef<'a> {
         if x.len() != d || point.len() != d || whitened.len() != self.components() * d {
             return Err(GmmError::Shape);
         }
-        for ((zi, &xi), (&o, &s)) in point
-            .iter_mut()
-            .zip(x)
-            .zip(self.offset.iter().zip(self.inv_scale))
-        {
-            if !xi.is_finite() {
-                return Err(GmmError::NonFinite);
-            }
-            *zi = (xi - o) * s;
-        }
+        scale_point(x, self.offset, self.inv_scale, point)?;
         for (r, mean) in whitened.chunks_exact_mut(d).zip(self.means.chunks_exact(d)) {
             for ((ri, &zi), &mi) in r.iter_mut().zip(point.iter()).zip(mean) {
                 *ri = zi - mi;
@@ -188,25 +182,7 @@ impl<'a> MixtureRef<'a> {
                 forward_solve_column(j, chol, inv_diag, r);
             }
         }
-        let components = self
-            .log_weights
-            .iter()
-            .zip(self.log_norms)
-            .zip(whitened.chunks_exact(d));
-        for (index, ((&log_weight, &log_norm), w)) in components.enumerate() {
-            let mahalanobis_sq = norm_sq(w);
-            if !mahalanobis_sq.is_finite() {
-                return Err(GmmError::Overflow);
-            }
-            f(Component {
-                index,
-                log_weight,
-                log_density: log_norm - 0.5 * mahalanobis_sq,
-                mahalanobis_sq,
-                whitened: w,
-            });
-        }
-        Ok(())
+        emit_components(d, self.log_weights, self.log_norms, whitened, f)
     }
 
     /// Writes ln π_k + ln N(x; μ_k, Σ_k) into `log_terms` (length K; `point` and `whitened` as
@@ -245,6 +221,58 @@ impl<'a> MixtureRef<'a> {
         log_resp.iter_mut().for_each(|l| *l -= log_p);
         Ok(log_p)
     }
+}
+
+/// z = (x − offset) ⊙ inv_scale into `point` (equal lengths by construction); `Err(NonFinite)`
+/// when `x` has a NaN or infinity.
+#[inline(always)]
+fn scale_point(
+    x: &[f64],
+    offset: &[f64],
+    inv_scale: &[f64],
+    point: &mut [f64],
+) -> Result<(), GmmError> {
+    for ((zi, &xi), (&o, &s)) in point.iter_mut().zip(x).zip(offset.iter().zip(inv_scale)) {
+        if !xi.is_finite() {
+            return Err(GmmError::NonFinite);
+        }
+        *zi = (xi - o) * s;
+    }
+    Ok(())
+}
+
+/// Calls `f` with every component's terms from its whitened residual w_k (`whitened`, K
+/// chunks of d ≥ 1): ‖w_k‖² is the squared Mahalanobis distance. `Err(Overflow)` at the first
+/// distance that overflows (`f` has been called for the components before it).
+#[inline(always)]
+fn emit_components<F>(
+    d: usize,
+    log_weights: &[f64],
+    log_norms: &[f64],
+    whitened: &[f64],
+    mut f: F,
+) -> Result<(), GmmError>
+where
+    F: FnMut(Component<'_>),
+{
+    let components = log_weights
+        .iter()
+        .zip(log_norms)
+        .zip(whitened.chunks_exact(d));
+    for (index, ((&log_weight, &log_norm), w)) in components.enumerate() {
+        let mahalanobis_sq = norm_sq(w);
+        if !mahalanobis_sq.is_finite() {
+            return Err(GmmError::Overflow);
+        }
+        f(Component {
+            index,
+            log_weight,
+            log_density: log_norm - 0.5 * mahalanobis_sq,
+            mahalanobis_sq,
+            whitened: w,
+        });
+    }
+    Ok(())
 }
 
 /// Copies `src` into `dst` (equal lengths by construction).
@@ -321,256 +349,6 @@ fn exp_terms(values: &[f64], mut term: impl FnMut(usize, f64)) -> (f64, f64) {
         }
     }
     (max, rest)
-}
-
-/// A borrowed mixture regression (GMR) of an output block given the input block.
-///
-/// With the inputs ordered first, the joint Cholesky factor of component k is
-/// `[[L_in, 0], [B, L_c]]`: `L_in` factors the input marginal Σ_in,in, B = Σ_out,in L_inᵀ⁻¹, and
-/// C_k = L_c L_cᵀ = Σ_out,out − Σ_out,in Σ_in,in⁻¹ Σ_in,out is the conditional covariance. The
-/// regression matrix A_k = Σ_out,in Σ_in,in⁻¹ = B L_in⁻¹ is applied as B w with the whitened
-/// input residual w that the weight's density already computed, so conditioning costs one
-/// triangular solve per component.
-///
-/// Layout (scaled space, as [`MixtureRef`]): `out_means[k·p + o]` = μ_k,out,o; `cross[k·q·p +
-/// i·p + o]` = B_k,oi (B by columns, so B w is a sum of scaled columns); `cond_cov[k·p·p + a·p + b]` = C_k,ab; raw outputs are
-/// `out_offset + out_scale ⊙ y`, for q inputs and p outputs.
-#[derive(Clone, Copy, Debug)]
-pub struct RegressionRef<'a> {
-    input: MixtureRef<'a>,
-    out_dim: usize,
-    out_means: &'a [f64],
-    cross: &'a [f64],
-    cond_cov: &'a [f64],
-    out_offset: &'a [f64],
-    out_scale: &'a [f64],
-}
-
-impl<'a> RegressionRef<'a> {
-    /// Borrows a regression; `Err(Shape)` when the lengths do not fit `input`'s K and d and
-    /// `out_dim ≥ 1`.
-    pub fn new(
-        input: MixtureRef<'a>,
-        out_dim: usize,
-        out_means: &'a [f64],
-        cross: &'a [f64],
-        cond_cov: &'a [f64],
-        out_offset: &'a [f64],
-        out_scale: &'a [f64],
-    ) -> Result<Self, GmmError> {
-        let (k, q, p) = (input.components(), input.dim(), out_dim);
-        let fits = p > 0
-            && out_means.len() == k * p
-            && cross.len() == k * p * q
-            && cond_cov.len() == k * p * p
-            && out_offset.len() == p
-            && out_scale.len() == p;
-        if fits {
-            Ok(Self::from_checked(
-                input, out_dim, out_means, cross, cond_cov, out_offset, out_scale,
-            ))
-        } else {
-            Err(GmmError::Shape)
-        }
-    }
-
-    /// The constructor for callers whose lengths hold by their types.
-    pub(crate) const fn from_checked(
-        input: MixtureRef<'a>,
-        out_dim: usize,
-        out_means: &'a [f64],
-        cross: &'a [f64],
-        cond_cov: &'a [f64],
-        out_offset: &'a [f64],
-        out_scale: &'a [f64],
-    ) -> Self {
-        Self {
-            input,
-            out_dim,
-            out_means,
-            cross,
-            cond_cov,
-            out_offset,
-            out_scale,
-        }
-    }
-
-    /// The input marginal p(x_in) = Σ_k π_k N(x_in; μ_k,in, Σ_k,in,in).
-    pub fn input(&self) -> MixtureRef<'a> {
-        self.input
-    }
-
-    /// Number of outputs p.
-    pub fn out_dim(&self) -> usize {
-        self.out_dim
-    }
-
-    /// Copies the data into fixed-size storage of the same sizes (of [`Gmr`](super::Gmr)'s
-    /// parts); `Err(Shape)` when a size differs.
-    pub(crate) fn copy_to<const DI: usize, const DO: usize, const K: usize>(
-        &self,
-        p: &mut super::GmrParts<DI, DO, K>,
-    ) -> Result<(), GmmError> {
-        self.input.copy_to(&mut p.input)?;
-        if self.out_dim != DO {
-            return Err(GmmError::Shape);
-        }
-        copy(self.out_means, p.out_means.as_flattened_mut());
-        copy(self.cross, p.cross.as_flattened_mut().as_flattened_mut());
-        copy(
-            self.cond_cov,
-            p.cond_cov.as_flattened_mut().as_flattened_mut(),
-        );
-        copy(self.out_offset, &mut p.out_offset);
-        copy(self.out_scale, &mut p.out_scale);
-        Ok(())
-    }
-
-    /// Conditions on the raw input `x_in` (eq. 8): writes the GMR log-weights ln h_k(x_in) into
-    /// `log_weights` (K), E[y | x_in] into `mean` (p) and, when `cov` is given, the conditional
-    /// mixture's covariance Σ_k h_k (C_k + (m_k − m)(m_k − m)ᵀ) row-major into it (p·p), both
-    /// in raw units, and returns the marginal ln p(x_in). `point` holds q values, `whitened`
-    /// K·q, `weights` K (the weights h_k, left there) and `comp_means` K·p (the per-component
-    /// conditional means m_k = μ_k,out + A_k (x_in − μ_k,in), scaled). Without `cov` (all
-    /// eq. (8) uses) the K·p² terms of the covariance are skipped; the mean is the same.
-    ///
-    /// The weights come from the same exponentials as the log-sum-exp of ln p(x_in): K − 1
-    /// calls of `exp` and one of `log1p` in all.
-    #[inline(always)]
-    pub fn condition(
-        &self,
-        x_in: &[f64],
-        point: &mut [f64],
-        whitened: &mut [f64],
-        log_weights: &mut [f64],
-        weights: &mut [f64],
-        comp_means: &mut [f64],
-        mean: &mut [f64],
-        cov: Option<&mut [f64]>,
-    ) -> Result<f64, GmmError> {
-        let (k, q, p) = (self.input.components(), self.input.dim(), self.out_dim);
-        if log_weights.len() != k
-            || weights.len() != k
-            || comp_means.len() != k * p
-            || mean.len() != p
-            || cov.as_ref().is_some_and(|c| c.len() != p * p)
-        {
-            return Err(GmmError::Shape);
-        }
-        self.input.for_each_component(x_in, point, whitened, |c| {
-            if let Some(t) = log_weights.get_mut(c.index) {
-                *t = c.log_weight + c.log_density;
-            }
-            let at = c.index * p..(c.index + 1) * p;
-            let columns = c.index * p * q..(c.index + 1) * p * q;
-            if let (Some(m), Some(mu), Some(b)) = (
-                comp_means.get_mut(at.clone()),
-                self.out_means.get(at),
-                self.cross.get(columns),
-            ) {
-                copy(mu, m);
-                for (column, &wi) in b.chunks_exact(p).zip(c.whitened) {
-                    m.iter_mut()
-                        .zip(column)
-                        .for_each(|(mo, &bo)| *mo += bo * wi);
-                }
-            }
-        })?;
-        // The weights, the scaled m_k and their mixture Σ_k h_k m_k.
-        let log_p = mix_means(log_weights, weights, comp_means, mean);
-        if let Some(cov) = cov {
-            mix_covariances(
-                weights,
-                comp_means,
-                self.cond_cov,
-                mean,
-                self.out_scale,
-                cov,
-            );
-        }
-        self.unscale_mean(mean);
-        Ok(log_p)
-    }
-
-    /// Scaled to raw outputs: y ← offset + scale ⊙ y.
-    #[inline(always)]
-    fn unscale_mean(&self, mean: &mut [f64]) {
-        for ((y, &o), &s) in mean.iter_mut().zip(self.out_offset).zip(self.out_scale) {
-            *y = o + s * *y;
-        }
-    }
-}
-
-/// The weights and mean of every GMR (eq. 8): from each component's ln π_k N_k(x_in) in
-/// `log_weights` and its scaled conditional mean m_k in `comp_means` (K·p), turns `log_weights`
-/// into ln h_k, writes h_k into `weights` and the scaled E[y | x_in] = Σ_k h_k m_k into `mean`,
-/// and returns ln p(x_in). The weights come from the exponentials of the log-sum-exp.
-#[inline(always)]
-fn mix_means(
-    log_weights: &mut [f64],
-    weights: &mut [f64],
-    comp_means: &[f64],
-    mean: &mut [f64],
-) -> f64 {
-    let p = mean.len();
-    weights.fill(0.0);
-    let (max, rest) = exp_terms(log_weights, |k, e| {
-        if let Some(h) = weights.get_mut(k) {
-            *h = e;
-        }
-    });
-    let log_p = if max.is_finite() {
-        max + libm::log1p(rest)
-    } else {
-        max
-    };
-    log_weights.iter_mut().for_each(|l| *l -= log_p);
-    let inv_total = 1.0 / (1.0 + rest);
-    weights.iter_mut().for_each(|h| *h *= inv_total);
-
-    mean.fill(0.0);
-    for (&h, m) in weights.iter().zip(comp_means.chunks_exact(p)) {
-        mean.iter_mut().zip(m).for_each(|(y, &mk)| *y += h * mk);
-    }
-    log_p
-}
-
-/// The covariance of the conditional mixture, Σ_k h_k (C_k + (m_k − m)(m_k − m)ᵀ), into `cov`
-/// (row-major, raw units) from the weights, the scaled m_k (`comp_means`, K·p), the scaled
-/// mean m and the C_k.
-#[inline(always)]
-fn mix_covariances(
-    weights: &[f64],
-    comp_means: &[f64],
-    cond_cov: &[f64],
-    mean: &[f64],
-    out_scale: &[f64],
-    cov: &mut [f64],
-) {
-    let p = mean.len();
-    cov.fill(0.0);
-    for ((&h, m), c) in weights
-        .iter()
-        .zip(comp_means.chunks_exact(p))
-        .zip(cond_cov.chunks_exact(p * p))
-    {
-        for (((row, c_row), &ma), &ya) in cov
-            .chunks_exact_mut(p)
-            .zip(c.chunks_exact(p))
-            .zip(m)
-            .zip(mean)
-        {
-            let da = ma - ya;
-            for (((v, &cab), &mb), &yb) in row.iter_mut().zip(c_row).zip(m).zip(mean) {
-                *v += h * (cab + da * (mb - yb));
-            }
-        }
-    }
-    for (row, &sa) in cov.chunks_exact_mut(p).zip(out_scale) {
-        row.iter_mut()
-            .zip(out_scale)
-            .for_each(|(v, &sb)| *v *= sa * sb);
-    }
 }
 
 #[cfg(test)]

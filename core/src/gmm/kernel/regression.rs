@@ -220,20 +220,34 @@ impl<'a> RegressionRef<'a> {
             .zip(self.in_means.chunks_exact(q))
             .zip(self.inv_factor.chunks_exact(q * q))
             .zip(self.regression.chunks_exact(q * p));
+        // Column j of L⁻¹ is zero above row j: the columns go in thirds, each updating the rows
+        // from its first column down (three calls, so each runs with constant trip counts).
+        let (third, two_thirds) = (q / 3, 2 * q / 3);
         for ((((w, m), mu), inv), a) in components {
-            let columns = point
-                .iter()
-                .zip(mu)
-                .zip(inv.chunks_exact(q).zip(a.chunks_exact(p)));
-            for ((&zj, &mu_j), (inv_column, a_column)) in columns {
-                let u = zj - mu_j;
-                w.iter_mut()
-                    .zip(inv_column)
-                    .for_each(|(wi, &l)| *wi += l * u);
-                m.iter_mut()
-                    .zip(a_column)
-                    .for_each(|(mo, &ao)| *mo += ao * u);
-            }
+            let mut columns = |columns: core::ops::Range<usize>| {
+                let first_row = columns.start;
+                for j in columns {
+                    let (Some(&zj), Some(&mu_j), Some(w), Some(inv_column), Some(a_column)) = (
+                        point.get(j),
+                        mu.get(j),
+                        w.get_mut(first_row..),
+                        inv.get(j * q + first_row..(j + 1) * q),
+                        a.get(j * p..(j + 1) * p),
+                    ) else {
+                        continue;
+                    };
+                    let u = zj - mu_j;
+                    w.iter_mut()
+                        .zip(inv_column)
+                        .for_each(|(wi, &l)| *wi += l * u);
+                    m.iter_mut()
+                        .zip(a_column)
+                        .for_each(|(mo, &ao)| *mo += ao * u);
+                }
+            };
+            columns(0..third);
+            columns(third..two_thirds);
+            columns(two_thirds..q);
         }
         emit_components(
             q,

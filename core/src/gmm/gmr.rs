@@ -371,6 +371,22 @@ mod tests {
         assert_eq!(g.predict_mean(&[f64::NAN, 0.0]), Err(GmmError::NonFinite));
     }
 
+    /// A zero pivot of the input factor makes L_in⁻¹ infinite: rejected, not evaluated.
+    #[test]
+    fn a_singular_input_factor_is_an_invalid_model() {
+        let mut parts = crate::gmm::mixture::tests::two_component().parts().clone();
+        parts.chol_columns[1][1][1] = 0.0;
+        let g = Gmr::<2, 1, 2>::new(GmrParts {
+            input: parts,
+            out_means: [[0.0]; 2],
+            cross: [[[0.0]; 2]; 2],
+            cond_cov: [[[1.0]]; 2],
+            out_offset: [0.0],
+            out_scale: [1.0],
+        });
+        assert_eq!(g.err(), Some(GmmError::InvalidModel));
+    }
+
     #[test]
     fn non_finite_input_is_an_error() {
         assert_eq!(

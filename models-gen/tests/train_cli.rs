@@ -2,7 +2,7 @@
 //! exit on every kind of bad input.
 
 use gmlmpc_codegen::gmm_file::{Factorised, GmmFile, Role};
-use gmlmpc_models_gen::gmm_fixture::regression_ref;
+use gmlmpc_models_gen::gmm_fixture::{InverseForm, regression_ref};
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -261,7 +261,8 @@ fn constant_output_is_refused_unless_kept() {
     let Factorised::Regression(gmr) = m.factorise().expect("factorises") else {
         panic!("a gmm_a file factorises to a regression");
     };
-    let r = regression_ref(&gmr).expect("regression");
+    let inverse = InverseForm::new(&gmr).expect("inverse form");
+    let r = regression_ref(&gmr, &inverse).expect("regression");
     let (k, q, p) = (m.k, 2, 2);
     let (mut point, mut whitened) = (vec![0.0; q], vec![0.0; k * q]);
     let (mut log_weights, mut weights) = (vec![0.0; k], vec![0.0; k]);

@@ -18,7 +18,7 @@ use crate::ocp::{
     ControlRegularisation, FramePlacement, FreeFwdData, FreeFwdEuler, Integrator, NodeContact,
     Problem, StateRegularisation, TerminalCosts,
 };
-use crate::solver::{BoxFddp, Clock, NoClock, Settings, Trajectory};
+use crate::solver::{BoxFddp, Clock, NoClock, Settings, SolverError, Trajectory};
 use crate::spatial::Se3;
 use crate::zero::vector;
 
@@ -62,8 +62,10 @@ pub struct Command<const NV: usize> {
 /// One [`step`](Self::step) per control period: checks the measurement, forms the task errors
 /// `e_x` and the end-effector motion, updates the estimator, puts the estimated environment's
 /// contact wrench (eq. 3, with the PD surrogate of eq. 4) and the sampled references into every
-/// node, warm-starts BoxFDDP from the previous solution shifted by one node, solves with a
-/// bounded number of iterations, and outputs `τ = u₀` (the measured state is `x₀`, so the
+/// node, warm-starts BoxFDDP from the previous solution shifted by one node (the old terminal
+/// state becomes the last running state, under the torque that holds its velocity there, see
+/// [`FreeFwdEuler::zero_acceleration_step`](crate::ocp::FreeFwdEuler::zero_acceleration_step)),
+/// solves with a bounded number of iterations, and outputs `τ = u₀` (the measured state is `x₀`, so the
 /// feedback term `K₀ (x − x₀)` vanishes) clamped to the torque limits. Any failure gives the
 /// safe command (gravity compensation, see [`safe_command`](super::safe_command)) with a
 /// [`Fault`], and the next tick starts cold.
@@ -407,7 +409,15 @@ where
             .set_x0(x)
             .map_err(|_| Fault::NonFiniteMeasurement)?;
         let (max_iter, line_search_steps) = if self.warm {
-            self.solver.shift();
+            // The old terminal state becomes the last running state, under the torque that
+            // holds its velocity on that node (not the repeated last control, which leaves a
+            // gap there: `H_env K_P e` of eq. 4 pushes hard where the plan's end is far from
+            // a reference that has just moved).
+            let x_last = self.solver.trajectory().x_terminal;
+            let (u_last, x_terminal) = self.problem.running()[H - 1]
+                .zero_acceleration_step(&mut self.data, &x_last)
+                .map_err(|e| Fault::Solver(SolverError::Model(e)))?;
+            self.solver.shift_with(u_last, x_terminal);
             (self.config.max_iterations, self.config.line_search_steps)
         } else {
             self.solver.set_trajectory(&Trajectory::constant(x, u_ref));

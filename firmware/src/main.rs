@@ -42,9 +42,9 @@
 //! static, as before, it was `.bss`, but `_start` then needed 764 kB of stack.)
 //!
 //! **Stack.** Configuring and one tick need about 57 kB on `thumbv7em-none-eabihf`: the
-//! deepest chain of direct calls from `_start` in the release image is `_start` (5.8 kB: the
+//! deepest chain of direct calls from `_start` in the release image is `_start` (6.4 kB: the
 //! measurement, reference and command it holds), `Solver::solve_with` (10.6 kB),
-//! `backward_pass` (40.1 kB), then the box QP and a matrix product, 57 144 bytes in all
+//! `backward_pass` (40.1 kB), then the box QP and a matrix product, 57 664 bytes in all
 //! (`scripts/firmware-stack ELF`: frames from the prologues of `llvm-objdump -d`, calls from
 //! its `bl`s, no recursion). The configuration, not inlined, reaches 13.8 kB below `_start`
 //! (the estimator it builds and moves into the static); the estimator's update, whose calls

@@ -65,7 +65,7 @@ pub const RESIDUAL_COLUMNS: [&str; 7] = [
 
 /// The fractions α of the true `a` a residual collection's runs hold: from none (standardMPC)
 /// to a quarter too much, so that the residuals cover both signs around the truth.
-pub const RESIDUAL_ALPHAS: [f64; 6] = [0.0, 0.25, 0.5, 0.75, 1.0, 1.25];
+pub const RESIDUAL_ALPHAS: [f64; 8] = [0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0];
 
 /// How the training runs are made.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -305,14 +305,14 @@ impl<const DO: usize> ParamMap<DO> {
 /// what eq. (3) models — and the estimate winds up to the bounds (experiment 2's doors: f̂_s
 /// passes the needed 136 N within 1.3 s and reaches 1200 N; every door run ends above 1.6 rad
 /// of error). The mobile iiwa14's bank is therefore trained on *residuals*: runs with the
-/// controller holding `â = α a` (α from 0 to 1.25), each row labelled `r = a − â`
+/// controller holding `â = α a` (α from 0 to 2), each row labelled `r = a − â`
 /// (`gmlmpc-sim collect --residual`, `scripts/train-models --residual`), so that GMM_A
 /// predicts what the held estimate misses, ≈ 0 at the truth, and the integral
 /// `â̇ = g E[r | e_x]` stops there. With it and g = 2 /s
 /// ([`GmlMpcConfig::RESIDUAL`](super::GmlMpcConfig::RESIDUAL), the sim's default for that
-/// bank), experiment 1's last thirds are 0.3 % (carry) and 13 % (push) of standardMPC's,
-/// against the filter's 45 % and 37 % on the earlier bank (the door is never selected with
-/// either), and gmL-MPC is below standardMPC in all ten environments of experiment 2. The filter remains the law of a bank trained on standardMPC's data
+/// bank), experiment 1's last thirds were 0.3 % (carry) and 13 % (push) of standardMPC's,
+/// against the filter's 45 % and 37 % on the earlier bank (the README has today's numbers),
+/// and gmL-MPC is below standardMPC in all ten environments of experiment 2. The filter remains the law of a bank trained on standardMPC's data
 /// (the mobile Panda's, [`GmlMpcConfig::DEFAULT`](super::GmlMpcConfig::DEFAULT)).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Update {

@@ -25,7 +25,7 @@ pub struct Collect {
     /// The robot: `mobile_iiwa14` (Table I) or `mobile_panda`.
     #[arg(long, default_value = "mobile_iiwa14")]
     robot: String,
-    /// Run each variation with the controller holding α ∈ {0, 0.25, …, 1.25} of the true
+    /// Run each variation with the controller holding α ∈ {0, 0.25, …, 1.25, 1.5, 2} of the true
     /// `a` (and the true b, κ), and label the rows with the residuals `r_* = a − α a`
     /// (the training data of eq. (8)'s integral); default: standardMPC only (α = 0).
     #[arg(long)]

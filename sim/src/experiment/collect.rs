@@ -64,7 +64,10 @@ pub const RESIDUAL_COLUMNS: [&str; 7] = [
 ];
 
 /// The fractions α of the true `a` a residual collection's runs hold: from none (standardMPC)
-/// to a quarter too much, so that the residuals cover both signs around the truth.
+/// to twice the truth, so that the residuals cover both signs around it, and an estimate that
+/// overshoots is told to come back. Up to 1.25 only, an estimate past 1.25 × the truth met no
+/// training state, and experiment 2's door E5 (m = 15, b = 11, κ = 14) diverged with its
+/// static force at 2.5 × the friction; with 1.5 and 2.0 added it stays below standardMPC.
 pub const RESIDUAL_ALPHAS: [f64; 8] = [0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0];
 
 /// How the training runs are made.

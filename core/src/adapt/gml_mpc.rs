@@ -128,8 +128,9 @@ pub struct Selection {
     /// [`GmlMpcConfig::DEFAULT`] selects models, [`GmlMpcConfig::RESIDUAL`] tasks (held, see
     /// [`hold`](Self::hold)). Selecting tasks picks the door within 0.52 s in experiment 1 where
     /// selecting models never picks one of the eight near-identical door models. Without the
-    /// hold, the mobile iiwa14's residual bank and eq. (8)'s integral let the carry run end on
-    /// a push model (its last third 1.3e-2 rad against 1.6e-4 with the hold); with the earlier
+    /// hold, the mobile iiwa14's residual bank as of `b9d48ba` (α to 1.25, the door's
+    /// `f_s` without its spring) and eq. (8)'s integral let the carry run end on a push model
+    /// (its last third 1.3e-2 rad against 1.6e-4 with the hold); with the earlier
     /// bank and the filter, selecting tasks missed experiment 2's "below standardMPC" on doors
     /// E4 and E5 (a doorf model's static force overshoots), and the mobile Panda's 15 kg pull
     /// diverged in simulation at its earlier 40 Hz, H = 10 settings and bank (measured with

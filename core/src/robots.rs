@@ -10,7 +10,7 @@
 //!   panda_joint1..7; 76.693901 kg; end effector `ee` at the flange.
 //!
 //! Fixed joints are folded into their moving ancestor's body as Pinocchio does, and every link
-//! carried by a moving joint is an operational [`Frame`](crate::multibody::Frame).
+//! carried by a moving joint is an operational [`Frame`].
 //!
 //! To bake your own robots instead, point `GMLMPC_MODELS_DIR` at a folder with a `robots/`
 //! subfolder of URDF files; every robot must have the frames listed in `GMLMPC_REQUIRED_FRAMES`

@@ -9,7 +9,9 @@
 //!   gives the trainer's own numbers.
 
 use gmlmpc_codegen::gmm_bake::bake_mixtures;
-use gmlmpc_codegen::gmm_file::{DataSource, FORMAT, GmmFile, KnownEnvironment, Role, Scaling};
+use gmlmpc_codegen::gmm_file::{
+    DataSource, FORMAT, GmmFile, KnownEnvironment, RegUnits, Role, Scaling,
+};
 use gmlmpc_models_gen::em::data::RowFilter;
 use gmlmpc_models_gen::em::fit::EmSettings;
 use gmlmpc_models_gen::em::grid::Criterion;
@@ -110,6 +112,7 @@ fn main() {
             })
             .collect(),
         reg_covar: 0.0,
+        reg_units: RegUnits::Raw,
         train_mean_loglik: 0.0,
         bic: 0.0,
         holdout_mean_loglik: None,

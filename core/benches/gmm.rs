@@ -11,8 +11,8 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use gmlmpc_codegen::gmm_factor::MixtureSpec;
 use gmlmpc_core::adapt::{
-    Bounds, EeMotion, Estimator, GmlMpc, GmlMpcConfig, Observation, ParamMap, Selection, Task,
-    Update,
+    Bounds, EeMotion, Estimator, GmlMpc, GmlMpcConfig, Observation, ParamMap, Prediction,
+    Selection, Task, Update,
 };
 use gmlmpc_core::gmm::baked::KnownEnvironment;
 use gmlmpc_core::gmm::kernel::MixtureRef;
@@ -131,6 +131,7 @@ fn bench(c: &mut Criterion) {
             by_task: false,
             hold: false,
         },
+        prediction: Prediction::MostLikelyModel,
         static_offset: Default::default(),
     };
     let mut est = Box::new(GmlMpc::<_, 24, 7, 50>::new(&tasks, config).unwrap());

@@ -137,7 +137,7 @@ fn main() -> Result<(), String> {
             prepare(&spec(dir, subset, ks.clone(), settings)).map_err(|e| e.to_string())?;
         let (samples, scaling) = (&prepared.samples, &prepared.scaling);
         let held_out = prepared.holdout.as_ref().ok_or("no held-out rows")?;
-        let reg = scaled_reg(settings.reg_covar, scaling);
+        let reg = scaled_reg(settings.reg_covar, settings.reg_units, scaling);
         let jacobian = log_jacobian(scaling);
         let metrics = KMeansMetrics::new(scaling);
         let jobs: Vec<(usize, StartKind, usize)> = ks

@@ -7,7 +7,8 @@
 
 use gmlmpc_codegen::gmm_factor::MixtureSpec;
 use gmlmpc_core::adapt::{
-    Bounds, Estimator, Fixed, GmlMpc, GmlMpcConfig, ParamMap, Params, Selection, Task, Update,
+    Bounds, Estimator, Fixed, GmlMpc, GmlMpcConfig, ParamMap, Params, Prediction, Selection, Task,
+    Update,
 };
 use gmlmpc_core::contact::PdGains;
 use gmlmpc_core::controller::{
@@ -240,6 +241,7 @@ pub fn gml_mpc<'a>(tasks: &'a [Task<'a, EX, DA>]) -> GmlMpc<'a, Task<'a, EX, DA>
                 by_task: false,
                 hold: false,
             },
+            prediction: Prediction::MostLikelyModel,
             static_offset: Vector3::zeros(),
         },
     )

@@ -25,11 +25,13 @@
 //!    "normalized log-exp-log likelihood" read as the softmax of the scores S_i, i.e. the
 //!    likelihoods exp(S_i) normalised to sum to 1 (normalising the log-scores themselves would
 //!    give weights of either sign). Subtracting the maximum keeps it finite.
-//! 4. **Mass, inertia, static force (eq. 8).** `â` is updated from `E[a | e_x]` of GMM_A*, the
-//!    GMM_A of the selected task's most likely model this tick ("the model from the set GMM_A
-//!    with the highest log-exp-log likelihood"), by the law of [`Update`]. A non-finite or
-//!    out-of-bounds prediction is rejected and counted, and `â` kept (while every model of the
-//!    selected task scores −∞ its GMM_A usually cannot predict either).
+//! 4. **Mass, inertia, static force (eq. 8).** `â` is updated from `E[a | e_x]` by the law of
+//!    [`Update`], the expectation read as [`Prediction`] says: from GMM_A*, the GMM_A of the
+//!    selected task's most likely model this tick ("the model from the set GMM_A with the
+//!    highest log-exp-log likelihood"), or averaged over the selected task's GMM_A with the
+//!    eq. (7) weights. A non-finite or out-of-bounds prediction is rejected and counted, and
+//!    `â` kept (while every model of the selected task scores −∞ its GMM_A usually cannot
+//!    predict either).
 //!
 //! Before a task is selected the estimate is standard MPC's (λ_c = 0); the weights are reported
 //! all along. [`Status::task`] names the selected task by the bank index of its first model,
@@ -37,7 +39,6 @@
 
 use nalgebra::Vector3;
 
-use super::single_gmm::gmr_step;
 use super::{
     Bounds, Error, Estimate, Estimator, MAX_TASKS, Observation, ParamMap, Params, Standard, Status,
     Update, check_inputs, estimate_of,
@@ -145,6 +146,23 @@ pub struct Selection {
     pub hold: bool,
 }
 
+/// Where eq. (8) reads `E[a | e_x]` once a task is selected.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Prediction {
+    /// The paper's: the GMR of GMM_A*, the selected task's most likely model this tick.
+    MostLikelyModel,
+    /// The GMRs of the selected task's models averaged with the eq. (7) weights renormalised
+    /// over the task, `Σ w_i E_i[a | e_x] / Σ w_i` (a model at −∞, weight 0, or whose GMR
+    /// fails is left out): the expectation under the task's models as eq. (7) weighs them.
+    ///
+    /// When the task's variations are nearly alike where the errors are, as the door's eight
+    /// hinges at rest once the estimate holds the door, their scores tie and the most likely
+    /// model changes from tick to tick. A variation that never varies a parameter (a door
+    /// without a spring has no holding force to learn) then stops the integral wherever it
+    /// happens to win; averaged, it only slows it.
+    TaskAverage,
+}
+
 /// Configuration of a [`GmlMpc`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GmlMpcConfig<const DA: usize> {
@@ -157,6 +175,8 @@ pub struct GmlMpcConfig<const DA: usize> {
     pub update: Update,
     /// The convergence rule.
     pub selection: Selection,
+    /// Which GMM_A eq. (8) reads.
+    pub prediction: Prediction,
     /// Where f_s acts, end-effector axes (m).
     pub static_offset: Vector3<f64>,
 }
@@ -178,6 +198,7 @@ impl GmlMpcConfig<7> {
             by_task: false,
             hold: false,
         },
+        prediction: Prediction::MostLikelyModel,
         static_offset: Vector3::new(0.0, 0.0, 0.05),
     };
 
@@ -188,7 +209,8 @@ impl GmlMpcConfig<7> {
     /// than the MPC responds to it within its horizon and each step reads errors the previous
     /// estimate has already shaped. Eq. (6) selects a *task* among the models grouped by
     /// task and holds it ([`Selection::by_task`], [`Selection::hold`]), with
-    /// [`DEFAULT`](Self::DEFAULT)'s streak and margin.
+    /// [`DEFAULT`](Self::DEFAULT)'s streak and margin, and eq. (8) reads the selected task's
+    /// GMM_A averaged by eq. (7)'s weights ([`Prediction::TaskAverage`]).
     pub const RESIDUAL: Self = GmlMpcConfig {
         update: Update::Integral { gain: 2.0 },
         selection: Selection {
@@ -196,6 +218,7 @@ impl GmlMpcConfig<7> {
             hold: true,
             ..Self::DEFAULT.selection
         },
+        prediction: Prediction::TaskAverage,
         ..Self::DEFAULT
     };
 }
@@ -347,6 +370,29 @@ impl<'a, M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize>
         }
     }
 
+    /// Eq. (8)'s `E[a | e_x]` for selected task `g` whose most likely model is `j`, as
+    /// [`Prediction`] says; `None` when no GMR of it predicts.
+    fn prediction(&self, g: usize, j: usize, e_x: &[f64; EX]) -> Option<[f64; DA]> {
+        match self.config.prediction {
+            Prediction::MostLikelyModel => self.tasks.get(j)?.gmm_a().predict_mean(e_x).ok(),
+            Prediction::TaskAverage => self.task_average(g, e_x),
+        }
+    }
+
+    /// `Σ w_i E_i[a | e_x] / Σ w_i` over task `g`'s models of nonzero weight whose GMR
+    /// predicts ([`Prediction::TaskAverage`]).
+    fn task_average(&self, g: usize, e_x: &[f64; EX]) -> Option<[f64; DA]> {
+        let (mut sum, mut total) = ([0.0; DA], 0.0);
+        let models = self.tasks.iter().zip(self.weights).zip(self.group);
+        for ((task, w), _) in models.filter(|&((_, w), grp)| grp == g && w > 0.0) {
+            if let Ok(mean) = task.gmm_a().predict_mean(e_x) {
+                sum.iter_mut().zip(mean).for_each(|(s, m)| *s += w * m);
+                total += w;
+            }
+        }
+        (total > 0.0).then(|| sum.map(|s| s / total))
+    }
+
     fn status(&self) -> Status {
         Status {
             task: self.selected,
@@ -405,9 +451,9 @@ impl<M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize> Est
             k += w * known.stiffness;
         }
         let cfg = &self.config;
-        let step = self.tasks.get(j).and_then(|t| {
-            let (map, bounds) = (&cfg.map, &cfg.bounds);
-            gmr_step(t.gmm_a(), map, bounds, &cfg.update, e_x, &self.params, dt)
+        let step = self.prediction(g, j, e_x).and_then(|mean| {
+            cfg.update
+                .step(&self.params, &mean, &cfg.map, &cfg.bounds, dt)
         });
         let mut next = match step {
             Some(next) => next,
@@ -651,9 +697,8 @@ mod tests {
         ([carry_a, door_a, door2_a], b)
     }
 
-    #[test]
-    fn selects_a_task_among_near_identical_variations_and_its_most_likely_model() {
-        let (a, b) = two_doors();
+    /// The models of [`two_doors`] as a bank: carry, and the door task's two variations.
+    fn two_door_tasks<'a>(a: &'a [Gmr<2, 7, 1>; 3], b: &'a [Gmm<2, 1>; 3]) -> [Task<'a, 2, 7>; 3] {
         let known = [
             KNOWN[0],
             KNOWN[1],
@@ -663,12 +708,18 @@ mod tests {
             },
         ];
         let names = ["carry", "door", "door"];
-        let tasks: [Task<'_, 2, 7>; 3] = core::array::from_fn(|j| Task {
+        core::array::from_fn(|j| Task {
             gmm_a: &a[j],
             gmm_b: &b[j],
             known: known[j],
             task: names[j],
-        });
+        })
+    }
+
+    #[test]
+    fn selects_a_task_among_near_identical_variations_and_its_most_likely_model() {
+        let (a, b) = two_doors();
+        let tasks = two_door_tasks(&a, &b);
         let mut est = GmlMpc::<_, 2, 7, 5>::new(&tasks, config()).unwrap();
         // At (−1, −0.05) the second door leads the first by only 0.4·0.05 = 0.02 nats, far
         // below the 1-nat margin; the door task leads carry by 8 nats.
@@ -703,6 +754,33 @@ mod tests {
             assert_eq!(e.status.task, Some(1));
         }
         assert_eq!(Estimator::<2>::estimate(&est).status.model, Some(1));
+    }
+
+    #[test]
+    fn the_task_average_weighs_the_selected_tasks_gmrs_by_eq_7_without_the_other_tasks() {
+        let (a, b) = two_doors();
+        let tasks = two_door_tasks(&a, &b);
+        let mut cfg = config();
+        cfg.prediction = Prediction::TaskAverage;
+        let mut est = GmlMpc::<_, 2, 7, 5>::new(&tasks, cfg).unwrap();
+        let x = [-1.0, -0.02];
+        for _ in 0..300 {
+            est.update(&at(x), 0.01).unwrap();
+        }
+        let e = Estimator::<2>::estimate(&est);
+        assert_eq!(e.status.task, Some(1));
+        let w = e.status.weights;
+        // Carry has a weight of its own, but eq. (8) reads only the door task's GMM_A.
+        assert!(w[0] > 0.0 && w[1] > 0.0 && w[2] > 0.0, "{w:?}");
+        let mass = |j: usize| a[j].predict_mean(&x).unwrap()[0];
+        let average = (w[1] * mass(1) + w[2] * mass(2)) / (w[1] + w[2]);
+        // Between the two variations' 10 kg and 20 kg, and not the most likely model's alone.
+        assert!(
+            (e.params.mass - average).abs() < 1e-9,
+            "{} {average}",
+            e.params.mass
+        );
+        assert!((mass(1) - e.params.mass).abs() > 1.0 && (mass(2) - e.params.mass).abs() > 1.0);
     }
 
     #[test]
@@ -803,6 +881,7 @@ mod tests {
             bounds: c.bounds,
             update: c.update,
             selection: c.selection,
+            prediction: c.prediction,
             static_offset: c.static_offset,
         };
         let est = GmlMpc::<_, { baked::EX_DIM }, { baked::A_DIM }, 50>::new(baked::TASKS, cfg);

@@ -51,7 +51,7 @@ mod test_mixtures;
 
 pub use adaptive_control::{AdaptiveControl, AdaptiveGains};
 pub use fixed::Fixed;
-pub use gml_mpc::{GmlMpc, GmlMpcConfig, Selection, Task, TaskModel, task_of};
+pub use gml_mpc::{GmlMpc, GmlMpcConfig, Prediction, Selection, Task, TaskModel, task_of};
 pub use params::{Bounds, ParamMap, Params, Update};
 pub use single_gmm::SingleGmm;
 pub use standard::Standard;

@@ -58,7 +58,7 @@ impl<'a, const EX: usize, const DO: usize> SingleGmm<'a, EX, DO> {
 /// non-finite or out of `bounds`, or when the regression cannot predict there (typically
 /// [`GmmError::Overflow`](crate::gmm::GmmError::Overflow), a point too far from its data; the
 /// observation itself was checked finite before).
-pub(super) fn gmr_step<const EX: usize, const DO: usize>(
+fn gmr_step<const EX: usize, const DO: usize>(
     regression: &dyn Regression<EX, DO>,
     map: &ParamMap<DO>,
     bounds: &Bounds,

@@ -5,7 +5,7 @@
 //! evaluator applies the same scaling, so callers pass raw units. An output column that was
 //! constant over the training rows (kept by `models-gen train --constant-outputs keep`) has
 //! `offset` its value and `scale` 1: its scaled values are all 0, so every component has mean 0,
-//! variance `reg_covar` and zero covariance with the other columns there, and GMR predicts
+//! variance `reg_covar` (scaled as `reg_units` says) and zero covariance with the other columns there, and GMR predicts
 //! `offset` exactly.
 //!
 //! Roles (`role`):
@@ -34,6 +34,31 @@ pub enum Role {
     GmmB,
     /// The single all-task mixture (lgmmMPC baseline).
     Single,
+}
+
+/// The units `reg_covar` is given in.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RegUnits {
+    /// Raw units, scikit-learn's meaning: `reg_covar` on every raw variance, i.e.
+    /// `reg_covar / scale[j]²` on entry j of the scaled covariance.
+    #[default]
+    Raw,
+    /// The scaled space: `reg_covar` on every scaled variance, a fraction `reg_covar` of each
+    /// column's variance over the training rows (`reg_covar · scale[j]²` in raw units), the same
+    /// for a column of millimetres as for one of newtons.
+    Standardised,
+}
+
+impl RegUnits {
+    /// The regularisation of every scaled variance, given `reg_covar` in these units and the
+    /// columns' scales.
+    pub fn scaled(self, reg_covar: f64, scale: &[f64]) -> Vec<f64> {
+        match self {
+            RegUnits::Raw => scale.iter().map(|s| reg_covar / (s * s)).collect(),
+            RegUnits::Standardised => vec![reg_covar; scale.len()],
+        }
+    }
 }
 
 /// Per-feature affine scaling: `z = (x − offset) / scale`, one entry per column.
@@ -92,9 +117,13 @@ pub struct GmmFile {
     pub means: Vec<Vec<f64>>,
     /// Component covariances in the scaled space, `[k][d][d]`, symmetric positive definite.
     pub covariances: Vec<Vec<Vec<f64>>>,
-    /// The regularisation added to every covariance diagonal during EM, in **raw** units
-    /// (scikit-learn's `reg_covar`; in the scaled space it is `reg_covar / scale[j]²` on entry j).
+    /// The regularisation added to every covariance diagonal during EM, in the units
+    /// `reg_units` says (raw: scikit-learn's `reg_covar`, `reg_covar / scale[j]²` on entry j of
+    /// the scaled space).
     pub reg_covar: f64,
+    /// The units of `reg_covar` (raw when absent, the files written before it existed).
+    #[serde(default)]
+    pub reg_units: RegUnits,
     /// Mean per-sample log-likelihood of the training rows, in raw units.
     pub train_mean_loglik: f64,
     /// Bayesian information criterion on the training rows, in raw units.
@@ -299,6 +328,7 @@ pub(crate) mod tests {
             means: vec![vec![0.0; d], vec![1.0; d]],
             covariances: vec![cov(1.0), cov(2.0)],
             reg_covar: 1e-6,
+            reg_units: RegUnits::Raw,
             train_mean_loglik: -1.0,
             bic: 10.0,
             holdout_mean_loglik: None,

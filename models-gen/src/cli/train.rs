@@ -1,7 +1,7 @@
 //! `models-gen train`: fit a Gaussian mixture to CSV columns and write a `gmlmpc-gmm/1` file.
 
 use clap::{Args, ValueEnum};
-use gmlmpc_codegen::gmm_file::{KnownEnvironment, Role};
+use gmlmpc_codegen::gmm_file::{KnownEnvironment, RegUnits, Role};
 use gmlmpc_models_gen::em::data::RowFilter;
 use gmlmpc_models_gen::em::fit::{EmSettings, Init};
 use gmlmpc_models_gen::em::grid::Criterion;
@@ -19,9 +19,12 @@ pub const ABOUT: &str =
 Features are standardised (mean 0, standard deviation 1) before fitting; the file stores that \
 scaling and the mixture in the standardised space. A column with one value in every training \
 row is an error, except an output under --constant-outputs keep: it is stored with offset its \
-value and scale 1, so GMR predicts that value exactly. --reg-covar keeps scikit-learn's meaning: \
-it is added to every covariance diagonal in RAW units, in every M-step including the initial \
-one (in the standardised space that is reg / s_j^2 on the j-th diagonal entry, exactly). \
+value and scale 1, so GMR predicts that value exactly. --reg-covar keeps scikit-learn's meaning by \
+default: it is added to every covariance diagonal in RAW units, in every M-step including the \
+initial one (in the standardised space that is reg / s_j^2 on the j-th diagonal entry, exactly); \
+with --reg-units standardised it is added in the standardised space instead, a fraction reg of \
+every column's variance (a raw 1e-6 is a 1 mm^2 blur on a task error that varies by tenths of a \
+millimetre, and nothing on a force). \
 Initialisation (--init): a full k-means (greedy k-means++ seeding, then Lloyd iterations to \
 convergence) on standardised or on raw features ('raw' is scikit-learn's init_params='kmeans'), \
 or K random samples as means, then one M-step from the hard assignments; the default 'cycle' \
@@ -66,9 +69,13 @@ pub struct TrainArgs {
     /// EM restarts per K; the one with the best final lower bound is kept.
     #[arg(long, default_value_t = 3)]
     pub n_init: usize,
-    /// Added to every covariance diagonal, in raw units (scikit-learn semantics).
+    /// Added to every covariance diagonal, in the units of --reg-units.
     #[arg(long, default_value_t = 1e-6)]
     pub reg_covar: f64,
+    /// The units of --reg-covar: 'raw' (scikit-learn semantics) or 'standardised' (a fraction
+    /// of each column's variance over the training rows).
+    #[arg(long, value_enum, default_value_t = RegUnitsArg::Raw)]
+    pub reg_units: RegUnitsArg,
     /// Stop when the mean per-sample log-likelihood changes by less than this.
     #[arg(long, default_value_t = 1e-3)]
     pub tol: f64,
@@ -131,6 +138,15 @@ pub enum InitArg {
     Points,
     /// Cycle over the restarts: standardised, raw, points.
     Cycle,
+}
+
+/// `--reg-units`.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum RegUnitsArg {
+    /// Raw units: scikit-learn's `reg_covar`.
+    Raw,
+    /// The standardised space: a fraction of each column's variance.
+    Standardised,
 }
 
 /// `--role`.
@@ -207,6 +223,10 @@ impl TrainArgs {
             settings: EmSettings {
                 n_init: self.n_init,
                 reg_covar: self.reg_covar,
+                reg_units: match self.reg_units {
+                    RegUnitsArg::Raw => RegUnits::Raw,
+                    RegUnitsArg::Standardised => RegUnits::Standardised,
+                },
                 tol: self.tol,
                 max_iter: self.max_iter,
                 seed: self.seed,

@@ -20,7 +20,7 @@ use super::kmeans::{kmeans, one_hot};
 use super::mixture::Mixture;
 use super::mstep::m_step;
 use super::samples::{BLOCK, Samples};
-use gmlmpc_codegen::gmm_file::Scaling;
+use gmlmpc_codegen::gmm_file::{RegUnits, Scaling};
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
 
@@ -104,8 +104,11 @@ impl KMeansMetrics {
 pub struct EmSettings {
     /// Restarts per K; the best lower bound is kept.
     pub n_init: usize,
-    /// Added to every covariance diagonal in raw units, every M-step (see [`super::scaling`]).
+    /// Added to every covariance diagonal, every M-step, in the units of `reg_units` (see
+    /// [`super::scaling`]).
     pub reg_covar: f64,
+    /// The units of `reg_covar`: raw (scikit-learn's) or standardised.
+    pub reg_units: RegUnits,
     /// Convergence threshold on the change of the mean per-sample log-likelihood.
     pub tol: f64,
     /// Cap on EM iterations per restart.
@@ -122,6 +125,7 @@ impl Default for EmSettings {
         Self {
             n_init: 3,
             reg_covar: 1e-6,
+            reg_units: RegUnits::Raw,
             tol: 1e-3,
             max_iter: 100,
             seed: 0,

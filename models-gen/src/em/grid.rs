@@ -84,7 +84,7 @@ pub fn fit_grid(
     }
     let restarts = settings.n_init.max(1);
     let metrics = KMeansMetrics::new(scaling);
-    let reg = scaled_reg(settings.reg_covar, scaling);
+    let reg = scaled_reg(settings.reg_covar, settings.reg_units, scaling);
     let log_jacobian = log_jacobian(scaling);
     let jobs: Vec<(usize, usize)> = ks
         .iter()

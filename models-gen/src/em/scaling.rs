@@ -5,13 +5,16 @@
 //! `reg_covar · I` is added to each covariance **in raw units**. With `x = offset + s ⊙ z`, a raw
 //! covariance is `Σ_x = S Σ_z S` (`S = diag(s)`), so `Σ_x + r·I = S (Σ_z + r·S⁻²) S`: adding
 //! `r / s_j²` to the j-th diagonal entry of the standardised covariance is exactly adding `r` to
-//! the raw one. [`scaled_reg`] gives that vector.
+//! the raw one. [`scaled_reg`] gives that vector; with [`RegUnits::Standardised`] it is `r` on
+//! every entry instead, a fraction `r` of every column's variance (`r·s_j²` in raw units): a raw
+//! 1e-6 is a 1 mm² blur, more than the whole variance of a task error that spans tenths of a
+//! millimetre, and nothing on a force of newtons.
 //!
 //! Densities differ by the Jacobian: `log p_x(x) = log p_z(z) − Σ_j log s_j` ([`log_jacobian`]).
 
 use super::data::Table;
 use super::error::TrainError;
-use gmlmpc_codegen::gmm_file::Scaling;
+use gmlmpc_codegen::gmm_file::{RegUnits, Scaling};
 
 /// What [`standardise`] does with an output column that is constant over the training rows.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -72,8 +75,8 @@ pub fn standardise(
 
 /// The diagonal regularisation in the standardised space equivalent to `reg · I` in raw units:
 /// `reg / s_j²`.
-pub fn scaled_reg(reg: f64, scaling: &Scaling) -> Vec<f64> {
-    scaling.scale.iter().map(|s| reg / (s * s)).collect()
+pub fn scaled_reg(reg: f64, units: RegUnits, scaling: &Scaling) -> Vec<f64> {
+    units.scaled(reg, &scaling.scale)
 }
 
 /// `Σ_j log s_j`, subtracted from a standardised log-density to give the raw one.
@@ -159,7 +162,7 @@ mod tests {
         };
         let sz = [[1.0, 0.3, -0.2], [0.3, 2.0, 0.1], [-0.2, 0.1, 0.5]];
         let r = 1e-6;
-        let rz = scaled_reg(r, &scaling);
+        let rz = scaled_reg(r, RegUnits::Raw, &scaling);
         for a in 0..3 {
             for b in 0..3 {
                 let (sa, sb) = (scaling.scale[a], scaling.scale[b]);
@@ -169,5 +172,19 @@ mod tests {
                 assert!((lhs - rhs).abs() <= 1e-15 * rhs.abs(), "{a} {b}");
             }
         }
+    }
+
+    /// Standardised: `r` on every scaled variance, `r·s_j²` on the raw one.
+    #[test]
+    fn a_standardised_reg_is_a_fraction_of_each_variance() {
+        let scaling = Scaling {
+            offset: vec![0.0; 3],
+            scale: vec![3e-3, 1.0, 250.0],
+        };
+        let r = 1e-2;
+        assert_eq!(scaled_reg(r, RegUnits::Standardised, &scaling), vec![r; 3]);
+        let raw = scaled_reg(r * 9e-6, RegUnits::Raw, &scaling);
+        assert!((raw[0] - r).abs() <= 1e-15);
+        assert!(raw[2] < 1e-9);
     }
 }

@@ -174,6 +174,7 @@ pub fn train(
             .map(|c| mix.covariance(c).chunks(d).map(<[f64]>::to_vec).collect())
             .collect(),
         reg_covar: spec.settings.reg_covar,
+        reg_units: spec.settings.reg_units,
         train_mean_loglik: r.train_mean_loglik,
         bic: r.bic,
         holdout_mean_loglik: r.holdout_mean_loglik,

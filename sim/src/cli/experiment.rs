@@ -1,5 +1,6 @@
 //! `gmlmpc-sim experiment exp1|exp2|all --out DIR [--update integral:G|filter:TAU]
-//! [--lgmm-update integral:G|filter:TAU] [--select task|model] [--hold-selection BOOL]`: the paper's simulated experiments with
+//! [--lgmm-update integral:G|filter:TAU] [--select task|model] [--hold-selection BOOL]
+//! [--prediction model|task]`: the paper's simulated experiments with
 //! all four controllers (see `gmlmpc_sim::experiment::runs` and `::output`). Prints the
 //! markdown RMSE table. Exit code 0 when every run was made and written, 1 otherwise, 2 on
 //! bad input (one line on stderr).
@@ -9,7 +10,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::{Args, ValueEnum};
-use gmlmpc_core::adapt::Update;
+use gmlmpc_core::adapt::{Prediction, Update};
 use gmlmpc_sim::experiment::runs::{ExperimentSettings, execute, runs};
 use gmlmpc_sim::experiment::{Experiment, output};
 
@@ -50,6 +51,20 @@ pub struct ExperimentCmd {
     /// default: the configured one.
     #[arg(long)]
     hold_selection: Option<bool>,
+    /// Where gmL-MPC's eq. (8) reads E[a | e_x]: `model` (GMM_A of the selected task's most
+    /// likely model, the paper's) or `task` (the task's GMM_A averaged with the eq. (7)
+    /// weights); default: the configured one (`task` on the mobile iiwa14).
+    #[arg(long, value_enum)]
+    prediction: Option<PredictionArg>,
+}
+
+/// Where eq. (8) reads E[a | e_x].
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum PredictionArg {
+    /// GMM_A*, the selected task's most likely model.
+    Model,
+    /// The selected task's GMM_A averaged with the eq. (7) weights.
+    Task,
 }
 
 /// What eq. (6) selects.
@@ -96,6 +111,10 @@ impl ExperimentCmd {
             single_update: self.lgmm_update,
             select_by_task: self.select.map(|s| matches!(s, Select::Task)),
             hold_selection: self.hold_selection,
+            prediction: self.prediction.map(|p| match p {
+                PredictionArg::Model => Prediction::MostLikelyModel,
+                PredictionArg::Task => Prediction::TaskAverage,
+            }),
             ..ExperimentSettings::default()
         };
         let result = execute(&specs, &settings, &bar)

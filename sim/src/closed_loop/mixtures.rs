@@ -45,15 +45,16 @@ pub const GML_CONFIG: GmlMpcConfig<A_DIM> = GmlMpcConfig {
     ..GmlMpcConfig::DEFAULT
 };
 
-/// gmL-MPC's settings with `robot`'s baked bank: [`GML_CONFIG`], with the integral and the
-/// held task selection of [`GmlMpcConfig::RESIDUAL`] on the mobile iiwa14 (its GMM_A are
-/// trained on residuals); the mobile Panda's bank predicts `a` and keeps the filter and the
-/// selection of models.
+/// gmL-MPC's settings with `robot`'s baked bank: [`GML_CONFIG`], with the integral, the held
+/// task selection and the task-averaged eq. (8) of [`GmlMpcConfig::RESIDUAL`] on the mobile
+/// iiwa14 (its GMM_A are trained on residuals); the mobile Panda's bank predicts `a` and keeps
+/// the filter, the selection of models and GMM_A*.
 pub fn gml_config(robot: Robot) -> GmlMpcConfig<A_DIM> {
     match robot {
         Robot::MobileIiwa14 => GmlMpcConfig {
             update: GmlMpcConfig::RESIDUAL.update,
             selection: GmlMpcConfig::RESIDUAL.selection,
+            prediction: GmlMpcConfig::RESIDUAL.prediction,
             ..GML_CONFIG
         },
         Robot::MobilePanda => GML_CONFIG,

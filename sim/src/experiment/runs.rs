@@ -3,7 +3,7 @@
 //! and task: gmL-MPC the task models, lgmmMPC the all-task mixture in experiment 1 and the one
 //! trained on the respective task only in experiment 2.
 
-use gmlmpc_core::adapt::{Update, task_of};
+use gmlmpc_core::adapt::{Prediction, Update, task_of};
 use gmlmpc_core::gmm::baked::{self, TaskModels};
 use indicatif::ProgressBar;
 use rayon::prelude::*;
@@ -95,6 +95,11 @@ pub struct ExperimentSettings {
     ///
     /// [`Selection::hold`]: gmlmpc_core::adapt::Selection::hold
     pub hold_selection: Option<bool>,
+    /// Where gmL-MPC's eq. (8) reads `E[a | e_x]` ([`Prediction`]); `None` (the default): the
+    /// configured one.
+    ///
+    /// [`Prediction`]: gmlmpc_core::adapt::Prediction
+    pub prediction: Option<Prediction>,
 }
 
 /// A finished run: what was asked, the names of the task models its controller had, and the
@@ -215,6 +220,9 @@ fn execute_one(spec: &RunSpec, settings: &ExperimentSettings) -> Result<Outcome,
         }
         if let Some(hold) = settings.hold_selection {
             mixtures.gml.selection.hold = hold;
+        }
+        if let Some(prediction) = settings.prediction {
+            mixtures.gml.prediction = prediction;
         }
         let record = run(&task, spec.controller, &config, Some(&mixtures))?;
         (record, names)

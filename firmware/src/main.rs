@@ -30,12 +30,12 @@
 //!
 //! | section | bytes | holds | in |
 //! |---|---:|---|---|
-//! | `.text` | 434 838 | the code (the mixture evaluations inlined per size: +89 kB) | flash |
-//! | `.rodata` | 930 712 | mostly the baked bank: 22 task models' GMM_A and GMM_B over 18 dimensions | flash |
-//! | `.data` | 454 768 | the `static` (controller, estimator, workspaces: 19 kB of multibody data and 17 kB of solver workspace per node) | RAM, its initial image in flash |
+//! | `.text` | 426 350 | the code (the mixture evaluations inlined per size: +89 kB) | flash |
+//! | `.rodata` | 960 144 | mostly the baked bank: 22 task models' GMM_A and GMM_B over 18 dimensions | flash |
+//! | `.data` | 454 776 | the `static` (controller, estimator, workspaces: 19 kB of multibody data and 17 kB of solver workspace per node) | RAM, its initial image in flash |
 //! | `.bss` | 0 | | |
 //!
-//! So 1.82 MB of flash and 455 kB of RAM besides the stack. The static is in `.data`, not
+//! So 1.84 MB of flash and 455 kB of RAM besides the stack. The static is in `.data`, not
 //! `.bss`, because the blank controller is not all zero bytes (it holds the model's address
 //! in every node, identity rotations, the solver settings): the start-up code a board's runtime
 //! provides copies its image from flash. (Built at run time by value into an uninitialised

@@ -147,6 +147,24 @@ fn bench(c: &mut Criterion) {
     c.bench_function("adapt/gml_mpc_update_10_tasks_24d_k4", |b| {
         b.iter(|| est.update(black_box(&obs), 1.0 / 150.0))
     });
+    // The ten models as variations of one task, eq. (8) from all their GMRs by eq. (7)'s
+    // weights (`GmlMpcConfig::RESIDUAL`'s selection and prediction).
+    let averaged = GmlMpcConfig {
+        selection: Selection {
+            by_task: true,
+            ..config.selection
+        },
+        prediction: Prediction::TaskAverage,
+        ..config
+    };
+    let mut est = Box::new(GmlMpc::<_, 24, 7, 50>::new(&tasks, averaged).unwrap());
+    for _ in 0..60 {
+        est.update(&obs, 1.0 / 150.0).unwrap();
+    }
+    assert_eq!(est.estimate().status.task, Some(0));
+    c.bench_function("adapt/gml_mpc_update_10_tasks_24d_k4/task_average", |b| {
+        b.iter(|| est.update(black_box(&obs), 1.0 / 150.0))
+    });
 
     let l: Vec<f64> = (0..1024).map(|i| 1.0 + 1e-3 * i as f64).collect();
     let mut y = vec![1.0; 1024];

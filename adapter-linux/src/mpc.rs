@@ -124,6 +124,7 @@ impl MpcConfig {
             columns: ErrorColumns::new(columns).map_err(|_| {
                 ConfigError::Invalid("controller.columns: index out of range".into())
             })?,
+            latency: 0.0,
         };
         config
             .validate()

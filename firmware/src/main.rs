@@ -153,6 +153,7 @@ fn config() -> Config<NV, EX> {
             velocity: 2.0,
         },
         columns: COLUMNS,
+        latency: 0.0,
     }
 }
 

@@ -24,7 +24,7 @@ use indicatif::ProgressBar;
 #[ignore = "runs experiment 1 (about a minute in release): \
             cargo test --release -p gmlmpc-sim --test exp1_checks -- --ignored"]
 fn experiment_1_meets_the_checks_of_issue_6() {
-    let specs = runs(Experiment::Exp1);
+    let specs = runs(Experiment::Exp1, 1);
     let outcomes = execute(
         &specs,
         &ExperimentSettings::default(),

@@ -53,6 +53,7 @@ pub fn config() -> Config<NV, EX> {
         line_search_steps: Config::<NV, EX>::LINE_SEARCH_STEPS,
         jump: JumpLimits::NONE,
         columns: ErrorColumns::new(COLUMNS).unwrap(),
+        latency: 0.0,
     }
 }
 

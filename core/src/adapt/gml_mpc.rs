@@ -399,6 +399,8 @@ impl<'a, M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize>
             model: self.selected.and(self.model),
             weights: self.weights,
             rejected: self.rejected,
+            fallback: None,
+            evidence: self.evidence(),
         }
     }
 }
@@ -477,6 +479,13 @@ impl<M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize> Est
                 ..Standard::ESTIMATE
             },
         }
+    }
+
+    fn evidence(&self) -> Option<f64> {
+        let full = self.windows[..self.tasks.len()]
+            .iter()
+            .any(LoglikWindow::is_full);
+        full.then(|| self.scores().into_iter().fold(f64::NEG_INFINITY, f64::max))
     }
 
     fn reset(&mut self) {

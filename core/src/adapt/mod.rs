@@ -43,6 +43,7 @@
 mod adaptive_control;
 mod fixed;
 mod gml_mpc;
+mod monitor;
 mod params;
 mod single_gmm;
 mod standard;
@@ -52,6 +53,7 @@ mod test_mixtures;
 pub use adaptive_control::{AdaptiveControl, AdaptiveGains};
 pub use fixed::Fixed;
 pub use gml_mpc::{GmlMpc, GmlMpcConfig, Prediction, Selection, Task, TaskModel, task_of};
+pub use monitor::{Fallback, MonitorConfig, Monitored, RateLimits};
 pub use params::{Bounds, ParamMap, Params, Update};
 pub use single_gmm::SingleGmm;
 pub use standard::Standard;
@@ -163,6 +165,11 @@ pub struct Status {
     pub weights: [f64; MAX_TASKS],
     /// Predictions rejected as non-finite or out of bounds since construction or reset.
     pub rejected: u32,
+    /// Why a [`Monitored`] estimator did not hand on its inner estimate this tick, if it did
+    /// not.
+    pub fallback: Option<Fallback>,
+    /// The estimator's [`Estimator::evidence`] after this tick's update.
+    pub evidence: Option<f64>,
 }
 
 impl Status {
@@ -172,6 +179,8 @@ impl Status {
         model: None,
         weights: [0.0; MAX_TASKS],
         rejected: 0,
+        fallback: None,
+        evidence: None,
     };
 }
 
@@ -198,6 +207,13 @@ pub trait Estimator<const EX: usize> {
 
     /// Back to the state after construction (no environment, nothing selected or rejected).
     fn reset(&mut self);
+
+    /// How well the estimator's trained models explain the recent errors: the best eq. (6)
+    /// score of its bank (nats of mean log-likelihood over its window), `None` for an
+    /// estimator without a bank or before its window is full.
+    fn evidence(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// Checks the inputs every [`Estimator::update`] takes.

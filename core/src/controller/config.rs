@@ -6,6 +6,7 @@ use core::fmt;
 
 use nalgebra::{SVector, Vector6};
 
+use super::latency::MAX_LATENCY_PERIODS;
 use super::measurement::JumpLimits;
 use super::task_errors::ErrorColumns;
 use crate::contact::PdGains;
@@ -105,6 +106,11 @@ pub struct Config<const NV: usize, const EX: usize> {
     pub jump: JumpLimits,
     /// The task-error columns the estimator observes.
     pub columns: ErrorColumns<EX>,
+    /// The delay from a measurement's sample time to the torque it causes (s), over which the
+    /// tick predicts the measured state with its own model before solving (see
+    /// [`latency`](super::latency)); 0 turns the prediction off. At most
+    /// [`MAX_LATENCY_PERIODS`] periods.
+    pub latency: f64,
 }
 
 impl<const NV: usize, const EX: usize> Config<NV, EX> {
@@ -150,6 +156,7 @@ impl<const NV: usize, const EX: usize> Config<NV, EX> {
             velocity: 0.0,
         },
         columns: ErrorColumns::PLACEHOLDER,
+        latency: 0.0,
     };
 
     /// The torque limits `±effort` of the model's joints.
@@ -185,6 +192,10 @@ impl<const NV: usize, const EX: usize> Config<NV, EX> {
         if !self.jump.is_valid() {
             return Err(ConfigError::JumpLimits);
         }
+        let max_latency = MAX_LATENCY_PERIODS as f64 * self.period;
+        if !(self.latency.is_finite() && (0.0..=max_latency).contains(&self.latency)) {
+            return Err(ConfigError::Latency);
+        }
         Ok(())
     }
 }
@@ -206,6 +217,8 @@ pub enum ConfigError {
     LineSearch,
     /// A jump limit is not positive.
     JumpLimits,
+    /// The latency is negative, not finite, or more than [`MAX_LATENCY_PERIODS`] periods.
+    Latency,
     /// The end-effector frame is not one of the model's frames.
     UnknownFrame,
     /// The solver settings are inconsistent.
@@ -228,6 +241,10 @@ impl fmt::Display for ConfigError {
             ConfigError::Iterations => f.write_str("iteration bounds must be at least 1"),
             ConfigError::LineSearch => f.write_str("the line search needs 1 to 10 steps"),
             ConfigError::JumpLimits => f.write_str("jump limits must be > 0"),
+            ConfigError::Latency => write!(
+                f,
+                "latency must be finite, ≥ 0 and at most {MAX_LATENCY_PERIODS} periods"
+            ),
             ConfigError::UnknownFrame => f.write_str("the end-effector frame is not in the model"),
             ConfigError::SolverSettings => f.write_str("inconsistent solver settings"),
             ConfigError::Problem(e) => write!(f, "optimal-control problem: {e}"),

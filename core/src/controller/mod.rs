@@ -42,6 +42,7 @@
 //!     line_search_steps: Config::<10, 6>::LINE_SEARCH_STEPS,
 //!     jump: JumpLimits { position: 0.2, velocity: 5.0 },
 //!     columns: ErrorColumns::new([0, 1, 2, 15, 16, 17]).unwrap(),
+//!     latency: 0.0,
 //! };
 //! // About 0.5 MB at H = 10: a Box on a host.
 //! let mut controller =
@@ -54,6 +55,7 @@
 //! ```
 
 mod config;
+pub mod latency;
 mod measurement;
 mod reference;
 mod safe;

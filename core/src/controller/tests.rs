@@ -46,6 +46,7 @@ fn config() -> Config<NV, EX> {
             velocity: 2.0,
         },
         columns: ErrorColumns::new([0, 1, 2, 15, 16, 17]).unwrap(),
+        latency: 0.0,
     }
 }
 

@@ -3,6 +3,7 @@
 use nalgebra::{ArrayStorage, SVector};
 
 use super::config::{Config, ConfigError};
+use super::latency::{self, CommandHistory};
 use super::measurement::Measurement;
 use super::reference::{NodeReference, Reference};
 use super::safe::safe_command;
@@ -83,6 +84,7 @@ pub struct Controller<'m, E, const NV: usize, const NX: usize, const EX: usize, 
     solver: BoxFddp<NX, NV, H>,
     data: Data<NV>,
     previous: Option<Measurement<NV>>,
+    history: CommandHistory<NV>,
     warm: bool,
     counters: Counters,
 }
@@ -124,6 +126,7 @@ where
             solver: BoxFddp::with_settings(Settings::box_fddp()),
             data: Data::new(),
             previous: None,
+            history: CommandHistory::EMPTY,
             warm: false,
             counters: Counters::ZERO,
         }
@@ -161,6 +164,7 @@ where
         self.config = config;
         self.estimator = Some(estimator);
         self.previous = None;
+        self.history.clear();
         self.warm = false;
         Ok(())
     }
@@ -299,6 +303,7 @@ where
         if measurement.is_finite() {
             self.previous = Some(*measurement);
         }
+        self.history.push(&tau);
         self.counters.rejected_estimates = estimate.status.rejected;
         time.total_ns = clock.now_ns().saturating_sub(start);
         Command {
@@ -336,6 +341,7 @@ where
         {
             return Err(Fault::MeasurementJump);
         }
+        let m = &self.compensate_latency(m, reference)?;
         let now = reference.at(m.t);
         if !now.is_finite() {
             return Err(Fault::NonFiniteReference);
@@ -444,6 +450,51 @@ where
         Ok((tau, estimate))
     }
 
+    /// The measurement predicted over [`Config::latency`] to when this tick's torque acts (see
+    /// [`latency`]), stamped with that time; `m` itself with no latency configured.
+    fn compensate_latency<R: Reference<NV>>(
+        &mut self,
+        m: &Measurement<NV>,
+        reference: &R,
+    ) -> Result<Measurement<NV>, Fault> {
+        let delay = self.config.latency;
+        if delay == 0.0 {
+            return Ok(*m);
+        }
+        let t = m.t + delay;
+        let r = reference.at(t);
+        if !r.is_finite() {
+            return Err(Fault::NonFiniteReference);
+        }
+        let environment = self
+            .estimator
+            .as_ref()
+            .map_or(SmdEnvironment::NONE, |e| e.estimate().environment);
+        let contact = (environment != SmdEnvironment::NONE).then_some(NodeContact {
+            model: EeContact {
+                model: self.model,
+                frame_id: self.frame_id,
+                environment,
+                gains: self.config.gains,
+            },
+            reference: r.ee,
+        });
+        let predicted = latency::predict(
+            self.model,
+            &mut self.data,
+            contact.as_ref(),
+            &self.history,
+            (m.q, m.v),
+            delay,
+            self.config.period,
+        );
+        let (q, v) = match predicted {
+            Some(state) => state.map_err(Fault::TaskErrors)?,
+            None => (m.q, m.v),
+        };
+        Ok(Measurement { q, v, t })
+    }
+
     /// The torque that holds `r.q` at rest against gravity and the wrench of `environment`
     /// there (the control regularisation's reference): `rnea(q_d, 0, 0, fext(λ_s))`, which is
     /// `g(q_d) + Jᵀ λ_s`.
@@ -486,6 +537,7 @@ where
     /// the estimator; the counters keep counting.
     pub fn reset(&mut self) {
         self.previous = None;
+        self.history.clear();
         self.warm = false;
         if let Some(estimator) = self.estimator.as_mut() {
             estimator.reset();

@@ -11,6 +11,7 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use gmlmpc_core::adapt::{Prediction, Update};
+use gmlmpc_sim::closed_loop::PlantProfile;
 use gmlmpc_sim::experiment::runs::{ExperimentSettings, execute, runs};
 use gmlmpc_sim::experiment::{Experiment, output};
 
@@ -56,6 +57,16 @@ pub struct ExperimentCmd {
     /// weights); default: the configured one (`task` on the mobile iiwa14).
     #[arg(long, value_enum)]
     prediction: Option<PredictionArg>,
+    /// The plant's imperfections: `ideal`, `realistic` or `harsh`.
+    #[arg(long, default_value = "ideal")]
+    plant: String,
+    /// Runs every environment once per seed 0..N of the profile's draws; the table gives the
+    /// mean and the worst over seeds.
+    #[arg(long, default_value_t = 1)]
+    seeds: u64,
+    /// Whether gmL-MPC runs under its do-no-harm monitor.
+    #[arg(long, action = clap::ArgAction::Set)]
+    monitor: Option<bool>,
 }
 
 /// Where eq. (8) reads E[a | e_x].
@@ -103,7 +114,18 @@ impl ExperimentCmd {
             Which::Exp2 => &[Experiment::Exp2],
             Which::All => &[Experiment::Exp1, Experiment::Exp2],
         };
-        let specs: Vec<_> = experiments.iter().flat_map(|&e| runs(e)).collect();
+        let Some(profile) = PlantProfile::from_name(&self.plant) else {
+            eprintln!("error: --plant: unknown profile `{}`", self.plant);
+            return ExitCode::from(2);
+        };
+        if self.seeds == 0 {
+            eprintln!("error: --seeds must be at least 1");
+            return ExitCode::from(2);
+        }
+        let specs: Vec<_> = experiments
+            .iter()
+            .flat_map(|&e| runs(e, self.seeds))
+            .collect();
         let start = Instant::now();
         let bar = super::progress::runs_bar("experiment");
         let settings = ExperimentSettings {
@@ -115,6 +137,8 @@ impl ExperimentCmd {
                 PredictionArg::Model => Prediction::MostLikelyModel,
                 PredictionArg::Task => Prediction::TaskAverage,
             }),
+            profile,
+            monitor: self.monitor,
             ..ExperimentSettings::default()
         };
         let result = execute(&specs, &settings, &bar)

@@ -16,7 +16,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use gmlmpc_sim::closed_loop::{ControllerKind, MixtureBank, RunConfig, RunError, run};
+use gmlmpc_sim::closed_loop::{
+    ControllerKind, MixtureBank, PlantProfile, RunConfig, RunError, run,
+};
 use gmlmpc_sim::plant::{Environment, PlantConfig};
 use gmlmpc_sim::tasks::{Robot, Task, TaskKind};
 
@@ -55,6 +57,16 @@ pub struct Run {
     /// step follows it).
     #[arg(long)]
     rate: Option<f64>,
+    /// The plant's imperfections: `ideal`, `realistic` or `harsh`
+    /// (`gmlmpc_sim::closed_loop::PlantProfile`).
+    #[arg(long, default_value = "ideal")]
+    plant: String,
+    /// Seed of the profile's draws (inertial mismatch, noise).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Whether gmL-MPC runs under its do-no-harm monitor.
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
+    monitor: bool,
     /// Write the per-tick time series here.
     #[arg(long)]
     csv: Option<PathBuf>,
@@ -122,7 +134,9 @@ impl Run {
         };
         let task = Task::on_robot(robot, kind, environment, timing, PlantConfig::default())
             .map_err(|e| input(e.to_string()))?;
-        let mut config = RunConfig::for_robot(robot, kind);
+        let profile = PlantProfile::from_name(&self.plant)
+            .ok_or_else(|| input(format!("--plant: unknown profile `{}`", self.plant)))?;
+        let mut config = profile.apply(RunConfig::for_robot(robot, kind), self.seed);
         if let Some(h) = self.horizon {
             config.horizon = h;
         }
@@ -132,7 +146,12 @@ impl Run {
                 config.node_dt = config.period;
             }
         }
-        let mixtures = MixtureBank::baked_full_layout_for(robot);
+        let mut mixtures = MixtureBank::baked_full_layout_for(robot);
+        if !self.monitor
+            && let Some(m) = mixtures.as_mut()
+        {
+            m.monitor = None;
+        }
         let record = run(&task, controller, &config, mixtures.as_ref()).map_err(|e| match e {
             RunError::Horizon(_) | RunError::InvalidConfig(_) | RunError::NoMixtures(_) => {
                 input(e.to_string())

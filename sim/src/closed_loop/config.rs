@@ -6,7 +6,9 @@ use gmlmpc_core::multibody::Model;
 use nalgebra::{SVector, Vector6};
 
 use super::RunError;
-use crate::plant::SensorNoise;
+use super::link::LinkConfig;
+use super::profile::PlantProfile;
+use crate::plant::{InertialMismatch, JointFriction, SensorNoise};
 use crate::tasks::{BASE_JOINTS, NV, Robot, TaskKind};
 
 /// The mobile Panda's control rate (Hz): what the emulated vcan VM of the hardware-in-the-loop
@@ -46,6 +48,17 @@ pub struct RunConfig {
     pub noise: Option<SensorNoise>,
     /// Plausibility limits between consecutive measurements.
     pub jump: JumpLimits,
+    /// The named profile these imperfections come from ([`PlantProfile::apply`]), for reports.
+    pub profile: PlantProfile,
+    /// The plant's joint friction.
+    pub friction: Option<JointFriction>,
+    /// The plant's inertial parameters against the controller's model.
+    pub mismatch: Option<InertialMismatch>,
+    /// Encoders, drives and delays between controller and plant.
+    pub link: LinkConfig,
+    /// Whether the controller predicts the measured state over the link's delay
+    /// ([`Config::latency`]).
+    pub compensate_latency: bool,
 }
 
 impl Default for RunConfig {
@@ -80,6 +93,11 @@ impl Default for RunConfig {
                 position: 1.0,
                 velocity: 100.0,
             },
+            profile: PlantProfile::Ideal,
+            friction: None,
+            mismatch: None,
+            link: LinkConfig::IDEAL,
+            compensate_latency: false,
         }
     }
 }
@@ -145,7 +163,27 @@ impl RunConfig {
             line_search_steps: self.line_search_steps,
             jump: self.jump,
             columns,
+            latency: if self.compensate_latency {
+                self.latency()
+            } else {
+                0.0
+            },
         }
+    }
+
+    /// Substeps of the plant in one controller period and their length (s).
+    pub fn substeps(&self) -> (usize, f64) {
+        let n = ((self.period / self.plant_dt - 1e-9).ceil() as usize).max(1);
+        (n, self.period / n as f64)
+    }
+
+    /// The delay from a sample to the torque it causes (s): the link's transport delays as the
+    /// loop rounds them, plus the current loop's time constant (a first-order lag of `T_c`
+    /// delays a slow signal by `T_c`).
+    pub fn latency(&self) -> f64 {
+        let (n, h) = self.substeps();
+        let (m, c) = self.link.delay_substeps(n);
+        (m + c) as f64 * h + self.link.drives.map_or(0.0, |d| d.current_loop)
     }
 
     /// These settings with 10 nodes (a 0.2 s horizon): the test-friendly variant.
@@ -168,6 +206,9 @@ impl RunConfig {
             return Err(RunError::InvalidConfig(
                 "the plant step must not exceed the controller period",
             ));
+        }
+        if let Some(what) = self.link.invalid() {
+            return Err(RunError::InvalidConfig(what));
         }
         if !HORIZONS.contains(&self.horizon) {
             return Err(RunError::Horizon(self.horizon));

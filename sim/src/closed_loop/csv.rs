@@ -12,7 +12,9 @@ impl RunRecord {
     /// e_x columns (`E_X_NAMES`), `selected_task` and `selected_model` (bank indices, empty for none), `w_0 … w_{n−1}` (the bank's
     /// weights), the estimates (`mass`, `ixx`, `iyy`, `izz`, `damping`, `stiffness`, `fs_x`,
     /// `fs_y`, `fs_z`), `solver_iterations`, `solver_cost` (empty when the solve did not
-    /// run), `fault` (empty for none), `torque_limited` (0/1), `tau_0 … tau_9`.
+    /// run), `fault` (empty for none), `torque_limited` (0/1), `fallback` (the monitor's reason,
+    /// empty for none), `evidence` (the estimator's best eq. (6) score, empty for none),
+    /// `tau_0 … tau_9`.
     pub fn write_csv(&self, mut out: impl Write) -> io::Result<()> {
         let bank = self.samples.first().map_or(0, |s| s.weights.len());
         let mut header: Vec<String> = ["t", "error"].iter().map(|s| s.to_string()).collect();
@@ -34,6 +36,8 @@ impl RunRecord {
             "solver_cost",
             "fault",
             "torque_limited",
+            "fallback",
+            "evidence",
         ] {
             header.push(name.into());
         }
@@ -64,6 +68,8 @@ impl RunRecord {
             // Fault messages are plain words; keep commas out of the field.
             row.push(s.fault.as_deref().unwrap_or("").replace(',', ";"));
             row.push(u8::from(s.torque_limited).to_string());
+            row.push(s.fallback.unwrap_or("").to_string());
+            row.push(s.evidence.map(|x| x.to_string()).unwrap_or_default());
             row.extend(s.tau.iter().map(|x| x.to_string()));
             writeln!(out, "{}", row.join(","))?;
         }

@@ -1,7 +1,7 @@
 //! The trained mixtures lgmmMPC and gmL-MPC run with, and the settings of the gmL-MPC
 //! estimator.
 
-use gmlmpc_core::adapt::{GmlMpcConfig, TaskModel, Update};
+use gmlmpc_core::adapt::{GmlMpcConfig, MonitorConfig, RateLimits, TaskModel, Update};
 use gmlmpc_core::controller::{E_X_LEN, ErrorColumns};
 use gmlmpc_core::gmm::Regression;
 use gmlmpc_core::gmm::baked::{self, A_DIM, EX_DIM, TaskModels};
@@ -29,6 +29,8 @@ pub struct MixtureBank<'a, M = TaskModels, const EX: usize = EX_DIM> {
     pub gml: GmlMpcConfig<A_DIM>,
     /// lgmmMPC's eq. (8) update.
     pub single_update: Update,
+    /// The monitor gmL-MPC runs under ([`Monitored`](gmlmpc_core::adapt::Monitored)), `None` for none.
+    pub monitor: Option<MonitorConfig>,
 }
 
 /// Where the estimators apply the static force `f_s` (end-effector axes): the centre of a
@@ -61,6 +63,41 @@ pub fn gml_config(robot: Robot) -> GmlMpcConfig<A_DIM> {
     }
 }
 
+/// The evidence (best eq. (6) score, nats of mean log-likelihood over the window) below which
+/// the mobile iiwa14's bank explains none of the errors ([`monitor_config`]): 100 nats below
+/// the least evidence any gmL-MPC run of experiments 1 and 2 reaches under the bank's own
+/// profile, `ideal` (the 12 kg carry before adaptation, twice the training's heaviest
+/// payload); read off the `evidence` column of `gmlmpc-sim experiment all`'s run files.
+pub const IIWA14_MIN_EVIDENCE: f64 = -500.0;
+
+/// The monitor gmL-MPC runs under with `robot`'s baked bank ([`Monitored`](gmlmpc_core::adapt::Monitored)): out of
+/// distribution below the bank's evidence threshold for one eq. (6) window, the trained range
+/// of [`trained_range`](crate::experiment::training::trained_range), no tracking check (before
+/// adaptation the robot of these tasks is at rest on its reference, so the errors before are
+/// no measure of what standard MPC would do during the motion: with three times the RMS twist
+/// error before and a 5 cm/s floor it tripped on the pushes and doors that adaptation helps),
+/// the estimate moving
+/// at most 50 kg/s, 5 kg·m²/s and 200 N/s (far above what eq. (8)'s integral asks on the
+/// trained tasks: it only bounds a runaway).
+pub fn monitor_config(robot: Robot) -> MonitorConfig {
+    MonitorConfig {
+        min_evidence: match robot {
+            Robot::MobileIiwa14 => IIWA14_MIN_EVIDENCE,
+            Robot::MobilePanda => f64::NEG_INFINITY,
+        },
+        persist: GML_WINDOW as u32,
+        trained: Some(crate::experiment::training::trained_range(robot)),
+        ratio: f64::INFINITY,
+        floor: 0.0,
+        rate: RateLimits {
+            mass: 50.0,
+            inertia: 5.0,
+            static_force: 200.0,
+        },
+        static_offset: STATIC_OFFSET,
+    }
+}
+
 /// lgmmMPC's default eq. (8) update: τ = 0.3 s, as gmL-MPC's.
 pub const SINGLE_UPDATE: Update = Update::Filter { tau: 0.3 };
 
@@ -78,6 +115,7 @@ impl<'a, M: TaskModel<EX, A_DIM>, const EX: usize> MixtureBank<'a, M, EX> {
             columns,
             gml: GML_CONFIG,
             single_update: SINGLE_UPDATE,
+            monitor: None,
         }
     }
 }
@@ -99,6 +137,7 @@ impl MixtureBank<'static> {
         };
         (!tasks.is_empty()).then(|| MixtureBank {
             gml: gml_config(robot),
+            monitor: Some(monitor_config(robot)),
             ..MixtureBank::new(tasks, single, columns)
         })
     }

@@ -20,7 +20,9 @@ mod config;
 mod controller_kind;
 mod csv;
 mod error;
+mod link;
 mod mixtures;
+mod profile;
 mod record;
 mod runner;
 #[cfg(test)]
@@ -29,6 +31,8 @@ mod tests;
 pub use config::{HORIZONS, PANDA_HORIZON, PANDA_RATE_HZ, RunConfig};
 pub use controller_kind::{ACMPC_GAINS, ControllerKind};
 pub use error::RunError;
+pub use link::{Drives, Encoders, Latency, LinkConfig};
 pub use mixtures::{GML_CONFIG, GML_WINDOW, MixtureBank, SINGLE_UPDATE, STATIC_OFFSET, gml_config};
+pub use profile::PlantProfile;
 pub use record::{EnvironmentParams, Estimates, RunRecord, Sample, SolverSample, Summary};
 pub use runner::{run, run_known, run_with_mixtures};

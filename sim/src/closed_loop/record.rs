@@ -89,6 +89,10 @@ pub struct Sample {
     pub torque_limited: bool,
     /// The commanded torque (N·m, N).
     pub tau: [f64; NV],
+    /// Why the estimator's monitor fell back this tick (`ood`, `range`, `tracking`), if it did.
+    pub fallback: Option<&'static str>,
+    /// The estimator's evidence (best eq. (6) score, nats), if it has a bank.
+    pub evidence: Option<f64>,
 }
 
 impl Sample {
@@ -115,6 +119,8 @@ impl Sample {
             fault: status.fault.map(|f| f.to_string()),
             torque_limited,
             tau,
+            fallback: e.status.fallback.map(|f| f.name()),
+            evidence: e.status.evidence,
         }
     }
 }
@@ -190,6 +196,10 @@ pub struct Summary {
     pub rejected_estimates: u32,
     /// Whether the plant diverged and the run stopped early.
     pub diverged: bool,
+    /// Ticks on which the estimator's monitor fell back.
+    pub fallback_ticks: u64,
+    /// The reason of the first fallback (`ood`, `range`, `tracking`), if any.
+    pub fallback_reason: Option<&'static str>,
 }
 
 impl Summary {
@@ -243,6 +253,8 @@ impl Summary {
             torque_limit_hits: samples.iter().filter(|s| s.torque_limited).count() as u64,
             rejected_estimates,
             diverged,
+            fallback_ticks: samples.iter().filter(|s| s.fallback.is_some()).count() as u64,
+            fallback_reason: samples.iter().find_map(|s| s.fallback),
         }
     }
 }

@@ -2,7 +2,7 @@
 //! controller once per period, one [`Sample`] per tick.
 
 use gmlmpc_core::adapt::{
-    AdaptiveControl, Bounds, Estimator, GmlMpc, SingleGmm, Standard, TaskModel,
+    AdaptiveControl, Bounds, Estimator, GmlMpc, Monitored, SingleGmm, Standard, TaskModel,
 };
 use gmlmpc_core::controller::{
     Config, Controller, E_X_LEN, ErrorColumns, Measurement, NodeReference, Reference,
@@ -10,6 +10,7 @@ use gmlmpc_core::controller::{
 use gmlmpc_core::gmm::baked::A_DIM;
 use nalgebra::SVector;
 
+use super::link::Link;
 use super::mixtures::{GML_WINDOW, STATIC_OFFSET};
 use super::{
     ACMPC_GAINS, ControllerKind, EnvironmentParams, MixtureBank, RunConfig, RunError, RunRecord,
@@ -155,7 +156,14 @@ fn with_horizon<M: TaskModel<EX, A_DIM>, const EX: usize, const H: usize>(
             let b = bank()?;
             let e = GmlMpc::<_, EX, A_DIM, GML_WINDOW>::new(b.tasks, b.gml)
                 .map_err(RunError::Estimator)?;
-            simulate::<_, EX, H>(task, kind, config, b.columns, e, b.tasks.len())
+            let n = b.tasks.len();
+            match b.monitor {
+                Some(m) => {
+                    let e = Monitored::new(e, m).map_err(RunError::Estimator)?;
+                    simulate::<_, EX, H>(task, kind, config, b.columns, e, n)
+                }
+                None => simulate::<_, EX, H>(task, kind, config, b.columns, e, n),
+            }
         }
     }
 }
@@ -184,6 +192,8 @@ fn simulate<E: Estimator<EX>, const EX: usize, const H: usize>(
         dt: config.plant_dt,
         control_period: config.period,
         noise: config.noise,
+        friction: config.friction,
+        mismatch: config.mismatch,
         ..*task.plant_config()
     };
     let mut plant = Plant::with_config(
@@ -206,8 +216,16 @@ fn simulate<E: Estimator<EX>, const EX: usize, const H: usize>(
     };
     let mut samples = Vec::with_capacity(ticks);
     let mut diverged = false;
+    let (n, h) = config.substeps();
+    let mut link = (!config.link.is_transparent()).then(|| {
+        let first = plant.measure();
+        Link::new(config.link, model, h, n, &first, &SVector::zeros())
+    });
     for _ in 0..ticks {
-        let y = plant.measure();
+        let y = match &link {
+            Some(link) => link.measurement(),
+            None => plant.measure(),
+        };
         let measurement = Measurement {
             q: y.q,
             v: y.v,
@@ -216,14 +234,18 @@ fn simulate<E: Estimator<EX>, const EX: usize, const H: usize>(
         let error = task.error(&plant)?;
         let command = controller.step(&measurement, task.reference());
         samples.push(Sample::new(
-            measurement.t,
+            plant.time(),
             error,
             command.tau.into(),
             at_limit(&command.tau),
             &command.status,
             bank,
         ));
-        match plant.step(&command.tau, config.period) {
+        let held = match &mut link {
+            Some(link) => hold_through(link, &mut plant, &command.tau, n, h),
+            None => plant.step(&command.tau, config.period),
+        };
+        match held {
             Ok(()) => {}
             Err(PlantError::Diverged { .. }) => {
                 diverged = true;
@@ -249,4 +271,22 @@ fn simulate<E: Estimator<EX>, const EX: usize, const H: usize>(
         samples,
         summary,
     })
+}
+
+/// One controller period of `n` substeps of `h` through the link: the command enters it, the
+/// drives apply their torque for each substep, the encoders sample after each.
+fn hold_through<const NV_: usize>(
+    link: &mut Link<NV_>,
+    plant: &mut Plant<NV_>,
+    tau: &SVector<f64, NV_>,
+    n: usize,
+    h: f64,
+) -> Result<(), PlantError> {
+    link.command(tau);
+    for _ in 0..n {
+        let torque = link.torque();
+        plant.step(&torque, h)?;
+        link.sample(&plant.measure());
+    }
+    Ok(())
 }

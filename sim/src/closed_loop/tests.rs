@@ -225,6 +225,8 @@ fn summary_counts_selection_changes() {
         fault: None,
         torque_limited: t > 2.5,
         tau: [0.0; crate::tasks::NV],
+        fallback: (t > 4.5).then_some("ood"),
+        evidence: None,
     };
     let tasks = [None, None, Some(1), Some(1), Some(0), Some(0)];
     let samples: Vec<Sample> = tasks
@@ -234,6 +236,7 @@ fn summary_counts_selection_changes() {
         .collect();
     let s = Summary::of(&samples, 6.0, 0, 0, 0, false);
     assert_eq!(s.selected_task, Some(0));
+    assert_eq!((s.fallback_ticks, s.fallback_reason), (1, Some("ood")));
     assert_eq!(s.selection_time_s, Some(4.0));
     assert_eq!(s.selection_changes, 1);
     assert_eq!(s.torque_limit_hits, 3);

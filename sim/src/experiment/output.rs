@@ -216,7 +216,9 @@ fn mean_last_third_weights(o: &Outcome, n: usize) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::closed_loop::{EnvironmentParams, Estimates, RunRecord, Sample, Summary};
+    use crate::closed_loop::{
+        EnvironmentParams, Estimates, PlantProfile, RunRecord, Sample, Summary,
+    };
     use crate::experiment::runs::RunSpec;
     use crate::experiment::tables::{EXP1, TABLE_II_PUSH, TestEnvironment};
 
@@ -258,6 +260,8 @@ mod tests {
                     fault: None,
                     torque_limited: false,
                     tau: [0.0; crate::tasks::NV],
+                    fallback: None,
+                    evidence: None,
                 }
             })
             .collect();
@@ -274,14 +278,18 @@ mod tests {
             torque_limit_hits: 0,
             rejected_estimates: 0,
             diverged: false,
+            fallback_ticks: 0,
+            fallback_reason: None,
         };
         Outcome {
             spec: RunSpec {
                 experiment,
                 env,
                 controller,
+                seed: 0,
             },
             bank,
+            plant: PlantProfile::Ideal,
             record: RunRecord {
                 task: env.task,
                 controller,

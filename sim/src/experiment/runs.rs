@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use super::tables::{EXP1, TABLE_II_DOOR, TABLE_II_PUSH, TestEnvironment};
 use super::training::{bank, single};
 use super::{Experiment, ExperimentError};
-use crate::closed_loop::{ControllerKind, MixtureBank, RunConfig, RunRecord, run};
+use crate::closed_loop::{ControllerKind, MixtureBank, PlantProfile, RunConfig, RunRecord, run};
 use crate::report::summary::RunSummary;
 use crate::tasks::{Task, Timing};
 
@@ -32,13 +32,20 @@ pub struct RunSpec {
     pub env: TestEnvironment,
     /// The controller.
     pub controller: ControllerKind,
+    /// The seed of the run's plant-profile draws (mismatch, noise).
+    pub seed: u64,
 }
 
 impl RunSpec {
-    /// The run's file stem, e.g. `exp2_door_E3_gml`.
+    /// The run's file stem, e.g. `exp2_door_E3_gml` (seed 0) or `exp2_door_E3_gml_s2`.
     pub fn stem(&self) -> String {
+        let seed = if self.seed == 0 {
+            String::new()
+        } else {
+            format!("_s{}", self.seed)
+        };
         format!(
-            "{}_{}_{}_{}",
+            "{}_{}_{}_{}{seed}",
             self.experiment.name(),
             self.env.task,
             self.env.name,
@@ -48,8 +55,8 @@ impl RunSpec {
 }
 
 /// Every run of `experiment`: its environments (experiment 1's three, or Table II's push then
-/// door rows), each with the four controllers.
-pub fn runs(experiment: Experiment) -> Vec<RunSpec> {
+/// door rows), each with the four controllers, once per seed `0..seeds`.
+pub fn runs(experiment: Experiment, seeds: u64) -> Vec<RunSpec> {
     let envs: Vec<TestEnvironment> = match experiment {
         Experiment::Exp1 => EXP1.to_vec(),
         Experiment::Exp2 => TABLE_II_PUSH
@@ -58,19 +65,22 @@ pub fn runs(experiment: Experiment) -> Vec<RunSpec> {
             .copied()
             .collect(),
     };
-    envs.into_iter()
-        .flat_map(|env| {
-            CONTROLLERS.map(|controller| RunSpec {
-                experiment,
-                env,
-                controller,
+    (0..seeds)
+        .flat_map(|seed| {
+            envs.iter().flat_map(move |&env| {
+                CONTROLLERS.map(|controller| RunSpec {
+                    experiment,
+                    env,
+                    controller,
+                    seed,
+                })
             })
         })
         .collect()
 }
 
 /// The settings every run of an experiment shares.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ExperimentSettings {
     /// The reference's timing; `None` (the default): each task's own ([`Timing::for_task`]).
     pub timing: Option<Timing>,
@@ -100,6 +110,26 @@ pub struct ExperimentSettings {
     ///
     /// [`Prediction`]: gmlmpc_core::adapt::Prediction
     pub prediction: Option<Prediction>,
+    /// The plant's imperfections ([`PlantProfile::Ideal`] by default).
+    pub profile: PlantProfile,
+    /// Whether gmL-MPC runs under its monitor; `None` (the default): the bank's setting.
+    pub monitor: Option<bool>,
+}
+
+impl Default for ExperimentSettings {
+    fn default() -> Self {
+        ExperimentSettings {
+            timing: None,
+            horizon: None,
+            update: None,
+            single_update: None,
+            select_by_task: None,
+            hold_selection: None,
+            prediction: None,
+            profile: PlantProfile::Ideal,
+            monitor: None,
+        }
+    }
 }
 
 /// A finished run: what was asked, the names of the task models its controller had, and the
@@ -112,6 +142,8 @@ pub struct Outcome {
     pub bank: Vec<String>,
     /// The closed-loop record.
     pub record: RunRecord,
+    /// The plant profile it ran under.
+    pub plant: PlantProfile,
 }
 
 impl Outcome {
@@ -124,8 +156,12 @@ impl Outcome {
             env_name: self.spec.env.name.to_string(),
             env: self.spec.env.params,
             controller: self.spec.controller,
+            plant: self.plant,
+            seed: self.spec.seed,
             rmse: s.rmse,
             rmse_last_third: s.rmse_last_third,
+            fallback_ticks: s.fallback_ticks,
+            fallback_reason: s.fallback_reason.map(str::to_string),
             selected_task: s
                 .selected_task
                 .and_then(|i| self.bank.get(i))
@@ -179,7 +215,7 @@ pub fn execute(
 fn execute_one(spec: &RunSpec, settings: &ExperimentSettings) -> Result<Outcome, ExperimentError> {
     let kind = spec.env.task;
     let timing = settings.timing.unwrap_or(Timing::for_task(kind));
-    let mut config = RunConfig::for_task(kind);
+    let mut config = settings.profile.apply(RunConfig::for_task(kind), spec.seed);
     if let Some(h) = settings.horizon {
         config.horizon = h;
     }
@@ -224,6 +260,9 @@ fn execute_one(spec: &RunSpec, settings: &ExperimentSettings) -> Result<Outcome,
         if let Some(prediction) = settings.prediction {
             mixtures.gml.prediction = prediction;
         }
+        if settings.monitor == Some(false) {
+            mixtures.monitor = None;
+        }
         let record = run(&task, spec.controller, &config, Some(&mixtures))?;
         (record, names)
     } else {
@@ -233,6 +272,7 @@ fn execute_one(spec: &RunSpec, settings: &ExperimentSettings) -> Result<Outcome,
         spec: *spec,
         bank: names,
         record,
+        plant: settings.profile,
     })
 }
 
@@ -243,10 +283,10 @@ mod tests {
 
     #[test]
     fn experiments_run_every_environment_with_the_four_controllers() {
-        let exp1 = runs(Experiment::Exp1);
+        let exp1 = runs(Experiment::Exp1, 1);
         assert_eq!(exp1.len(), 3 * 4);
         assert_eq!(exp1[0].stem(), "exp1_carry_carry_standard");
-        let exp2 = runs(Experiment::Exp2);
+        let exp2 = runs(Experiment::Exp2, 1);
         assert_eq!(exp2.len(), 10 * 4);
         assert_eq!(
             exp2.iter().filter(|r| r.env.task == TaskKind::Door).count(),

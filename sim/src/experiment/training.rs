@@ -24,9 +24,13 @@
 //! assert!(bank(Experiment::Exp2, TaskKind::Door).iter().all(|m| m.starts_with("doorf_")));
 //! ```
 
+use gmlmpc_core::adapt::Bounds;
+
 use super::Experiment;
+use super::collect::RESIDUAL_ALPHAS;
 use super::tables::{EnvParams, TABLE_I};
-use crate::tasks::{Robot, TaskKind};
+use crate::plant::PlantConfig;
+use crate::tasks::{Robot, Task, TaskKind};
 
 /// The mobile Panda's carried masses (kg): Table I's carry row, the zero-mass reference
 /// included, and 4.5 kg (its hardware-in-the-loop payload, 1.23 kg, is not one of them). Five
@@ -136,6 +140,52 @@ pub fn bank(experiment: Experiment, task: TaskKind) -> Vec<String> {
         .map(|m| m.name)
         .filter(|n| keep(n))
         .collect()
+}
+
+/// The range of the environment the bank of `robot` was trained on, as [`Bounds`]: the largest
+/// mass, inertia, damping, stiffness and |static force| of every task model's Table I
+/// variations in the controller's terms ([`Task::truth`]), times the largest held fraction of
+/// the residual collection ([`RESIDUAL_ALPHAS`]: its runs visit estimates up to that multiple
+/// of the truth), and a quarter more as margin. Computed once per robot.
+pub fn trained_range(robot: Robot) -> Bounds {
+    static RANGES: std::sync::OnceLock<[Bounds; 2]> = std::sync::OnceLock::new();
+    let ranges = RANGES.get_or_init(|| [Robot::MobileIiwa14, Robot::MobilePanda].map(range_of));
+    ranges[usize::from(robot == Robot::MobilePanda)]
+}
+
+fn range_of(robot: Robot) -> Bounds {
+    let scale = RESIDUAL_ALPHAS.iter().copied().fold(1.0, f64::max) * 1.25;
+    let mut max = [0.0_f64; 5];
+    for spec in models_for(robot) {
+        for v in &spec.variations {
+            let task = Task::on_robot(
+                robot,
+                spec.task,
+                v.environment(spec.task),
+                robot.timing(spec.task),
+                PlantConfig::default(),
+            );
+            let Ok(task) = task else { continue };
+            let p = task.truth().params;
+            let inertia = p.inertia.iter().copied().fold(0.0, f64::max);
+            let force = p.static_force.iter().map(|f| f.abs()).fold(0.0, f64::max);
+            for (m, x) in max
+                .iter_mut()
+                .zip([p.mass, inertia, p.damping, p.stiffness, force])
+            {
+                *m = m.max(x);
+            }
+        }
+    }
+    // A bound of zero (a parameter no variation has) would refuse every estimate: keep a floor.
+    let bound = |x: f64| (x * scale).max(1e-3);
+    Bounds {
+        mass_max: bound(max[0]),
+        inertia_max: bound(max[1]),
+        damping_max: bound(max[2]),
+        stiffness_max: bound(max[3]),
+        static_force_max: bound(max[4]),
+    }
 }
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
 //! What the plant simulates: the true environment and the integration, coupling, placement and
 //! sensor settings.
 
-use super::PlantError;
+use super::{InertialMismatch, JointFriction, PlantError};
 
 /// The true environment behind the end effector, which the controller does not know
 /// (the paper's section III).
@@ -158,6 +158,11 @@ pub struct PlantConfig {
     /// A step whose joint speeds exceed this bound (rad/s or m/s) counts as diverged.
     /// Default 1000.
     pub max_speed: f64,
+    /// Joint friction, `None` for frictionless joints (the controller's model has none).
+    pub friction: Option<JointFriction>,
+    /// How the simulated robot's inertial parameters differ from the model's, `None` for the
+    /// model itself.
+    pub mismatch: Option<InertialMismatch>,
 }
 
 impl Default for PlantConfig {
@@ -170,6 +175,8 @@ impl Default for PlantConfig {
             door: DoorGeometry::default(),
             noise: None,
             max_speed: 1.0e3,
+            friction: None,
+            mismatch: None,
         }
     }
 }
@@ -203,6 +210,14 @@ impl PlantConfig {
                 .all(|&x| nonneg(x))
         {
             return Err(bad("sensor noise and resolutions must be finite and ≥ 0"));
+        }
+        if self.friction.is_some_and(|f| !f.is_valid()) {
+            return Err(bad("joint friction must be finite and ≥ 0"));
+        }
+        if self.mismatch.is_some_and(|m| !m.is_valid()) {
+            return Err(bad(
+                "inertial mismatch: mass and inertia fractions in [0, 1), CoM shift finite and ≥ 0",
+            ));
         }
         Ok(())
     }

@@ -59,7 +59,10 @@ mod config;
 mod cube;
 mod door;
 mod error;
+mod friction;
+mod mismatch;
 mod payload;
+pub(crate) mod rng;
 mod sensor;
 #[cfg(test)]
 mod tests;
@@ -68,11 +71,13 @@ pub use config::{Coupling, DoorGeometry, Environment, PlantConfig, SensorNoise};
 pub use cube::CUBE_EDGE;
 pub use door::{DOOR_HEIGHT, DOOR_THICKNESS, DOOR_WIDTH};
 pub use error::PlantError;
+pub use friction::JointFriction;
+pub use mismatch::InertialMismatch;
 pub use payload::PAYLOAD_EDGE;
 
 use gmlmpc_core::algorithms::{
-    ReferenceFrame, aba_fext, crba, forward_kinematics, forward_kinematics_acc, frame_placement,
-    frame_velocity, generalized_gravity,
+    ReferenceFrame, aba_fext, compute_minverse, crba, forward_kinematics, forward_kinematics_acc,
+    frame_placement, frame_velocity, generalized_gravity,
 };
 use gmlmpc_core::multibody::{Data, Model};
 use gmlmpc_core::spatial::Force;
@@ -192,9 +197,13 @@ impl<const NV: usize> Plant<NV> {
             return Err(PlantError::NonFiniteState);
         }
         let ee = model.frame_index("ee").ok_or(PlantError::NoEndEffector)?;
+        let robot = match &config.mismatch {
+            Some(m) => m.apply(model),
+            None => *model,
+        };
         let model = match environment {
-            Environment::Payload { mass } if mass > 0.0 => payload::with_payload(model, ee, mass),
-            _ => *model,
+            Environment::Payload { mass } if mass > 0.0 => payload::with_payload(&robot, ee, mass),
+            _ => robot,
         };
         let gravity = (-model.gravity[2]).max(0.0);
         let mut data = Box::new(Data::new());
@@ -319,7 +328,10 @@ impl<const NV: usize> Plant<NV> {
         let j = self.model.frames[self.ee].joint;
         self.fext[j] = point_force_in_joint(&self.data, j, &p, &f);
         self.wrench = Force::new(f, Vector3::zeros());
-        let ddq = *aba_fext(&self.model, &mut self.data, &q, &v, tau, &self.fext);
+        let mut ddq = *aba_fext(&self.model, &mut self.data, &q, &v, tau, &self.fext);
+        if let Some(friction) = self.config.friction {
+            ddq += self.friction_acceleration(&friction, &q, &(v + ddq * h), h)?;
+        }
         let v = v + ddq * h;
         self.state = RobotState { q: q + v * h, v };
         let reaction = -Vector2::new(f.x, f.y);
@@ -329,6 +341,28 @@ impl<const NV: usize> Plant<NV> {
             World::Door(door, _) => door.step(reaction, h),
         }
         Ok(())
+    }
+
+    /// `M⁻¹ τ_f`, the acceleration of the joints' friction torques over a substep of `h` that
+    /// reaches `v_free` without them (see [`JointFriction`]'s module).
+    fn friction_acceleration(
+        &mut self,
+        friction: &JointFriction,
+        q: &SVector<f64, NV>,
+        v_free: &SVector<f64, NV>,
+        h: f64,
+    ) -> Result<SVector<f64, NV>, PlantError> {
+        let effort =
+            SVector::<f64, NV>::from_fn(|i, _| self.model.joints[i].limits.effort.max(0.0));
+        let minv = compute_minverse(&self.model, &mut self.data, q)?;
+        let d = SVector::<f64, NV>::from_fn(|i, _| h * minv[(i, i)]);
+        let tau_f = friction::implicit_torques(
+            v_free,
+            &d,
+            &(effort * friction.coulomb),
+            &(effort * friction.viscous),
+        );
+        Ok(minv * tau_f)
     }
 
     /// The force of the environment on the end effector (world axes) for an end effector at

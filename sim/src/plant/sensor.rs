@@ -3,47 +3,21 @@
 use nalgebra::SVector;
 
 use super::SensorNoise;
+use super::rng::SplitMix64;
 
-/// SplitMix64 (Steele, Lea & Flood 2014): a tiny, well-mixed seeded generator, enough for
-/// measurement noise, with normal deviates by the Box–Muller transform.
+/// The noise stream of one sensor.
 #[derive(Clone, Debug)]
 pub(crate) struct Sensor {
     noise: SensorNoise,
-    state: u64,
-    spare: Option<f64>,
+    rng: SplitMix64,
 }
 
 impl Sensor {
     pub fn new(noise: SensorNoise) -> Self {
         Sensor {
             noise,
-            state: noise.seed,
-            spare: None,
+            rng: SplitMix64::new(noise.seed),
         }
-    }
-
-    fn next_u64(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in (0, 1].
-    fn uniform(&mut self) -> f64 {
-        ((self.next_u64() >> 11) as f64 + 1.0) * (1.0 / (1u64 << 53) as f64)
-    }
-
-    /// A standard normal deviate.
-    fn normal(&mut self) -> f64 {
-        if let Some(z) = self.spare.take() {
-            return z;
-        }
-        let r = (-2.0 * self.uniform().ln()).sqrt();
-        let (s, c) = (core::f64::consts::TAU * self.uniform()).sin_cos();
-        self.spare = Some(r * s);
-        r * c
     }
 
     /// `x + σ n`, rounded to the nearest multiple of `resolution` when it is positive.
@@ -56,7 +30,7 @@ impl Sensor {
         let mut y = *x;
         for yi in y.iter_mut() {
             if std > 0.0 {
-                *yi += std * self.normal();
+                *yi += std * self.rng.normal();
             }
             if resolution > 0.0 {
                 *yi = (*yi / resolution).round() * resolution;

@@ -28,7 +28,7 @@
 //! ```
 
 use super::ReportError;
-use crate::closed_loop::ControllerKind;
+use crate::closed_loop::{ControllerKind, PlantProfile};
 use crate::experiment::Experiment;
 use crate::experiment::tables::EnvParams;
 use crate::tasks::TaskKind;
@@ -49,6 +49,10 @@ pub struct RunSummary {
     pub env: EnvParams,
     /// `standard`, `acmpc`, `lgmm` or `gml` (or `oracle`).
     pub controller: ControllerKind,
+    /// The plant profile (`ideal`, `realistic`, `harsh`).
+    pub plant: PlantProfile,
+    /// The seed of the profile's draws.
+    pub seed: u64,
     /// RMSE of the task's metric over the whole run (the paper's metric: arm joint positions
     /// for carry, base joint velocities for push, the door angle for door).
     pub rmse: f64,
@@ -69,6 +73,10 @@ pub struct RunSummary {
     pub torque_limit_hits: u64,
     /// Whether the plant diverged and the run stopped early.
     pub diverged: bool,
+    /// Ticks on which gmL-MPC's monitor fell back.
+    pub fallback_ticks: u64,
+    /// The first fallback's reason (`ood`, `range`, `tracking`), if any.
+    pub fallback_reason: Option<String>,
 }
 
 /// The runs as pretty-printed JSON: a list with one object per run.
@@ -102,6 +110,8 @@ pub(crate) mod tests {
             env_name: env.name.into(),
             env: env.params,
             controller,
+            plant: PlantProfile::Ideal,
+            seed: 0,
             rmse,
             rmse_last_third: rmse / 2.0,
             selected_task: (controller == ControllerKind::Gml).then(|| env.task.to_string()),
@@ -111,6 +121,8 @@ pub(crate) mod tests {
             solver_failures: 0,
             torque_limit_hits: 2,
             diverged: false,
+            fallback_ticks: 0,
+            fallback_reason: None,
         }
     }
 

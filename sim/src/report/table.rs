@@ -3,15 +3,16 @@
 //! the best last-third value of a row in bold.
 //!
 //! ```
-//! use gmlmpc_sim::closed_loop::ControllerKind;
+//! use gmlmpc_sim::closed_loop::{ControllerKind, PlantProfile};
 //! use gmlmpc_sim::experiment::{Experiment, tables::EXP1};
 //! use gmlmpc_sim::report::{summary::RunSummary, table::rmse_table};
 //!
 //! let run = |controller, rmse: f64| RunSummary {
 //!     experiment: Experiment::Exp1, task: EXP1[0].task, env_name: "carry".into(),
-//!     env: EXP1[0].params, controller, rmse, rmse_last_third: rmse / 4.0,
-//!     selected_task: None, selected_model: None, selection_time_s: None, selection_changes: 0, solver_failures: 0,
-//!     torque_limit_hits: 0, diverged: false,
+//!     env: EXP1[0].params, controller, plant: PlantProfile::Ideal, seed: 0, rmse,
+//!     rmse_last_third: rmse / 4.0, selected_task: None, selected_model: None,
+//!     selection_time_s: None, selection_changes: 0, solver_failures: 0, torque_limit_hits: 0,
+//!     diverged: false, fallback_ticks: 0, fallback_reason: None,
 //! };
 //! let table = rmse_table(&[run(ControllerKind::Standard, 0.2), run(ControllerKind::Gml, 0.04)]);
 //! assert_eq!(table.lines().nth(2).unwrap(),

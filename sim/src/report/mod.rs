@@ -1,9 +1,11 @@
 //! The experiments' results on disk: per-run CSV time series ([`series`]), PNG plots in the
 //! manner of the paper's Fig. 3 and Fig. 4 ([`plot`]), a markdown RMSE table ([`table`]) and
-//! `summary.json`, one object per run ([`summary`]).
+//! `summary.json`, one object per run ([`summary`]); and the project's `docs/results.md` and
+//! README table rendered from that summary ([`results_doc`]).
 
 mod error;
 pub mod plot;
+pub mod results_doc;
 pub mod series;
 pub mod summary;
 pub mod table;

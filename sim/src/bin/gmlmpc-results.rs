@@ -1,0 +1,112 @@
+//! `gmlmpc-results [--check] [--root REPO] DIR`: renders `docs/results.md` and the results
+//! table of `README.md` from `DIR/summary.json` (written by `gmlmpc-sim experiment`), and
+//! copies that summary and the plots the page shows into `docs/experiments/`
+//! ([`gmlmpc_sim::report::results_doc`]). With `--check` it writes nothing and exits 1 when a
+//! committed file differs from what it would write (or a stale plot remains). Exit code 2 on
+//! bad input, 1 on any other failure (one line on stderr).
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::Parser;
+use gmlmpc_sim::report::results_doc::{readme_table, replace_region, results_page, shown_plots};
+
+/// Render the experiments' page and the README's results table from summary.json.
+#[derive(Parser, Debug)]
+#[command(version, about)]
+struct Cli {
+    /// The folder `gmlmpc-sim experiment --out` wrote (summary.json and the plots).
+    dir: PathBuf,
+    /// The repository whose README.md and docs/ to write.
+    #[arg(long, default_value = ".")]
+    root: PathBuf,
+    /// Write nothing; exit 1 if the committed files are not what would be written.
+    #[arg(long)]
+    check: bool,
+}
+
+/// A failure: its exit code and its one line.
+type Failure = (u8, String);
+
+fn read(path: &Path) -> Result<Vec<u8>, Failure> {
+    std::fs::read(path).map_err(|e| (2, format!("{}: {e}", path.display())))
+}
+
+fn text(path: &Path) -> Result<String, Failure> {
+    String::from_utf8(read(path)?).map_err(|e| (2, format!("{}: {e}", path.display())))
+}
+
+/// Every file to write, with its content, and the plots in `docs/experiments/` to remove.
+fn plan(cli: &Cli) -> Result<(Vec<(PathBuf, Vec<u8>)>, Vec<PathBuf>), Failure> {
+    let shape = |e: gmlmpc_sim::report::ReportError| (2, e.to_string());
+    let json = text(&cli.dir.join("summary.json"))?;
+    let names = std::fs::read_dir(&cli.dir)
+        .map_err(|e| (2, format!("{}: {e}", cli.dir.display())))?
+        .filter_map(|e| e.ok()?.file_name().into_string().ok());
+    let plots = shown_plots(names);
+    let docs = cli.root.join("docs");
+    let experiments = docs.join("experiments");
+    let readme_path = cli.root.join("README.md");
+    let readme = replace_region(&text(&readme_path)?, &readme_table(&json).map_err(shape)?)
+        .map_err(shape)?;
+    let mut files = vec![
+        (
+            docs.join("results.md"),
+            results_page(&json, &plots).map_err(shape)?.into_bytes(),
+        ),
+        (readme_path, readme.into_bytes()),
+        (experiments.join("summary.json"), json.into_bytes()),
+    ];
+    for p in &plots {
+        files.push((experiments.join(p), read(&cli.dir.join(p))?));
+    }
+    let stale = match std::fs::read_dir(&experiments) {
+        Ok(entries) => entries
+            .filter_map(|e| e.ok()?.file_name().into_string().ok())
+            .filter(|n| n.ends_with(".png") && !plots.contains(n))
+            .map(|n| experiments.join(n))
+            .collect(),
+        Err(_) => Vec::new(),
+    };
+    Ok((files, stale))
+}
+
+fn execute(cli: &Cli) -> Result<u8, Failure> {
+    let (files, stale) = plan(cli)?;
+    if cli.check {
+        let mut differ: Vec<String> = files
+            .iter()
+            .filter(|(path, content)| std::fs::read(path).ok().as_ref() != Some(content))
+            .map(|(path, _)| path.display().to_string())
+            .collect();
+        differ.extend(stale.iter().map(|p| format!("{} (stale)", p.display())));
+        if !differ.is_empty() {
+            println!("not what gmlmpc-results writes: {}", differ.join(", "));
+            return Ok(1);
+        }
+        println!("up to date: {} files", files.len());
+        return Ok(0);
+    }
+    let io = |p: &Path, e: std::io::Error| (1, format!("{}: {e}", p.display()));
+    for (path, content) in &files {
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| io(parent, e))?;
+        }
+        std::fs::write(path, content).map_err(|e| io(path, e))?;
+    }
+    for path in &stale {
+        std::fs::remove_file(path).map_err(|e| io(path, e))?;
+    }
+    println!("wrote {} files, removed {}", files.len(), stale.len());
+    Ok(0)
+}
+
+fn main() -> ExitCode {
+    match execute(&Cli::parse()) {
+        Ok(code) => ExitCode::from(code),
+        Err((code, message)) => {
+            eprintln!("error: {message}");
+            ExitCode::from(code)
+        }
+    }
+}

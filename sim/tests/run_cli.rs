@@ -1,5 +1,5 @@
-//! `gmlmpc-sim run` end to end: one short closed-loop run with its CSV, and bad input refused
-//! with one line and exit code 2.
+//! `gmlmpc-sim run` end to end: one short closed-loop run with its CSV, bad input refused with
+//! one line and exit code 2, and a diverged plant reported with exit code 3.
 
 use std::process::{Command, Output};
 
@@ -99,4 +99,23 @@ fn bad_input_is_one_line_and_exit_code_2() {
         assert!(stderr.contains(says), "{args:?}: {stderr}");
         assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
     }
+}
+
+#[test]
+fn a_diverged_plant_exits_with_code_3() {
+    let out = run(&[
+        "--task",
+        "carry",
+        "--controller",
+        "standard",
+        "--mass",
+        "2000",
+        "--duration",
+        "4.5",
+        "--horizon",
+        "10",
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(3), "{out:?}");
+    assert!(stdout.contains("PLANT DIVERGED"), "{stdout}");
 }

@@ -7,8 +7,10 @@
 //! μ = 0.5, a 5 kg door with b = 2.5, κ = 12, no friction; on the Panda those of its
 //! hardware-in-the-loop run: a 1.23 kg payload, a 15 kg cart on μ = 0.05 (pulled: `push`).
 //! The settings are the robot's ([`RunConfig::for_robot`]); gmL-MPC and lgmmMPC use the
-//! robot's baked bank. Exit code 0 after a run (whatever its
-//! error), 2 on bad input (one line on stderr), 1 when the run could not be done.
+//! robot's baked bank. Exit code 0 after a run in which the plant stayed finite and every tick
+//! gave the MPC's command (whatever its error), [`EXIT_DIVERGED`] when the plant diverged,
+//! [`EXIT_FAULTED`] when the controller gave its safe command on some tick, 2 on bad input (one
+//! line on stderr), 1 when the run could not be done.
 
 use std::fs::File;
 use std::io::BufWriter;
@@ -19,6 +21,11 @@ use clap::Args;
 use gmlmpc_sim::closed_loop::{ControllerKind, MixtureBank, RunConfig, RunError, run};
 use gmlmpc_sim::plant::{Environment, PlantConfig};
 use gmlmpc_sim::tasks::{Robot, Task, TaskKind};
+
+/// The exit code of a run whose plant diverged.
+pub const EXIT_DIVERGED: u8 = 3;
+/// The exit code of a run in which the controller faulted (gave its safe command) on a tick.
+pub const EXIT_FAULTED: u8 = 4;
 
 /// Run one task in closed loop with one controller.
 #[derive(Args, Debug)]
@@ -64,7 +71,7 @@ impl Run {
     /// Runs the command.
     pub fn run(self) -> ExitCode {
         match self.execute() {
-            Ok(()) => ExitCode::SUCCESS,
+            Ok(code) => ExitCode::from(code),
             Err((code, message)) => {
                 eprintln!("error: {message}");
                 ExitCode::from(code)
@@ -107,7 +114,7 @@ impl Run {
         })
     }
 
-    fn execute(&self) -> Result<(), (u8, String)> {
+    fn execute(&self) -> Result<u8, (u8, String)> {
         let input = |m: String| (2, m);
         let kind: TaskKind = self.task.parse().map_err(input)?;
         let robot: Robot = self.robot.parse().map_err(input)?;
@@ -179,6 +186,12 @@ impl Run {
             s.rejected_estimates,
             if s.diverged { ", PLANT DIVERGED" } else { "" }
         );
-        Ok(())
+        Ok(if s.diverged {
+            EXIT_DIVERGED
+        } else if s.faults > 0 {
+            EXIT_FAULTED
+        } else {
+            0
+        })
     }
 }

@@ -1,5 +1,6 @@
-//! `gmlmpc-sim run` end to end: one short closed-loop run with its CSV, bad input refused with
-//! one line and exit code 2, and a diverged plant reported with exit code 3.
+//! `gmlmpc-sim run` end to end: bad input refused with one line and exit code 2, a diverged
+//! plant reported with exit code 3 (the short closed-loop run of `docs/sim-cli.md` is in
+//! `doc_commands.rs`).
 
 use std::process::{Command, Output};
 
@@ -9,38 +10,6 @@ fn run(args: &[&str]) -> Output {
         .args(args)
         .output()
         .unwrap()
-}
-
-#[test]
-fn a_short_oracle_carry_prints_its_metric_and_writes_its_csv() {
-    let dir = std::env::temp_dir().join(format!("gmlmpc-run-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let csv = dir.join("carry.csv");
-    let out = run(&[
-        "--task",
-        "carry",
-        "--controller",
-        "oracle",
-        "--mass",
-        "12",
-        "--duration",
-        "4.5",
-        "--horizon",
-        "10",
-        "--csv",
-        csv.to_str().unwrap(),
-    ]);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{out:?}");
-    assert!(
-        stdout.contains("arm joint-position RMS error (rad)"),
-        "{stdout}"
-    );
-    assert!(stdout.contains("rmse "), "{stdout}");
-    let text = std::fs::read_to_string(&csv).unwrap();
-    // 4.5 s at 150 Hz: 675 ticks and a header.
-    assert_eq!(text.lines().count(), 676);
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

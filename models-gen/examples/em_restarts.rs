@@ -2,7 +2,7 @@
 //! scikit-learn's fit: the data behind the held-out check of issue 3.
 //!
 //! ```sh
-//! # all 7 subsets, K = 2..8, every initialisation, 3 and 24 restarts (about 3 min on 2 cores)
+//! # all 7 subsets, K = 2..8, every initialisation, 3 and 24 restarts
 //! cargo run --release -p gmlmpc-models-gen --example em_restarts
 //! # task 1's GMM_A with raw k-means only, printing every restart
 //! cargo run --release -p gmlmpc-models-gen --example em_restarts -- task1_ex_a --init raw --restarts

@@ -28,9 +28,8 @@ millimetre, and nothing on a force). \
 Initialisation (--init): a full k-means (greedy k-means++ seeding, then Lloyd iterations to \
 convergence) on standardised or on raw features ('raw' is scikit-learn's init_params='kmeans'), \
 or K random samples as means, then one M-step from the hard assignments; the default 'cycle' \
-takes the three by turns over the restarts: with 3 restarts it falls short of scikit-learn's \
-training likelihood on fewer of the EM fixture's (subset, K) entries than any one kind alone \
-(6 of 49; raw k-means 9), see docs/em-init.md. Of the \
+takes the three by turns over the restarts (docs/em-init.md compares the kinds on the EM \
+fixture). Of the \
 --n-init restarts per K the one with the best final lower bound is kept. Log-likelihoods and BIC are reported \
 in raw units. The same seed gives the same file for any number of threads.";
 

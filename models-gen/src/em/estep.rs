@@ -17,7 +17,7 @@ const LN_2PI: f64 = 1.837_877_066_409_345_5;
 /// Responsibilities below e^−460 ≈ 1e−200 are set to 0. Their contribution to any M-step sum
 /// is below 1e−200 (the sums they enter are at least scikit-learn's floor 10·ε ≈ 2e−15), but
 /// left in they make the M-step's products subnormal, and subnormal arithmetic takes a
-/// micro-code assist of ~100 cycles per operation on x86: with them the M-step ran 3× slower.
+/// micro-code assist of about a hundred cycles per operation on x86.
 const LOG_RESP_FLOOR: f64 = -460.0;
 
 /// Fills `resp` (block layout: block `b` holds `k · nb` values, component-major) and returns

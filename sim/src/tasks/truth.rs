@@ -21,9 +21,8 @@
 //! stiffness term `K e` cannot say, since it acts on the end effector's tracking error `e` and
 //! vanishes on the reference. So `f_s` carries the spring's holding force at the goal,
 //! `κ (θ₀ + θ_goal) / r` (`θ₀` the initial angle), what the handle pushes once the door is
-//! there; without it the frictionless door has `f_s = 0` and no label the spring's force
-//! (measured: the oracle's last third on experiment 1's door was 6.61e-3 rad, standardMPC's
-//! level, and is 3.78e-4 with it). Two approximations remain: the holding force grows as the
+//! there; without it the frictionless door has `f_s = 0` and no label the spring's force.
+//! Two approximations remain: the holding force grows as the
 //! door opens, so the constant `f_s` overstates it on the way (it is exact at the goal), and
 //! `K e` keeps eq. (3)'s `κ / r²` on the tracking error, a spring around the reference rather
 //! than the hinge's; and the door's floor friction turns with the leaf, while its part of
@@ -36,8 +35,7 @@
 //! ([`SmdEnvironment::new`]), since a cube or a door held at a point transmits no moment; on the
 //! angular entries the stiffness term `K e` of eq. (3), on the tracking error `e`, would be a
 //! negative rotational spring around the reference in the MPC's model, and on the wrist's small
-//! inertia it made the predicted dynamics diverge (measured: the door of experiment 1,
-//! κ/r² = 14.8, blew the loop up within 0.06 s).
+//! inertia it makes the predicted dynamics diverge.
 
 use gmlmpc_core::adapt::{Bounds, Error, Fixed, Params};
 use gmlmpc_core::contact::SmdEnvironment;

@@ -5,8 +5,7 @@
 //! them over mixtures whose size is known only at run time (the fixture verifier), so both run
 //! the same arithmetic. The caller provides the scratch space, so nothing allocates. The
 //! evaluations are `#[inline(always)]` so that the const-generic callers get them with their
-//! sizes as constants (out of line, the 24-D marginal's log-density ran with a run-time d, at
-//! 28 % more instructions).
+//! sizes as constants (out of line, they would run with a run-time d).
 //!
 //! Layout, for K components over d dimensions (all in the scaled space z = (x − offset)/scale):
 //! - `log_weights[k]` = ln π_k, `log_norms[k]` = −½(d ln 2π + ln det Σ_k) − Σ_i ln scale_i;

@@ -83,6 +83,10 @@ pub enum Command {
         /// Use this CAN interface instead of the configured one.
         #[arg(long)]
         interface: Option<String>,
+        /// Override a key of the configuration, e.g. `--set timeouts.sdo_ms=1000` (a dotted
+        /// path of tables; a value that is not TOML is a string); repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Virtual CiA 402 drives backed by the simulated plant.
     Vdrive {
@@ -108,6 +112,10 @@ pub enum Command {
         /// Use this CAN interface instead of the configured one.
         #[arg(long)]
         interface: Option<String>,
+        /// Override a key of the configuration, e.g. `--set timeouts.sdo_ms=1000` (a dotted
+        /// path of tables; a value that is not TOML is a string); repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Print the bus decoded in joint units.
     Monitor {
@@ -120,6 +128,10 @@ pub enum Command {
         /// Use this CAN interface instead of the configured one.
         #[arg(long)]
         interface: Option<String>,
+        /// Override a key of the configuration, e.g. `--set timeouts.sdo_ms=1000` (a dotted
+        /// path of tables; a value that is not TOML is a string); repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Put malformed, unexpected or flooding frames on a bus (for the fault tests).
     Noise {
@@ -193,8 +205,12 @@ fn stop_flag(duration: Option<f64>) -> Result<Arc<AtomicBool>, String> {
     Ok(stop)
 }
 
-fn load(path: &std::path::Path, interface: Option<String>) -> Result<Config, String> {
-    let mut config = Config::load(path).map_err(|e| e.to_string())?;
+fn load(
+    path: &std::path::Path,
+    overrides: &[String],
+    interface: Option<String>,
+) -> Result<Config, String> {
+    let mut config = Config::load_with(path, overrides).map_err(|e| e.to_string())?;
     if let Some(i) = interface {
         config.interface = i;
     }
@@ -235,8 +251,9 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
             duration,
             cycles,
             interface,
+            set,
         } => {
-            let config = load(&config, interface).map_err(usage)?;
+            let config = load(&config, &set, interface).map_err(usage)?;
             let stop = stop_flag(duration).map_err(usage)?;
             let mut transport =
                 SocketCan::open(&config.interface).map_err(|e| (3, e.to_string()))?;
@@ -288,8 +305,9 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
             inject,
             duration,
             interface,
+            set,
         } => {
-            let config = load(&config, interface).map_err(usage)?;
+            let config = load(&config, &set, interface).map_err(usage)?;
             let injections = inject
                 .iter()
                 .map(|s| parse_injection(s))
@@ -327,8 +345,9 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
             config,
             duration,
             interface,
+            set,
         } => {
-            let config = load(&config, interface).map_err(usage)?;
+            let config = load(&config, &set, interface).map_err(usage)?;
             let stop = stop_flag(duration).map_err(usage)?;
             let monitor = Monitor::new(&config).map_err(|e| usage(e.to_string()))?;
             let mut t = SocketCan::open(&config.interface).map_err(|e| (3, e.to_string()))?;

@@ -231,6 +231,61 @@ pub struct Drive {
     pub scaling: JointScaling,
 }
 
+/// The TOML `text` with `key=value` overrides applied in order (`gmlmpc … --set
+/// timeouts.sdo_ms=1000`): the key a dotted path of tables (created when missing), the value a
+/// TOML value, or a string when it is not one (`--set controller.task=pull`). Without overrides
+/// the text is returned as it is, so that parse errors name its lines.
+///
+/// ```
+/// use gmlmpc_adapter_linux::config::with_overrides;
+/// let text = "rate_hz = 150.0\n[timeouts]\nsdo_ms = 200\n";
+/// let set = ["rate_hz=100.0".to_string(), "timeouts.sdo_ms=1000".into()];
+/// let out: toml::Table = with_overrides(text, &set)?.parse().unwrap();
+/// assert_eq!(out["rate_hz"].as_float(), Some(100.0));
+/// assert_eq!(out["timeouts"]["sdo_ms"].as_integer(), Some(1000));
+/// # Ok::<(), gmlmpc_adapter_linux::config::ConfigError>(())
+/// ```
+pub fn with_overrides(text: &str, overrides: &[String]) -> Result<String, ConfigError> {
+    if overrides.is_empty() {
+        return Ok(text.to_owned());
+    }
+    let mut table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| ConfigError::Parse(e.message().to_string()))?;
+    for item in overrides {
+        set(&mut table, item)?;
+    }
+    toml::to_string(&table).map_err(|e| ConfigError::Parse(format!("--set: {e}")))
+}
+
+/// Applies one `key=value` override to `table`.
+fn set(table: &mut toml::Table, item: &str) -> Result<(), ConfigError> {
+    let bad = |m: &str| ConfigError::Invalid(format!("--set {item}: {m}"));
+    let (key, value) = item
+        .split_once('=')
+        .ok_or_else(|| bad("expected KEY=VALUE"))?;
+    let value = format!("v = {value}")
+        .parse::<toml::Table>()
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(value.to_owned()));
+    let mut path: Vec<&str> = key.trim().split('.').collect();
+    let last = path
+        .pop()
+        .filter(|k| !k.is_empty())
+        .ok_or_else(|| bad("empty key"))?;
+    let mut here = table;
+    for part in path {
+        here = here
+            .entry(part)
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            .as_table_mut()
+            .ok_or_else(|| bad(&format!("`{part}` is not a table")))?;
+    }
+    here.insert(last.to_owned(), value);
+    Ok(())
+}
+
 fn invalid(msg: impl Into<String>) -> ConfigError {
     ConfigError::Invalid(msg.into())
 }
@@ -238,10 +293,17 @@ fn invalid(msg: impl Into<String>) -> ConfigError {
 impl Config {
     /// Reads and validates a file.
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        Self::load_with(path, &[])
+    }
+
+    /// Reads a file, applies `key=value` overrides to it ([`with_overrides`]) and validates
+    /// the result.
+    pub fn load_with(path: &Path, overrides: &[String]) -> Result<Self, ConfigError> {
         let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
             path: path.display().to_string(),
             source,
         })?;
+        let text = with_overrides(&text, overrides)?;
         Self::from_toml(&text).map_err(|e| match e {
             ConfigError::Parse(m) => ConfigError::Parse(format!("{}: {m}", path.display())),
             ConfigError::Invalid(m) => ConfigError::Invalid(format!("{}: {m}", path.display())),
@@ -491,6 +553,39 @@ mod tests {
         assert!(e.contains("timeouts.feedback_window = 1.5"), "{e}");
         let e = message(with("mode = \"torque\"", "mode = \"velocity\""));
         assert!(e.contains("only the base joints"), "{e}");
+    }
+
+    #[test]
+    fn overrides_set_keys_in_tables_and_strings_and_name_bad_ones() {
+        let set = |items: &[&str]| {
+            let items: Vec<String> = items.iter().map(|s| s.to_string()).collect();
+            with_overrides(EXAMPLE, &items).and_then(|t| Config::from_toml(&t))
+        };
+        let c = set(&[
+            "rate_hz=100.0",
+            "timeouts.sdo_ms=1000",
+            "realtime_priority=50",
+        ])
+        .unwrap();
+        assert_eq!(c.rate_hz, 100.0);
+        assert_eq!(c.timeouts.sdo_ms, 1000);
+        assert_eq!(c.realtime_priority, Some(50));
+        assert_eq!(c.interface, "vcan0");
+        let c = set(&["interface=vcan1"]).unwrap();
+        assert_eq!(c.interface, "vcan1");
+        for (items, says) in [
+            (&["rate_hz"][..], "--set rate_hz: expected KEY=VALUE"),
+            (
+                &["interface.x=1"][..],
+                "--set interface.x=1: `interface` is not a table",
+            ),
+            (&["timeouts.=1"][..], "--set timeouts.=1: empty key"),
+            (&["timeouts.nope=1"][..], "unknown field `nope`"),
+        ] {
+            let e = set(items).unwrap_err().to_string();
+            assert!(e.contains(says), "{items:?}: {e}");
+        }
+        assert_eq!(with_overrides(EXAMPLE, &[]).unwrap(), EXAMPLE);
     }
 
     #[test]

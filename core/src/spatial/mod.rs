@@ -3,6 +3,100 @@
 //! coordinates of frame `b` to frame `a` (`p_a = R·p_b + t`); `act` moves a quantity from `b` to
 //! `a`, `act_inv` from `a` to `b`.
 
+/// The parts [`Motion`] and [`Force`] share: the zero, construction from the linear and angular
+/// parts or from a 6-vector (linear part first), and the vector-space operators, entry by
+/// entry. `six_vector!(Type, "noun", "[linear; angular]")` in the type's module.
+macro_rules! six_vector {
+    ($t:ident, $noun:literal, $vector:literal) => {
+        impl $t {
+            #[doc = concat!("The zero ", $noun, ".")]
+            pub const ZERO: $t = $t {
+                linear: nalgebra::Vector3::new(0.0, 0.0, 0.0),
+                angular: nalgebra::Vector3::new(0.0, 0.0, 0.0),
+            };
+
+            #[doc = concat!("A ", $noun, " from its linear and angular parts.")]
+            #[inline(always)]
+            pub const fn new(
+                linear: nalgebra::Vector3<f64>,
+                angular: nalgebra::Vector3<f64>,
+            ) -> Self {
+                $t { linear, angular }
+            }
+
+            #[doc = concat!("The 6-vector `", $vector, "`.")]
+            #[inline(always)]
+            pub fn to_vector(&self) -> nalgebra::Vector6<f64> {
+                nalgebra::Vector6::new(
+                    self.linear.x,
+                    self.linear.y,
+                    self.linear.z,
+                    self.angular.x,
+                    self.angular.y,
+                    self.angular.z,
+                )
+            }
+
+            #[doc = concat!("The ", $noun, " of a 6-vector `", $vector, "`.")]
+            #[inline(always)]
+            pub fn from_vector(x: &nalgebra::Vector6<f64>) -> Self {
+                $t {
+                    linear: nalgebra::Vector3::new(x[0], x[1], x[2]),
+                    angular: nalgebra::Vector3::new(x[3], x[4], x[5]),
+                }
+            }
+        }
+
+        impl core::ops::Add for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn add(self, o: $t) -> $t {
+                $t::new(self.linear + o.linear, self.angular + o.angular)
+            }
+        }
+
+        impl core::ops::Sub for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn sub(self, o: $t) -> $t {
+                $t::new(self.linear - o.linear, self.angular - o.angular)
+            }
+        }
+
+        impl core::ops::AddAssign for $t {
+            #[inline(always)]
+            fn add_assign(&mut self, o: $t) {
+                self.linear += o.linear;
+                self.angular += o.angular;
+            }
+        }
+
+        impl core::ops::SubAssign for $t {
+            #[inline(always)]
+            fn sub_assign(&mut self, o: $t) {
+                self.linear -= o.linear;
+                self.angular -= o.angular;
+            }
+        }
+
+        impl core::ops::Neg for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn neg(self) -> $t {
+                $t::new(-self.linear, -self.angular)
+            }
+        }
+
+        impl core::ops::Mul<f64> for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn mul(self, s: f64) -> $t {
+                $t::new(self.linear * s, self.angular * s)
+            }
+        }
+    };
+}
+
 mod explog;
 mod force;
 mod inertia;

@@ -1,8 +1,6 @@
 //! Spatial motion vectors (twists, accelerations, motion subspaces).
 
-use core::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
-
-use nalgebra::{Vector3, Vector6};
+use nalgebra::Vector3;
 
 use super::Force;
 
@@ -16,40 +14,6 @@ pub struct Motion {
 }
 
 impl Motion {
-    /// The zero motion.
-    pub const ZERO: Motion = Motion {
-        linear: Vector3::new(0.0, 0.0, 0.0),
-        angular: Vector3::new(0.0, 0.0, 0.0),
-    };
-
-    /// A motion from its linear and angular parts.
-    #[inline(always)]
-    pub const fn new(linear: Vector3<f64>, angular: Vector3<f64>) -> Self {
-        Motion { linear, angular }
-    }
-
-    /// The 6-vector `[v; ω]`.
-    #[inline(always)]
-    pub fn to_vector(&self) -> Vector6<f64> {
-        Vector6::new(
-            self.linear.x,
-            self.linear.y,
-            self.linear.z,
-            self.angular.x,
-            self.angular.y,
-            self.angular.z,
-        )
-    }
-
-    /// The motion of a 6-vector `[v; ω]`.
-    #[inline(always)]
-    pub fn from_vector(x: &Vector6<f64>) -> Self {
-        Motion {
-            linear: Vector3::new(x[0], x[1], x[2]),
-            angular: Vector3::new(x[3], x[4], x[5]),
-        }
-    }
-
     /// Motion cross product `self × m` = `(ω × v_m + v × ω_m, ω × ω_m)` (Featherstone's `crm`).
     #[inline(always)]
     pub fn cross(&self, m: &Motion) -> Motion {
@@ -75,50 +39,4 @@ impl Motion {
     }
 }
 
-impl Add for Motion {
-    type Output = Motion;
-    #[inline(always)]
-    fn add(self, o: Motion) -> Motion {
-        Motion::new(self.linear + o.linear, self.angular + o.angular)
-    }
-}
-
-impl Sub for Motion {
-    type Output = Motion;
-    #[inline(always)]
-    fn sub(self, o: Motion) -> Motion {
-        Motion::new(self.linear - o.linear, self.angular - o.angular)
-    }
-}
-
-impl AddAssign for Motion {
-    #[inline(always)]
-    fn add_assign(&mut self, o: Motion) {
-        self.linear += o.linear;
-        self.angular += o.angular;
-    }
-}
-
-impl SubAssign for Motion {
-    #[inline(always)]
-    fn sub_assign(&mut self, o: Motion) {
-        self.linear -= o.linear;
-        self.angular -= o.angular;
-    }
-}
-
-impl Neg for Motion {
-    type Output = Motion;
-    #[inline(always)]
-    fn neg(self) -> Motion {
-        Motion::new(-self.linear, -self.angular)
-    }
-}
-
-impl Mul<f64> for Motion {
-    type Output = Motion;
-    #[inline(always)]
-    fn mul(self, s: f64) -> Motion {
-        Motion::new(self.linear * s, self.angular * s)
-    }
-}
+six_vector!(Motion, "motion", "[v; ω]");

@@ -20,8 +20,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use clap::{Parser, Subcommand, ValueEnum};
+use gmlmpc_canopen::CanFrame;
 use gmlmpc_core::algorithms::{forward_kinematics, frame_placement};
-use gmlmpc_core::drive::CanFrame;
 use gmlmpc_core::multibody::Data;
 use gmlmpc_sim::plant::Environment;
 
@@ -497,7 +497,7 @@ mod tests {
 
     #[test]
     fn noise_is_what_it_says() {
-        use gmlmpc_core::drive::Message;
+        use gmlmpc_canopen::Message;
         assert_eq!(noise_frames(NoiseKind::Malformed).len(), 5);
         assert_eq!(noise_frames(NoiseKind::Unexpected).len(), 4);
         for f in noise_frames(NoiseKind::Malformed) {

@@ -17,9 +17,9 @@
 use std::path::Path;
 use std::time::Duration;
 
-use gmlmpc_core::drive::NodeId;
-use gmlmpc_core::drive::cia402::Mode;
-use gmlmpc_core::drive::units::{Axis, JointScaling, ScalingParams, UnitsError};
+use gmlmpc_canopen::NodeId;
+use gmlmpc_canopen::cia402::Mode;
+use gmlmpc_canopen::units::{Axis, JointScaling, ScalingParams, UnitsError};
 use gmlmpc_core::multibody::Model;
 use gmlmpc_core::robots::{MOBILE_IIWA14, MOBILE_PANDA};
 use serde::Deserialize;

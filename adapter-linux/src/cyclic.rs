@@ -18,7 +18,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use gmlmpc_core::drive::cia402::Command;
+use gmlmpc_canopen::cia402::Command;
 
 use crate::admittance::Admittance;
 use crate::clock::PeriodicClock;

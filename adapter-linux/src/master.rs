@@ -25,18 +25,18 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use gmlmpc_core::drive::cia402::{
+use gmlmpc_canopen::cia402::{
     BringUp, BringUpError, BringUpLimits, Command, PowerState, Progress, Statusword,
 };
-use gmlmpc_core::drive::emcy::Emergency;
-use gmlmpc_core::drive::nmt::{Nmt, NmtCommand, NmtState};
-use gmlmpc_core::drive::od::{self, Object};
-use gmlmpc_core::drive::pdo::{
+use gmlmpc_canopen::emcy::Emergency;
+use gmlmpc_canopen::nmt::{Nmt, NmtCommand, NmtState};
+use gmlmpc_canopen::od::{self, Object};
+use gmlmpc_canopen::pdo::{
     CstSetpoint, CsvSetpoint, PdoMessage, RPDO1_CST, RPDO1_CSV, TPDO1, TPDO2,
 };
-use gmlmpc_core::drive::sdo::{Expedited, SdoError, SdoRequest, SdoResponse};
-use gmlmpc_core::drive::sync::SyncProducer;
-use gmlmpc_core::drive::{CanFrame, Message, NodeId};
+use gmlmpc_canopen::sdo::{Expedited, SdoError, SdoRequest, SdoResponse};
+use gmlmpc_canopen::sync::SyncProducer;
+use gmlmpc_canopen::{CanFrame, Message, NodeId};
 
 use crate::clock::{PeriodicClock, SPIN, sleep_until};
 use crate::config::{Config, ConfigError, Drive, DriveMode, NV, Timeouts};

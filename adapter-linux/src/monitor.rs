@@ -5,8 +5,8 @@ use std::fmt::Write as _;
 use std::time::Instant;
 
 use embedded_can::Frame;
-use gmlmpc_core::drive::cia402::Statusword;
-use gmlmpc_core::drive::{CanFrame, Message, NodeId};
+use gmlmpc_canopen::cia402::Statusword;
+use gmlmpc_canopen::{CanFrame, Message, NodeId};
 
 use crate::config::{Config, ConfigError, Drive, NV};
 
@@ -148,7 +148,7 @@ pub fn stamp(start: Instant) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use gmlmpc_core::drive::pdo::{PdoMessage, StatusPosition};
+    use gmlmpc_canopen::pdo::{PdoMessage, StatusPosition};
 
     #[test]
     fn tpdo_in_joint_units() {

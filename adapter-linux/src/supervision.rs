@@ -23,8 +23,8 @@
 use std::fmt;
 use std::time::{Duration, Instant};
 
-use gmlmpc_core::drive::cia402::PowerState;
-use gmlmpc_core::drive::nmt::NmtState;
+use gmlmpc_canopen::cia402::PowerState;
+use gmlmpc_canopen::nmt::NmtState;
 
 use crate::config::NV;
 use crate::master::DriveLink;
@@ -283,7 +283,7 @@ mod tests {
     use crate::config::Config;
     use crate::master::Master;
     use crate::transport::in_process::InProcessBus;
-    use gmlmpc_core::drive::emcy::{Emergency, ErrorRegister};
+    use gmlmpc_canopen::emcy::{Emergency, ErrorRegister};
 
     /// The drives all enabled and fresh at cycle 5, heartbeats just in.
     fn healthy() -> ([DriveLink; NV], Instant) {

@@ -22,14 +22,14 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use gmlmpc_core::drive::cia402::{Command, Mode, PowerState};
-use gmlmpc_core::drive::emcy::{Emergency, ErrorRegister};
-use gmlmpc_core::drive::nmt::{Heartbeat, NmtCommand, NmtState};
-use gmlmpc_core::drive::od::{self, Object};
-use gmlmpc_core::drive::pdo::{PdoMessage, StatusPosition, VelocityTorque};
-use gmlmpc_core::drive::sdo::{AbortCode, Expedited, SdoRequest, SdoResponse};
-use gmlmpc_core::drive::units::JointScaling;
-use gmlmpc_core::drive::{CanFrame, Message, NodeId};
+use gmlmpc_canopen::cia402::{Command, Mode, PowerState};
+use gmlmpc_canopen::emcy::{Emergency, ErrorRegister};
+use gmlmpc_canopen::nmt::{Heartbeat, NmtCommand, NmtState};
+use gmlmpc_canopen::od::{self, Object};
+use gmlmpc_canopen::pdo::{PdoMessage, StatusPosition, VelocityTorque};
+use gmlmpc_canopen::sdo::{AbortCode, Expedited, SdoRequest, SdoResponse};
+use gmlmpc_canopen::units::JointScaling;
+use gmlmpc_canopen::{CanFrame, Message, NodeId};
 use gmlmpc_sim::plant::{Environment, Plant, PlantConfig, PlantError, RobotState};
 use nalgebra::SVector;
 

@@ -16,8 +16,8 @@ use gmlmpc_adapter_linux::run::run;
 use gmlmpc_adapter_linux::supervision::{Fault, Reaction};
 use gmlmpc_adapter_linux::transport::BusEvent;
 use gmlmpc_adapter_linux::vdrive::{FAULT_CODE, Injection, Misbehaviour, READY};
-use gmlmpc_core::drive::CanFrame;
-use gmlmpc_core::drive::cia402::PowerState;
+use gmlmpc_canopen::CanFrame;
+use gmlmpc_canopen::cia402::PowerState;
 use gmlmpc_sim::plant::Environment;
 
 const RATE: f64 = 100.0;

@@ -4,8 +4,8 @@
 //! Adaptive MPC for Interactive Mobile Manipulators"): rigid-body dynamics and their analytical
 //! derivatives, the optimal-control problem and its FDDP/BoxFDDP solver, and the Gaussian-mixture
 //! evaluator that selects the task and predicts the environment, the estimators built on it, the
-//! controller tick that puts them together ([`controller`]), and the CiA 402 / CANopen codec
-//! through which it reaches the drives.
+//! controller tick that puts them together ([`controller`]). The CiA 402 / CANopen codec
+//! through which it reaches the drives is the crate `gmlmpc-canopen`.
 //!
 //! `#![no_std]` without `alloc`; every size is a const generic; the hot path returns `Result`.
 #![no_std]
@@ -21,7 +21,6 @@ pub mod adapt;
 pub mod algorithms;
 pub mod contact;
 pub mod controller;
-pub mod drive;
 pub mod gmm;
 pub mod multibody;
 pub mod ocp;

@@ -1,4 +1,4 @@
-//! Every frame decoder of `gmlmpc_core::drive` on arbitrary frames, and the power-state code on
+//! Every frame decoder of `gmlmpc_canopen` on arbitrary frames, and the power-state code on
 //! arbitrary statuswords: none may panic, and whatever `Message::decode` accepts must decode
 //! again to the same message after re-encoding.
 //!
@@ -8,17 +8,17 @@
 #![no_main]
 
 use embedded_can::{ExtendedId, Frame, Id, StandardId};
-use gmlmpc_core::drive::cia402::{
+use gmlmpc_canopen::cia402::{
     BringUp, BringUpLimits, Command, Statusword, Target, next_controlword,
 };
-use gmlmpc_core::drive::emcy::Emergency;
-use gmlmpc_core::drive::nmt::{Heartbeat, Nmt};
-use gmlmpc_core::drive::pdo::{
+use gmlmpc_canopen::emcy::Emergency;
+use gmlmpc_canopen::nmt::{Heartbeat, Nmt};
+use gmlmpc_canopen::pdo::{
     CstSetpoint, CsvSetpoint, PdoMessage, StatusPosition, VelocityTorque,
 };
-use gmlmpc_core::drive::sdo::{SdoRequest, SdoResponse};
-use gmlmpc_core::drive::sync::Sync;
-use gmlmpc_core::drive::{CanFrame, CobId, Message, NodeId};
+use gmlmpc_canopen::sdo::{SdoRequest, SdoResponse};
+use gmlmpc_canopen::sync::Sync;
+use gmlmpc_canopen::{CanFrame, CobId, Message, NodeId};
 use libfuzzer_sys::fuzz_target;
 
 fn frame(input: &[u8]) -> Option<(CanFrame, NodeId)> {

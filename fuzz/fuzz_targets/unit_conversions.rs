@@ -4,7 +4,7 @@
 //! non-finite input.
 #![no_main]
 
-use gmlmpc_core::drive::units::{Axis, JointScaling, ScalingParams, UnitsError};
+use gmlmpc_canopen::units::{Axis, JointScaling, ScalingParams, UnitsError};
 use libfuzzer_sys::fuzz_target;
 
 fn f64_at(input: &[u8], i: usize) -> f64 {

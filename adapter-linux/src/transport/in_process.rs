@@ -7,7 +7,7 @@
 //!
 //! ```
 //! use gmlmpc_adapter_linux::transport::{Received, Transport, in_process::InProcessBus};
-//! use gmlmpc_core::drive::sync::Sync;
+//! use gmlmpc_canopen::sync::Sync;
 //! use std::time::{Duration, Instant};
 //!
 //! let bus = InProcessBus::new();
@@ -25,7 +25,7 @@ use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::time::Instant;
 
-use gmlmpc_core::drive::CanFrame;
+use gmlmpc_canopen::CanFrame;
 
 use super::{BusEvent, Received, Transport, TransportError};
 
@@ -154,8 +154,8 @@ impl Transport for Endpoint {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use gmlmpc_core::drive::NodeId;
-    use gmlmpc_core::drive::nmt::{Heartbeat, NmtState};
+    use gmlmpc_canopen::NodeId;
+    use gmlmpc_canopen::nmt::{Heartbeat, NmtState};
     use std::time::Duration;
 
     fn hb(n: u8) -> CanFrame {

@@ -8,7 +8,7 @@ pub mod socketcan;
 
 use std::time::Instant;
 
-use gmlmpc_core::drive::CanFrame;
+use gmlmpc_canopen::CanFrame;
 
 /// An error frame's report (SocketCAN's `CAN_ERR_*` classes).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

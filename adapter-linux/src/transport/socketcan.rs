@@ -10,7 +10,7 @@ use std::io::ErrorKind;
 use std::os::fd::AsFd;
 use std::time::Instant;
 
-use gmlmpc_core::drive::CanFrame;
+use gmlmpc_canopen::CanFrame;
 use nix::poll::{PollFd, PollFlags, ppoll};
 use nix::sys::time::TimeSpec;
 use socketcan::{CanFilter, CanSocket, Socket, SocketOptions};

@@ -1,7 +1,7 @@
 //! `CanFrame`: a classic CAN 2.0 frame with no heap and no I/O, implementing
 //! [`embedded_can::Frame`].
 //!
-//! Every encoder in [`crate::drive`] returns one, so that encoding cannot fail; the adapter
+//! Every encoder in this crate returns one, so that encoding cannot fail; the adapter
 //! converts it into its transport's frame type with [`CanFrame::to_frame`], a microcontroller port
 //! into its peripheral's. Decoders accept any `embedded_can::Frame`.
 

@@ -73,8 +73,8 @@ impl Message {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::drive::CanFrame;
-    use crate::drive::nmt::NmtState;
+    use crate::CanFrame;
+    use crate::nmt::NmtState;
 
     #[test]
     fn every_function_is_dispatched() {

@@ -2,7 +2,7 @@
 
 use core::fmt;
 
-/// Why a frame was refused. Small and `Copy`; every decoder of [`crate::drive`] returns it for
+/// Why a frame was refused. Small and `Copy`; every decoder of this crate returns it for
 /// any byte sequence it cannot interpret, and none of them panics.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DecodeError {

@@ -1,5 +1,8 @@
+//! # gmlmpc-canopen
+//!
 //! CiA 402 drives over CANopen (CiA 301), as pure functions and small state machines on
-//! [`embedded_can::Frame`]: no I/O, no allocation, no panics on any frame.
+//! [`embedded_can::Frame`]: no I/O, no allocation, no panics on any frame. `#![no_std]`
+//! without `alloc`, like `gmlmpc-core`, which it does not depend on.
 //!
 //! The adapter owns the sockets and the clock; a microcontroller port can reuse this codec as it
 //! is. Encoders return a [`CanFrame`] (convert it with [`CanFrame::to_frame`]); decoders take any
@@ -38,11 +41,11 @@
 //! One cycle of one torque-driven joint, node 5:
 //!
 //! ```
-//! use gmlmpc_core::drive::cia402::{Command, PowerState, Statusword};
-//! use gmlmpc_core::drive::pdo::{CstSetpoint, PdoMessage, StatusPosition, VelocityTorque};
-//! use gmlmpc_core::drive::sync::Sync;
-//! use gmlmpc_core::drive::units::{Axis, JointScaling, ScalingParams};
-//! use gmlmpc_core::drive::NodeId;
+//! use gmlmpc_canopen::cia402::{Command, PowerState, Statusword};
+//! use gmlmpc_canopen::pdo::{CstSetpoint, PdoMessage, StatusPosition, VelocityTorque};
+//! use gmlmpc_canopen::sync::Sync;
+//! use gmlmpc_canopen::units::{Axis, JointScaling, ScalingParams};
+//! use gmlmpc_canopen::NodeId;
 //! use embedded_can::Frame;
 //!
 //! let node = NodeId::new(5)?;
@@ -83,6 +86,12 @@
 //! assert!((q - 0.1).abs() < 1e-6 && (v + 0.001).abs() < 1e-6 && (tau - 15.0).abs() < 1e-12);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+
+#![no_std]
+#![forbid(unsafe_code)]
+
+#[cfg(test)]
+extern crate std;
 
 pub mod cia402;
 pub mod cob_id;

@@ -15,9 +15,8 @@ use gmlmpc_core::adapt::{
     Selection, Task, Update,
 };
 use gmlmpc_core::gmm::baked::KnownEnvironment;
-use gmlmpc_core::gmm::kernel::MixtureRef;
 use gmlmpc_core::gmm::{Gmm, Gmr};
-use gmlmpc_models_gen::gmm_fixture::{InverseForm, regression_ref};
+use gmlmpc_models_gen::gmm_fixture::{InverseForm, mixture_ref, regression_ref};
 use serde_json::Value;
 use std::hint::black_box;
 
@@ -62,17 +61,7 @@ fn fixture() -> (MixtureSpec, Vec<Vec<f64>>) {
 fn bench(c: &mut Criterion) {
     let (spec, queries) = fixture();
     let g = spec.factorise().unwrap();
-    let m = MixtureRef::new(
-        g.dim,
-        &g.log_weights,
-        &g.log_norms,
-        &g.means,
-        &g.chol_columns,
-        &g.inv_diag,
-        &g.offset,
-        &g.inv_scale,
-    )
-    .unwrap();
+    let m = mixture_ref(&g).unwrap();
     let gmm = Box::new(Gmm::<31, 4>::from_mixture_ref(&m).unwrap());
     let r = spec
         .regression(&(0..24).collect::<Vec<_>>(), &(24..31).collect::<Vec<_>>())
@@ -94,22 +83,7 @@ fn bench(c: &mut Criterion) {
     });
 
     let marginal = spec.marginal(&(0..24).collect::<Vec<_>>()).unwrap();
-    let gmm_b = Box::new(
-        Gmm::<24, 4>::from_mixture_ref(
-            &MixtureRef::new(
-                marginal.dim,
-                &marginal.log_weights,
-                &marginal.log_norms,
-                &marginal.means,
-                &marginal.chol_columns,
-                &marginal.inv_diag,
-                &marginal.offset,
-                &marginal.inv_scale,
-            )
-            .unwrap(),
-        )
-        .unwrap(),
-    );
+    let gmm_b = Box::new(Gmm::<24, 4>::from_mixture_ref(&mixture_ref(&marginal).unwrap()).unwrap());
     let tasks: Vec<Task<'_, 24, 7>> = (0..10)
         .map(|j| Task {
             gmm_a: &*gmr,

@@ -2,29 +2,21 @@
 //! one solver iteration and its phases (derivatives, backward pass, forward pass), timed by
 //! the solver's own phase clock.
 //!
-//! `cargo bench -p gmlmpc-core --bench solver`
+//! `cargo bench -p gmlmpc-benches --bench solver`
 
 use std::hint::black_box;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use gmlmpc_benches::{NU, NX, bench_phases};
 use gmlmpc_core::ocp::{ActionModelLq, ControlBounds, Problem, TerminalCostLq};
 use gmlmpc_core::solver::{
-    BoxFddpVariant, Clock, FddpVariant, IterationInfo, PhaseTimes, Solver, Trajectory, Variant,
+    BoxFddpVariant, FddpVariant, IterationInfo, PhaseTimes, Solver, Trajectory, Variant,
 };
+use gmlmpc_sim::ocp::InstantClock;
 use nalgebra::{SMatrix, SVector};
 
-const NX: usize = 20;
-const NU: usize = 10;
 const H: usize = 50;
-
-struct StdClock(Instant);
-
-impl Clock for StdClock {
-    fn now_ns(&self) -> u64 {
-        self.0.elapsed().as_nanos() as u64
-    }
-}
 
 type Lq = ActionModelLq<NX, NU>;
 type LqProblem = Problem<Lq, TerminalCostLq<NX>, NX, NU, H>;
@@ -81,7 +73,7 @@ fn bench_iteration<V: Variant>(c: &mut Criterion, name: &str, bounds: Option<Con
     let guess = rollout(&p);
     let mut solver: Box<Solver<V, NX, NU, H>> = Box::default();
     solver.settings.max_iter = 1;
-    let clock = StdClock(Instant::now());
+    let clock = InstantClock(Instant::now());
     let run = |solver: &mut Solver<V, NX, NU, H>, p: &mut LqProblem| -> PhaseTimes {
         solver.set_trajectory(&guess);
         let stats = solver
@@ -91,25 +83,8 @@ fn bench_iteration<V: Variant>(c: &mut Criterion, name: &str, bounds: Option<Con
         stats.time
     };
     let mut group = c.benchmark_group(name);
-    for (phase, pick) in [
-        (
-            "iteration",
-            (|t: &PhaseTimes| t.total_ns) as fn(&PhaseTimes) -> u64,
-        ),
-        ("derivatives", |t| t.derivatives_ns),
-        ("backward_pass", |t| t.backward_ns),
-        ("forward_pass", |t| t.forward_ns),
-    ] {
-        group.bench_function(phase, |b| {
-            b.iter_custom(|iters| {
-                let mut total = 0;
-                for _ in 0..iters {
-                    total += pick(&run(&mut solver, &mut p));
-                }
-                Duration::from_nanos(total)
-            })
-        });
-    }
+    let names = ["iteration", "derivatives", "backward_pass", "forward_pass"];
+    bench_phases(&mut group, names, || (run(&mut solver, &mut p), 1));
     group.finish();
 }
 

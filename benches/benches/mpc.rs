@@ -3,19 +3,16 @@
 //! (derivatives, backward pass, forward pass), and a warm-started 1-iteration MPC solve —
 //! the numbers to set beside Crocoddyl's in `shared/reference/bench/TIMINGS.md`.
 //!
-//! `cargo bench -p gmlmpc-core --bench mpc`
+//! `cargo bench -p gmlmpc-benches --bench mpc`
 
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group};
-use gmlmpc_core::ocp::ActionModel;
+use gmlmpc_benches::{NU, NX, bench_phases, next_state, warm_solve};
 use gmlmpc_core::solver::{
-    BoxFddpVariant, FddpVariant, IterationInfo, PhaseTimes, Solver, Trajectory, Variant,
+    BoxFddpVariant, FddpVariant, IterationInfo, Solver, Trajectory, Variant,
 };
 use gmlmpc_sim::ocp::{InstantClock, ReachingProblem, reference_problem};
-
-const NX: usize = 20;
-const NU: usize = 10;
 
 /// The reference problem, read by `gmlmpc-sim`'s problem-file loader.
 fn problem<const H: usize>() -> Box<ReachingProblem<'static, H>> {
@@ -41,44 +38,21 @@ fn bench_horizon<V: Variant, const H: usize>(c: &mut Criterion, solver_name: &st
     };
     let mut group = c.benchmark_group(format!("mpc_T{H}/{solver_name}"));
     group.sample_size(10);
-    for (phase, pick) in [
-        (
-            "cold_per_iteration",
-            (|t: &PhaseTimes| t.total_ns) as fn(&PhaseTimes) -> u64,
-        ),
-        ("derivatives_per_iteration", |t| t.derivatives_ns),
-        ("backward_per_iteration", |t| t.backward_ns),
-        ("forward_per_iteration", |t| t.forward_ns),
-    ] {
-        group.bench_function(phase, |b| {
-            b.iter_custom(|iters| {
-                let mut total = 0;
-                for _ in 0..iters {
-                    let (t, n) = cold(&mut solver, &mut p);
-                    total += pick(&t) / n;
-                }
-                Duration::from_nanos(total)
-            })
-        });
-    }
+    let names = [
+        "cold_per_iteration",
+        "derivatives_per_iteration",
+        "backward_per_iteration",
+        "forward_per_iteration",
+    ];
+    bench_phases(&mut group, names, || cold(&mut solver, &mut p));
     // Warm start: from the converged solution, apply u_0, shift, solve with one iteration.
     cold(&mut solver, &mut p);
-    let solution = *solver.trajectory();
-    let node = p.running()[0];
-    let mut data = Box::new(node.create_data());
-    let (x1, _) = node.calc(&mut data, &x0, &solution.us[0]).unwrap();
+    let next = next_state(&p, &solver, &x0);
     group.bench_function("warm_1_iteration_solve", |b| {
         b.iter_custom(|iters| {
             let mut total = 0;
             for _ in 0..iters {
-                p.set_x0(x1).unwrap();
-                solver.set_trajectory(&solution);
-                solver.shift();
-                solver.settings.max_iter = 1;
-                let stats = solver
-                    .solve_with(&mut p, false, &clock, &mut |_: &IterationInfo| {})
-                    .unwrap();
-                total += stats.time.total_ns;
+                total += warm_solve(&mut p, &mut solver, &next, &clock).time.total_ns;
             }
             Duration::from_nanos(total)
         })

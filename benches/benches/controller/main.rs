@@ -11,7 +11,7 @@
 //! tick's own clock and prints the median, p99 and maximum, the medians of the estimator
 //! and solver parts, and the ticks whose line search accepted no step.
 //!
-//! `cargo bench -p gmlmpc-core --bench controller` (the set-up is in `setup.rs`, shared with the
+//! `cargo bench -p gmlmpc-benches --bench controller` (the set-up is in `setup.rs`, shared with the
 //! `tick_profile` example)
 
 use std::time::{Duration, Instant};

@@ -8,14 +8,12 @@
 
 use std::time::Instant;
 
-use gmlmpc_core::ocp::ActionModel;
+use gmlmpc_benches::{NU, NX, next_state, warm_solve};
 use gmlmpc_core::solver::{
     BoxFddpVariant, FddpVariant, IterationInfo, PhaseTimes, Solver, Trajectory, Variant,
 };
 use gmlmpc_sim::ocp::{InstantClock, ReachingProblem, reference_problem};
 
-const NX: usize = 20;
-const NU: usize = 10;
 const H: usize = 50;
 
 /// The reference problem, read by `gmlmpc-sim`'s problem-file loader.
@@ -50,20 +48,11 @@ fn run<V: Variant>(n: usize) {
         cold.cost,
         per(&cold.time, it)
     );
-    let solution = *solver.trajectory();
-    let node = p.running()[0];
-    let mut data = Box::new(node.create_data());
-    let (x1, _) = node.calc(&mut data, &x0, &solution.us[0]).unwrap();
+    let next = next_state(&p, &solver, &x0);
     let mut sum = PhaseTimes::default();
     let mut cost = 0.0;
     for _ in 0..n {
-        p.set_x0(x1).unwrap();
-        solver.set_trajectory(&solution);
-        solver.shift();
-        solver.settings.max_iter = 1;
-        let s = solver
-            .solve_with(&mut p, false, &clock, &mut |_: &IterationInfo| {})
-            .unwrap();
+        let s = warm_solve(&mut p, &mut solver, &next, &clock);
         cost = s.cost;
         sum.total_ns += s.time.total_ns;
         sum.derivatives_ns += s.time.derivatives_ns;

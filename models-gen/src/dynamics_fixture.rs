@@ -15,7 +15,7 @@ use gmlmpc_core::multibody::{Data, Model};
 use nalgebra::{Dim, Matrix, RawStorage, SVector};
 use serde_json::Value;
 
-use crate::load::{LoadError, load_urdf};
+use gmlmpc_urdf_loader::{LoadError, load_urdf};
 
 /// The tolerance `models-gen verify-dynamics` holds every quantity to.
 pub const TOLERANCE: f64 = 1e-9;

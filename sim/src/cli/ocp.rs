@@ -8,10 +8,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use gmlmpc_models_gen::{LoadError, load_urdf_with_frames};
 use gmlmpc_sim::ocp::problem_file::NV;
 use gmlmpc_sim::ocp::solve::COLD_MAX_ITER;
 use gmlmpc_sim::ocp::{Options, ProblemFile, Report, RunError, SolverKind, run};
+use gmlmpc_urdf_loader::{LoadError, load_urdf_with_frames};
 
 /// Stack of the thread that builds and solves (the problem and solver workspace of the
 /// longest compiled horizon pass through the stack before they are boxed).

@@ -1,5 +1,9 @@
-//! Run-time robot loading: a URDF file to a `Model<NV>`, through the same reader that bakes the
-//! `gmlmpc_core::robots` tables at build time (so both give identical models).
+//! # gmlmpc-urdf-loader
+//!
+//! Run-time robot loading: a URDF file to a `Model<NV>`, through the same reader
+//! (`gmlmpc-codegen`) that bakes the `gmlmpc_core::robots` tables at build time, so both give
+//! identical models. A crate of its own beside codegen (which cannot depend on core, whose
+//! build script uses it), so that the simulator loads robots without the trainer.
 //!
 //! `Model` holds `&'static str` names and a `&'static [Frame]` (it is plain data meant for
 //! `static` tables), so a loaded model **leaks** its names and frames: a few hundred bytes per
@@ -67,10 +71,10 @@ impl From<UrdfError> for LoadError {
 /// module doc: names and frames leak).
 ///
 /// ```
-/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../models/robots/mobile_panda.urdf");
-/// let model = gmlmpc_models_gen::load_urdf::<10>(path.as_ref()).unwrap();
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/robots/mobile_panda.urdf");
+/// let model = gmlmpc_urdf_loader::load_urdf::<10>(path.as_ref()).unwrap();
 /// assert_eq!(model, gmlmpc_core::robots::MOBILE_PANDA);
-/// let err = gmlmpc_models_gen::load_urdf::<7>(path.as_ref()).unwrap_err();
+/// let err = gmlmpc_urdf_loader::load_urdf::<7>(path.as_ref()).unwrap_err();
 /// assert!(err.to_string().ends_with("the robot has 10 moving joints, but a model with 7 was asked for"));
 /// ```
 pub fn load_urdf<const NV: usize>(path: &Path) -> Result<Model<NV>, LoadError> {
@@ -161,7 +165,7 @@ mod tests {
 
     fn robot_path(file: &str) -> std::path::PathBuf {
         Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../models/robots")
+            .join("../../models/robots")
             .join(file)
     }
 

@@ -10,7 +10,8 @@ use std::path::{Path, PathBuf};
 
 use crate::error::UrdfError;
 use crate::geometry::{Mat3, Pose, Vec3};
-use crate::robot::{JointType, Robot};
+use crate::robot::Robot;
+use crate::urdf::JointType;
 
 fn vec3(v: &Vec3) -> String {
     format!("[{:?}, {:?}, {:?}]", v[0], v[1], v[2])

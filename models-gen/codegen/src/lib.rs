@@ -20,5 +20,5 @@ mod urdf;
 
 pub use emit::{RobotTables, emit_model, robot_tables, static_name};
 pub use error::UrdfError;
-pub use robot::{GRAVITY, JointType, Robot, RobotFrame, RobotJoint};
-pub use urdf::Limits;
+pub use robot::{GRAVITY, Robot, RobotFrame, RobotJoint};
+pub use urdf::{JointType, Limits};

@@ -18,19 +18,10 @@ use std::collections::HashMap;
 
 use crate::error::UrdfError;
 use crate::geometry::{Inertia, Pose, Vec3};
-use crate::urdf::{self, Limits, RawRobot, site_error};
+use crate::urdf::{self, JointType, Limits, RawRobot, site_error};
 
 /// Gravity in world axes (m/s²): Pinocchio's default.
 pub const GRAVITY: Vec3 = [0.0, 0.0, -9.81];
-
-/// The motion of a 1-DoF joint.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum JointType {
-    /// Rotation about the axis.
-    Revolute,
-    /// Translation along the axis.
-    Prismatic,
-}
 
 /// One moving joint and the body it carries.
 #[derive(Clone, Debug, PartialEq)]

@@ -10,7 +10,15 @@ use roxmltree::{Document, Node};
 
 use crate::error::UrdfError;
 use crate::geometry::{Inertia, Mat3, Pose, Vec3, is_positive_definite};
-use crate::robot::JointType;
+
+/// The motion of a 1-DoF joint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointType {
+    /// Rotation about the axis.
+    Revolute,
+    /// Translation along the axis.
+    Prismatic,
+}
 
 /// Where an element is, for error messages.
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -7,7 +7,7 @@
 //! robot model's (same names, same order), scalings ([`JointScaling::new`]), rates and timeouts.
 //!
 //! ```
-//! let text = include_str!("../../configs/mobile_panda.toml");
+//! let text = include_str!("../../../configs/mobile_panda.toml");
 //! let config = gmlmpc_adapter_linux::config::Config::from_toml(text)?;
 //! assert_eq!(config.joints.len(), 10);
 //! assert_eq!(config.joints[0].mode, gmlmpc_adapter_linux::config::DriveMode::Velocity);
@@ -23,6 +23,9 @@ use gmlmpc_canopen::units::{Axis, JointScaling, ScalingParams, UnitsError};
 use gmlmpc_core::multibody::Model;
 use gmlmpc_core::robots::{MOBILE_IIWA14, MOBILE_PANDA};
 use serde::Deserialize;
+
+mod controller;
+pub use controller::{EX, GML_HORIZON, GmlConfig, MpcConfig};
 
 /// Number of joints of the robots this adapter drives (base x, y, yaw and a 7-joint arm).
 pub const NV: usize = 10;
@@ -188,10 +191,10 @@ pub enum ControllerConfig {
         kd: Vec<f64>,
     },
     /// The MPC of `core::controller` (standard MPC), holding the first measured posture.
-    Mpc(crate::mpc::MpcConfig),
+    Mpc(MpcConfig),
     /// gmL-MPC with the robot's baked models, following a task of `gmlmpc_sim` at the
-    /// settings the models were trained with ([`crate::mpc::GmlConfig`]).
-    Gml(crate::mpc::GmlConfig),
+    /// settings the models were trained with ([`GmlConfig`]).
+    Gml(GmlConfig),
 }
 
 /// The whole configuration.
@@ -494,7 +497,7 @@ impl Config {
 mod tests {
     use super::*;
 
-    const EXAMPLE: &str = include_str!("../../configs/mobile_panda.toml");
+    const EXAMPLE: &str = include_str!("../../../configs/mobile_panda.toml");
 
     fn with(from: &str, to: &str) -> Result<Config, ConfigError> {
         assert!(EXAMPLE.contains(from), "{from}");

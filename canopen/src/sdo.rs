@@ -312,112 +312,114 @@ fn no_flags(command: u8) -> Result<(), DecodeError> {
     }
 }
 
-impl SdoRequest {
-    /// The frame to `node` on 0x600 + node.
-    pub fn encode(&self, node: NodeId) -> CanFrame {
-        let bytes = match *self {
-            SdoRequest::Upload(o) => frame_bytes(CS_UPLOAD << 5, o, [0; 4]),
-            SdoRequest::Download(o, v) => {
-                frame_bytes(expedited_command(CS_DOWNLOAD, &v), o, v.bytes)
+/// The codec of one SDO direction, `$t` on `$function`: its message with a value (`$value`,
+/// command specifier `$value_cs`), its message without (`$empty`, `$empty_cs`) and `Abort`;
+/// the specifiers `$segmented` of the direction's segmented and block transfers are refused.
+macro_rules! sdo_direction {
+    (
+        $t:ident on $function:ident,
+        $value:ident = $value_cs:ident,
+        $empty:ident = $empty_cs:ident,
+        segmented = $segmented:pat,
+        docs = [$encode:literal, $decode:literal, $decode_any:literal]
+    ) => {
+        impl $t {
+            #[doc = $encode]
+            pub fn encode(&self, node: NodeId) -> CanFrame {
+                let bytes = match *self {
+                    $t::$value(o, v) => frame_bytes(expedited_command($value_cs, &v), o, v.bytes),
+                    $t::$empty(o) => frame_bytes($empty_cs << 5, o, [0; 4]),
+                    $t::Abort(o, c) => frame_bytes(CS_ABORT << 5, o, c.0.to_le_bytes()),
+                };
+                CanFrame::encoded(Function::$function.cob_id(node), &bytes)
             }
-            SdoRequest::Abort(o, c) => frame_bytes(CS_ABORT << 5, o, c.0.to_le_bytes()),
-        };
-        CanFrame::encoded(Function::SdoRx.cob_id(node), &bytes)
-    }
 
-    /// Decodes a request to `node` (what a virtual drive answers).
-    pub fn decode(node: NodeId, frame: &impl Frame) -> Result<Self, DecodeError> {
-        Self::from_payload(expect_node(frame, Function::SdoRx, node)?)
-    }
+            #[doc = $decode]
+            pub fn decode(node: NodeId, frame: &impl Frame) -> Result<Self, DecodeError> {
+                Self::from_payload(expect_node(frame, Function::$function, node)?)
+            }
 
-    /// Decodes a request to any node (what a bus monitor shows).
-    pub fn decode_any(frame: &impl Frame) -> Result<(NodeId, Self), DecodeError> {
-        let (node, data) = node_of(frame, Function::SdoRx)?;
-        Ok((node, Self::from_payload(data)?))
-    }
+            #[doc = $decode_any]
+            pub fn decode_any(frame: &impl Frame) -> Result<(NodeId, Self), DecodeError> {
+                let (node, data) = node_of(frame, Function::$function)?;
+                Ok((node, Self::from_payload(data)?))
+            }
 
-    fn from_payload(data: &[u8]) -> Result<Self, DecodeError> {
-        let (command, object, value) = split(data)?;
-        match command >> 5 {
-            CS_DOWNLOAD => Ok(SdoRequest::Download(
-                object,
-                expedited_value(command, value)?,
-            )),
-            CS_UPLOAD => no_flags(command).map(|()| SdoRequest::Upload(object)),
-            CS_ABORT => no_flags(command)
-                .map(|()| SdoRequest::Abort(object, AbortCode(u32::from_le_bytes(value)))),
-            // 0 download segment, 3 upload segment, 5 block upload, 6 block download.
-            0 | 3 | 5 | 6 => Err(DecodeError::SdoSegmented),
-            _ => Err(DecodeError::SdoCommand(command)),
+            fn from_payload(data: &[u8]) -> Result<Self, DecodeError> {
+                let (command, object, value) = split(data)?;
+                match command >> 5 {
+                    $value_cs => Ok($t::$value(object, expedited_value(command, value)?)),
+                    $empty_cs => no_flags(command).map(|()| $t::$empty(object)),
+                    CS_ABORT => no_flags(command)
+                        .map(|()| $t::Abort(object, AbortCode(u32::from_le_bytes(value)))),
+                    $segmented => Err(DecodeError::SdoSegmented),
+                    _ => Err(DecodeError::SdoCommand(command)),
+                }
+            }
         }
-    }
+    };
 }
 
+// Segmented and block specifiers: 0 download segment, 3 upload segment, 5 block upload,
+// 6 block download.
+sdo_direction!(
+    SdoRequest on SdoRx,
+    Download = CS_DOWNLOAD,
+    Upload = CS_UPLOAD,
+    segmented = 0 | 3 | 5 | 6,
+    docs = [
+        "The frame to `node` on 0x600 + node.",
+        "Decodes a request to `node` (what a virtual drive answers).",
+        "Decodes a request to any node (what a bus monitor shows)."
+    ]
+);
+
+// Segmented and block specifiers: 0 upload segment, 1 download segment, 5 block download,
+// 6 block upload.
+sdo_direction!(
+    SdoResponse on SdoTx,
+    Upload = CS_UPLOAD,
+    Download = CS_DOWNLOAD_RESPONSE,
+    segmented = 0 | 1 | 5 | 6,
+    docs = [
+        "The frame from `node` on 0x580 + node.",
+        "Decodes a response of `node` (what the master waits for).",
+        "Decodes a response of any node (what a bus monitor shows)."
+    ]
+);
+
 impl SdoResponse {
-    /// The frame from `node` on 0x580 + node.
-    pub fn encode(&self, node: NodeId) -> CanFrame {
-        let bytes = match *self {
-            SdoResponse::Upload(o, v) => frame_bytes(expedited_command(CS_UPLOAD, &v), o, v.bytes),
-            SdoResponse::Download(o) => frame_bytes(CS_DOWNLOAD_RESPONSE << 5, o, [0; 4]),
-            SdoResponse::Abort(o, c) => frame_bytes(CS_ABORT << 5, o, c.0.to_le_bytes()),
-        };
-        CanFrame::encoded(Function::SdoTx.cob_id(node), &bytes)
-    }
-
-    /// Decodes a response of `node` (what the master waits for).
-    pub fn decode(node: NodeId, frame: &impl Frame) -> Result<Self, DecodeError> {
-        Self::from_payload(expect_node(frame, Function::SdoTx, node)?)
-    }
-
-    /// Decodes a response of any node (what a bus monitor shows).
-    pub fn decode_any(frame: &impl Frame) -> Result<(NodeId, Self), DecodeError> {
-        let (node, data) = node_of(frame, Function::SdoTx)?;
-        Ok((node, Self::from_payload(data)?))
-    }
-
-    fn from_payload(data: &[u8]) -> Result<Self, DecodeError> {
-        let (command, object, value) = split(data)?;
-        match command >> 5 {
-            CS_UPLOAD => Ok(SdoResponse::Upload(
-                object,
-                expedited_value(command, value)?,
-            )),
-            CS_DOWNLOAD_RESPONSE => no_flags(command).map(|()| SdoResponse::Download(object)),
-            CS_ABORT => no_flags(command)
-                .map(|()| SdoResponse::Abort(object, AbortCode(u32::from_le_bytes(value)))),
-            // 0 upload segment, 1 download segment, 5 block download, 6 block upload.
-            0 | 1 | 5 | 6 => Err(DecodeError::SdoSegmented),
-            _ => Err(DecodeError::SdoCommand(command)),
-        }
-    }
-
     /// The value of an upload of `object`, or why there is none.
     pub fn upload_value(self, object: Object) -> Result<Expedited, SdoError> {
-        match self {
-            SdoResponse::Upload(o, v) if o == object => Ok(v),
-            SdoResponse::Upload(found, _) | SdoResponse::Download(found) if found != object => {
-                Err(SdoError::WrongObject {
-                    expected: object,
-                    found,
-                })
-            }
-            SdoResponse::Download(_) | SdoResponse::Upload(..) => Err(SdoError::UnexpectedResponse),
-            SdoResponse::Abort(object, code) => Err(SdoError::Aborted { object, code }),
-        }
+        self.answer(object, |r| match r {
+            SdoResponse::Upload(_, v) => Some(v),
+            _ => None,
+        })
     }
 
     /// `Ok` if this confirms a download to `object`.
     pub fn download_ack(self, object: Object) -> Result<(), SdoError> {
+        self.answer(object, |r| {
+            matches!(r, SdoResponse::Download(_)).then_some(())
+        })
+    }
+
+    /// What `pick` takes from this response to a transfer on `object`: an abort, a response
+    /// on another object, or one of the other kind (`pick` gives `None`) is the error.
+    fn answer<T>(
+        self,
+        object: Object,
+        pick: impl Fn(SdoResponse) -> Option<T>,
+    ) -> Result<T, SdoError> {
         match self {
-            SdoResponse::Download(o) if o == object => Ok(()),
+            SdoResponse::Abort(object, code) => Err(SdoError::Aborted { object, code }),
             SdoResponse::Upload(found, _) | SdoResponse::Download(found) if found != object => {
                 Err(SdoError::WrongObject {
                     expected: object,
                     found,
                 })
             }
-            SdoResponse::Download(_) | SdoResponse::Upload(..) => Err(SdoError::UnexpectedResponse),
-            SdoResponse::Abort(object, code) => Err(SdoError::Aborted { object, code }),
+            r => pick(r).ok_or(SdoError::UnexpectedResponse),
         }
     }
 }

@@ -7,24 +7,22 @@
 //!   (`gmm::baked::mobile_panda` for the Panda) selects the task and estimates its environment,
 //!   and the MPC follows the reference of the same task in `gmlmpc_sim` (the one the models
 //!   were trained on) at the settings they were trained with
-//!   ([`RunConfig::for_robot`], over [`GML_HORIZON`] nodes), so that a run over CAN is
+//!   ([`RunConfig::for_robot`](gmlmpc_sim::closed_loop::RunConfig::for_robot), over
+//!   [`GML_HORIZON`] nodes), so that a run over CAN is
 //!   comparable with `gmlmpc-sim run`.
 //!   Its [`report`](CycleController::report) names the selected task, the estimate and the
 //!   task's error metric at the last tick ([`EstimateReport`]).
 
 use gmlmpc_core::adapt::{Estimator, GmlMpc, Standard};
-use gmlmpc_core::contact::PdGains;
 use gmlmpc_core::controller::{
-    Config, Controller, ErrorColumns, Fault, JumpLimits, Measurement, NodeReference, Weights,
-    safe_command,
+    Config, Controller, Fault, Measurement, NodeReference, safe_command,
 };
 use gmlmpc_core::gmm::baked::{A_DIM, EX_DIM, TaskModels};
 use gmlmpc_core::multibody::{Data, Model};
-use gmlmpc_sim::closed_loop::{GML_WINDOW, MixtureBank, PANDA_HORIZON, RunConfig};
+use gmlmpc_sim::closed_loop::{GML_WINDOW, MixtureBank};
 use gmlmpc_sim::plant::{Environment, PlantConfig, RobotState};
-use gmlmpc_sim::tasks::{Robot, Task, TaskKind};
-use nalgebra::{SVector, Vector6};
-use serde::Deserialize;
+use gmlmpc_sim::tasks::Task;
+use nalgebra::SVector;
 
 use crate::config::{ConfigError, GmlConfig, MpcConfig, NV};
 pub use crate::config::{EX, GML_HORIZON};

@@ -38,6 +38,7 @@
 
 pub mod golden;
 pub mod replay;
+#[rustfmt::skip]
 mod replay_data;
 
 use core::fmt;

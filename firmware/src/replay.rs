@@ -22,6 +22,10 @@ use super::replay_data::{MEASUREMENTS, REFERENCES};
 
 /// Ticks recorded.
 pub const TICKS: usize = MEASUREMENTS.len();
+const _: () = assert!(
+    TICKS > super::WINDOW,
+    "the replay outlasts the eq. (6) window, so that gmL-MPC selects a task"
+);
 /// Entries of a measurement row: `t`, `q`, `v`.
 pub const MEASUREMENT_LEN: usize = 1 + 2 * NV;
 /// Entries of a reference row: `t`, `q_d`, `v_d`, the rotation, the translation, the twist and
@@ -196,8 +200,6 @@ mod tests {
 
     #[test]
     fn the_recording_is_sorted_and_found_at_its_times_only() {
-        // More ticks than the eq. (6) window, so that the replay reaches a selection.
-        assert!(TICKS > crate::WINDOW);
         assert!(REFERENCES.windows(2).all(|w| w[0][0] < w[1][0]));
         let (t, r) = decode_reference(&REFERENCES[3]);
         assert_eq!(Replay.at(t), r);

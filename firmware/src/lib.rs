@@ -30,10 +30,13 @@
 //! [`configure`] ([`Controller::configure`], the path [`Controller::new`] takes too), so nothing
 //! of its size is ever on the stack and `gmlmpc-core` needs no `unsafe`.
 //!
-//! **Exact.** The three programs run the same IEEE-754 double operations in the same order
-//! (`gmlmpc-core` has no target-dependent code and its transcendental functions are `libm`'s,
-//! the same software on every target; Rust never fuses a multiply and an add unasked), so the
-//! golden lines are compared bit for bit.
+//! **Exact.** The three programs run the same IEEE-754 double operations in the same order:
+//! `gmlmpc-core` has no target-dependent code, its elementary functions are `libm`'s on every
+//! target, Rust never fuses a multiply and an add unasked (the Cortex-M7's `vmla.f64` rounds
+//! the product before the sum, as a separate multiply and add do), and the basic operations
+//! are correctly rounded everywhere. So the golden lines are compared bit for bit
+//! (`scripts/firmware-report`), and on the host the torques are the simulator's own, bit for
+//! bit (`tests/tests/firmware.rs`).
 #![no_std]
 
 pub mod golden;

@@ -12,6 +12,8 @@
 
 pub mod closed_loop;
 pub mod experiment;
+#[cfg(feature = "mujoco")]
+pub mod mujoco;
 pub mod ocp;
 pub mod plant;
 pub mod report;

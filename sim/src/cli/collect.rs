@@ -1,5 +1,5 @@
 //! `gmlmpc-sim collect --out DIR [--seed S] [--robot mobile_iiwa14|mobile_panda]
-//! [--residual]`: the training data of Table I on the iiwa14, or of the mobile Panda's task
+//! [--residual] [--engine builtin|mujoco]`: the training data of Table I on the iiwa14, or of the mobile Panda's task
 //! models at its hardware-in-the-loop settings (see `gmlmpc_sim::experiment::collect` and
 //! `training::models_for`); with `--residual`, each variation run under every held fraction
 //! of `collect::RESIDUAL_ALPHAS`, labelled with the residuals. Exit code 0 when every run was written, 2 on a bad `--robot`, 1
@@ -11,6 +11,7 @@ use std::process::ExitCode;
 use clap::Args;
 use gmlmpc_sim::experiment::collect::{CollectSettings, RESIDUAL_ALPHAS, collect};
 use gmlmpc_sim::experiment::training::models_for;
+use gmlmpc_sim::plant::Engine;
 use gmlmpc_sim::tasks::Robot;
 
 /// Run every task under every training variation of Table I and write the datasets.
@@ -30,6 +31,9 @@ pub struct Collect {
     /// (the training data of eq. (8)'s integral); default: standardMPC only (α = 0).
     #[arg(long)]
     residual: bool,
+    /// The plant's physics engine: `builtin` or `mujoco` (needs the cargo feature `mujoco`).
+    #[arg(long, default_value = "builtin")]
+    engine: Engine,
 }
 
 impl Collect {
@@ -51,6 +55,7 @@ impl Collect {
             } else {
                 standard.alphas
             },
+            engine: self.engine,
             ..standard
         };
         let bar = super::progress::runs_bar("collect");

@@ -1,6 +1,6 @@
 //! `gmlmpc-sim experiment exp1|exp2|all --out DIR [--update integral:G|filter:TAU]
 //! [--lgmm-update integral:G|filter:TAU] [--select task|model] [--hold-selection BOOL]
-//! [--prediction model|task]`: the paper's simulated experiments with
+//! [--prediction model|task] [--engine builtin|mujoco]`: the paper's simulated experiments with
 //! all four controllers (see `gmlmpc_sim::experiment::runs` and `::output`). Prints the
 //! markdown RMSE table. Exit code 0 when every run was made and written, 1 otherwise, 2 on
 //! bad input (one line on stderr).
@@ -13,6 +13,7 @@ use clap::{Args, ValueEnum};
 use gmlmpc_core::adapt::{Prediction, Update};
 use gmlmpc_sim::experiment::runs::{ExperimentSettings, execute, runs};
 use gmlmpc_sim::experiment::{Experiment, output};
+use gmlmpc_sim::plant::Engine;
 
 /// Which experiments to run.
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -56,6 +57,9 @@ pub struct ExperimentCmd {
     /// weights); default: the configured one (`task` on the mobile iiwa14).
     #[arg(long, value_enum)]
     prediction: Option<PredictionArg>,
+    /// The plant's physics engine: `builtin` or `mujoco` (needs the cargo feature `mujoco`).
+    #[arg(long, default_value = "builtin")]
+    engine: Engine,
 }
 
 /// Where eq. (8) reads E[a | e_x].
@@ -115,6 +119,7 @@ impl ExperimentCmd {
                 PredictionArg::Model => Prediction::MostLikelyModel,
                 PredictionArg::Task => Prediction::TaskAverage,
             }),
+            engine: self.engine,
             ..ExperimentSettings::default()
         };
         let result = execute(&specs, &settings, &bar)

@@ -1,7 +1,7 @@
 //! `gmlmpc-sim run --task carry|push|door --controller standard|acmpc|lgmm|gml|oracle
 //! [--robot mobile_iiwa14|mobile_panda] [--mass M] [--mu MU] [--damping B] [--stiffness K]
-//! [--duration S] [--horizon N] [--rate HZ] [--csv FILE]`: one closed-loop run, its metric
-//! printed.
+//! [--duration S] [--horizon N] [--rate HZ] [--csv FILE] [--engine builtin|mujoco]`: one
+//! closed-loop run, its metric printed.
 //!
 //! The environment defaults are experiment 1's on the iiwa14: a 12 kg payload, a 12 kg cube on
 //! μ = 0.5, a 5 kg door with b = 2.5, κ = 12, no friction; on the Panda those of its
@@ -17,7 +17,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 use gmlmpc_sim::closed_loop::{ControllerKind, MixtureBank, RunConfig, RunError, run};
-use gmlmpc_sim::plant::{Environment, PlantConfig};
+use gmlmpc_sim::plant::{Engine, Environment, PlantConfig};
 use gmlmpc_sim::tasks::{Robot, Task, TaskKind};
 
 /// Run one task in closed loop with one controller.
@@ -58,6 +58,9 @@ pub struct Run {
     /// Write the per-tick time series here.
     #[arg(long)]
     csv: Option<PathBuf>,
+    /// The plant's physics engine: `builtin` or `mujoco` (needs the cargo feature `mujoco`).
+    #[arg(long, default_value = "builtin")]
+    engine: Engine,
 }
 
 impl Run {
@@ -123,6 +126,7 @@ impl Run {
         let task = Task::on_robot(robot, kind, environment, timing, PlantConfig::default())
             .map_err(|e| input(e.to_string()))?;
         let mut config = RunConfig::for_robot(robot, kind);
+        config.engine = self.engine;
         if let Some(h) = self.horizon {
             config.horizon = h;
         }
@@ -148,7 +152,8 @@ impl Run {
         }
         let s = &record.summary;
         println!(
-            "{kind} on {robot} with {controller} ({environment:?}), {:.1} s at {:.1} Hz, H = {}: {}",
+            "{kind} on {robot} ({}) with {controller} ({environment:?}), {:.1} s at {:.1} Hz, H = {}: {}",
+            self.engine,
             record.duration,
             1.0 / config.period,
             config.horizon,

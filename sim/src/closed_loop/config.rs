@@ -6,7 +6,7 @@ use gmlmpc_core::multibody::Model;
 use nalgebra::{SVector, Vector6};
 
 use super::RunError;
-use crate::plant::SensorNoise;
+use crate::plant::{Engine, SensorNoise};
 use crate::tasks::{BASE_JOINTS, NV, Robot, TaskKind};
 
 /// The mobile Panda's control rate (Hz): what the emulated vcan VM of the hardware-in-the-loop
@@ -46,6 +46,8 @@ pub struct RunConfig {
     pub noise: Option<SensorNoise>,
     /// Plausibility limits between consecutive measurements.
     pub jump: JumpLimits,
+    /// The physics engine of the plant. Default [`Engine::Builtin`].
+    pub engine: Engine,
 }
 
 impl Default for RunConfig {
@@ -80,6 +82,7 @@ impl Default for RunConfig {
                 position: 1.0,
                 velocity: 100.0,
             },
+            engine: Engine::Builtin,
         }
     }
 }

@@ -15,7 +15,7 @@ use super::{
     ACMPC_GAINS, ControllerKind, EnvironmentParams, MixtureBank, RunConfig, RunError, RunRecord,
     Sample, Summary,
 };
-use crate::plant::{Plant, PlantConfig, PlantError};
+use crate::plant::{PlantConfig, PlantError};
 use crate::tasks::{NV, Task, TaskReference, TrueEnvironment};
 
 /// States of the robot.
@@ -186,7 +186,7 @@ fn simulate<E: Estimator<EX>, const EX: usize, const H: usize>(
         noise: config.noise,
         ..*task.plant_config()
     };
-    let mut plant = Plant::with_config(
+    let mut plant = config.engine.plant(
         model,
         *task.environment(),
         task.initial_state(),
@@ -213,7 +213,7 @@ fn simulate<E: Estimator<EX>, const EX: usize, const H: usize>(
             v: y.v,
             t: y.time,
         };
-        let error = task.error(&plant)?;
+        let error = task.error(&*plant)?;
         let command = controller.step(&measurement, task.reference());
         samples.push(Sample::new(
             measurement.t,

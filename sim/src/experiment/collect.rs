@@ -33,7 +33,7 @@ use std::path::Path;
 use super::ExperimentError;
 use super::training::ModelSpec;
 use crate::closed_loop::{ControllerKind, RunConfig, run, run_known};
-use crate::plant::{Environment, PlantConfig, SensorNoise};
+use crate::plant::{Engine, Environment, PlantConfig, SensorNoise};
 use crate::report::series::TimeSeries;
 use crate::tasks::{Robot, Task, TaskKind, Timing, TrueEnvironment};
 
@@ -89,6 +89,8 @@ pub struct CollectSettings {
     /// (see the [module](self) docs); α = 0 is standardMPC. `[0.0]` (the default) is the
     /// standard collection, [`RESIDUAL_ALPHAS`] the residual one.
     pub alphas: &'static [f64],
+    /// The plant's physics engine (default: the built-in plant).
+    pub engine: Engine,
 }
 
 impl CollectSettings {
@@ -102,6 +104,7 @@ impl CollectSettings {
             noise: Some(COLLECT_NOISE),
             seed,
             alphas: &[0.0],
+            engine: Engine::Builtin,
         }
     }
 
@@ -124,6 +127,7 @@ impl CollectSettings {
     /// The timing and closed-loop settings of run `n` of `task`.
     fn of_run(&self, task: TaskKind, n: u64) -> (Timing, RunConfig) {
         let mut config = RunConfig::for_robot(self.robot, task);
+        config.engine = self.engine;
         if let Some(h) = self.horizon {
             config.horizon = h;
         }
@@ -342,6 +346,7 @@ mod tests {
             noise: Some(COLLECT_NOISE),
             seed: 7,
             alphas,
+            engine: Engine::Builtin,
         }
     }
 

@@ -281,6 +281,7 @@ mod tests {
                 env,
                 controller,
             },
+            engine: crate::plant::Engine::Builtin,
             bank,
             record: RunRecord {
                 task: env.task,

@@ -12,6 +12,7 @@ use super::tables::{EXP1, TABLE_II_DOOR, TABLE_II_PUSH, TestEnvironment};
 use super::training::{bank, single};
 use super::{Experiment, ExperimentError};
 use crate::closed_loop::{ControllerKind, MixtureBank, RunConfig, RunRecord, run};
+use crate::plant::Engine;
 use crate::report::summary::RunSummary;
 use crate::tasks::{Task, Timing};
 
@@ -100,6 +101,8 @@ pub struct ExperimentSettings {
     ///
     /// [`Prediction`]: gmlmpc_core::adapt::Prediction
     pub prediction: Option<Prediction>,
+    /// The plant's physics engine (default: the built-in plant).
+    pub engine: Engine,
 }
 
 /// A finished run: what was asked, the names of the task models its controller had, and the
@@ -108,6 +111,8 @@ pub struct ExperimentSettings {
 pub struct Outcome {
     /// The run.
     pub spec: RunSpec,
+    /// The plant's physics engine.
+    pub engine: Engine,
     /// The names of the bank's task models, in the order of the record's task weights.
     pub bank: Vec<String>,
     /// The closed-loop record.
@@ -120,6 +125,7 @@ impl Outcome {
         let s = &self.record.summary;
         RunSummary {
             experiment: self.spec.experiment,
+            engine: self.engine,
             task: self.spec.env.task,
             env_name: self.spec.env.name.to_string(),
             env: self.spec.env.params,
@@ -180,6 +186,7 @@ fn execute_one(spec: &RunSpec, settings: &ExperimentSettings) -> Result<Outcome,
     let kind = spec.env.task;
     let timing = settings.timing.unwrap_or(Timing::for_task(kind));
     let mut config = RunConfig::for_task(kind);
+    config.engine = settings.engine;
     if let Some(h) = settings.horizon {
         config.horizon = h;
     }
@@ -231,6 +238,7 @@ fn execute_one(spec: &RunSpec, settings: &ExperimentSettings) -> Result<Outcome,
     };
     Ok(Outcome {
         spec: *spec,
+        engine: settings.engine,
         bank: names,
         record,
     })

@@ -1,6 +1,8 @@
 //! What the plant simulates: the true environment and the integration, coupling, placement and
 //! sensor settings.
 
+use nalgebra::{Vector2, Vector3};
+
 use super::PlantError;
 
 /// The true environment behind the end effector, which the controller does not know
@@ -79,6 +81,22 @@ pub struct Coupling {
     pub stiffness: f64,
     /// Damping `d` (N·s/m).
     pub damping: f64,
+}
+
+impl Coupling {
+    /// The force on the end effector (world axes, zero along z) at `p` moving at `pv`, held at
+    /// the anchor `a` moving at `va` (x/y of the cube's grasp point or the door's handle).
+    pub(crate) fn force(
+        &self,
+        p: &Vector3<f64>,
+        pv: &Vector3<f64>,
+        a: Vector2<f64>,
+        va: Vector2<f64>,
+    ) -> Vector3<f64> {
+        let f = -(Vector2::new(p.x, p.y) - a) * self.stiffness
+            - (Vector2::new(pv.x, pv.y) - va) * self.damping;
+        Vector3::new(f.x, f.y, 0.0)
+    }
 }
 
 impl Default for Coupling {

@@ -26,6 +26,10 @@ pub enum PlantError {
     InvalidDuration,
     /// A dynamics algorithm failed.
     Dynamics(algorithms::Error),
+    /// The engine of this name is not in this build (the message names its cargo feature).
+    EngineUnavailable(&'static str),
+    /// The physics engine refused the model or failed (the message says what).
+    Engine(&'static str),
     /// The state became non-finite or exceeded the divergence bound during the step that
     /// would have ended at this time (s); the step was rolled back.
     Diverged {
@@ -51,6 +55,11 @@ impl fmt::Display for PlantError {
                 )
             }
             PlantError::Dynamics(e) => write!(f, "dynamics failed: {e}"),
+            PlantError::EngineUnavailable(name) => write!(
+                f,
+                "the {name} engine needs gmlmpc-sim built with `--features {name}`"
+            ),
+            PlantError::Engine(what) => write!(f, "physics engine: {what}"),
             PlantError::Diverged { time } => {
                 write!(
                     f,

@@ -58,15 +58,17 @@
 mod config;
 mod cube;
 mod door;
+mod engine;
 mod error;
 mod payload;
-mod sensor;
+pub(crate) mod sensor;
 #[cfg(test)]
 mod tests;
 
 pub use config::{Coupling, DoorGeometry, Environment, PlantConfig, SensorNoise};
 pub use cube::CUBE_EDGE;
 pub use door::{DOOR_HEIGHT, DOOR_THICKNESS, DOOR_WIDTH};
+pub use engine::{Engine, PlantEngine};
 pub use error::PlantError;
 pub use payload::PAYLOAD_EDGE;
 
@@ -78,7 +80,7 @@ use gmlmpc_core::multibody::{Data, Model};
 use gmlmpc_core::spatial::Force;
 use nalgebra::{SVector, Vector2, Vector3};
 
-use cube::Cube;
+pub(crate) use cube::Cube;
 pub(crate) use door::Door;
 use sensor::Sensor;
 
@@ -136,14 +138,143 @@ fn point_force_in_joint<const NV: usize>(
     data.omi[j].act_inv_force(&Force::new(*f, p.cross(f)))
 }
 
+/// Checks what every engine's plant checks of its setup (the model, its `ee` frame, the
+/// settings, the environment, a finite initial state) and returns the index of the `ee` frame.
+pub(crate) fn validate_setup<const NV: usize>(
+    model: &Model<NV>,
+    environment: &Environment,
+    x0: &RobotState<NV>,
+    config: &PlantConfig,
+) -> Result<usize, PlantError> {
+    model.validate().map_err(PlantError::Model)?;
+    config.validate()?;
+    environment.validate()?;
+    if !(x0.q.iter().chain(x0.v.iter()).all(|x| x.is_finite())) {
+        return Err(PlantError::NonFiniteState);
+    }
+    model.frame_index("ee").ok_or(PlantError::NoEndEffector)
+}
+
+/// The number of equal substeps no longer than `dt` of a hold of `tau_cmd` for `duration`
+/// (0 for a zero duration), after checking both: a non-finite command, a negative or
+/// non-finite duration, or more than 10⁹ substeps are refused.
+pub(crate) fn hold_substeps<const NV: usize>(
+    tau_cmd: &SVector<f64, NV>,
+    duration: f64,
+    dt: f64,
+) -> Result<usize, PlantError> {
+    if let Some(joint) = tau_cmd.iter().position(|t| !t.is_finite()) {
+        return Err(PlantError::NonFiniteCommand { joint });
+    }
+    if !(duration.is_finite() && duration >= 0.0) {
+        return Err(PlantError::InvalidDuration);
+    }
+    let substeps = (duration / dt - 1e-9).ceil().max(0.0);
+    if substeps > MAX_SUBSTEPS {
+        return Err(PlantError::InvalidDuration);
+    }
+    Ok(substeps as usize)
+}
+
+/// `tau` clamped to each joint's effort limit of `model` (a limit ≤ 0 means none).
+pub(crate) fn clamp_to_effort<const NV: usize>(
+    model: &Model<NV>,
+    tau: &SVector<f64, NV>,
+) -> SVector<f64, NV> {
+    SVector::from_fn(|i, _| {
+        let e = model.joints[i].limits.effort;
+        if e > 0.0 { tau[i].clamp(-e, e) } else { tau[i] }
+    })
+}
+
+/// Whether the robot's state and the environment's are finite, their speeds within
+/// `max_speed` (rad/s or m/s).
+pub(crate) fn is_sane<const NV: usize>(
+    state: &RobotState<NV>,
+    world: &World,
+    max_speed: f64,
+) -> bool {
+    let speed = |x: &f64| x.is_finite() && x.abs() <= max_speed;
+    let robot = state.q.iter().all(|x| x.is_finite()) && state.v.iter().all(speed);
+    let world = match world {
+        World::Free => true,
+        World::Cube(c) => c.position.iter().all(|x| x.is_finite()) && c.velocity.iter().all(speed),
+        World::Door(d, _) => d.angle.is_finite() && speed(&d.rate),
+    };
+    robot && world
+}
+
 /// The true environment's state.
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum World {
+pub(crate) enum World {
     /// Nothing coupled (free motion or a payload, which lives in the model).
     Free,
     Cube(Cube),
     /// The door and whether the end effector holds it.
     Door(Door, bool),
+}
+
+impl World {
+    /// Centre position (m) and velocity (m/s) of the cube, with a cube.
+    pub(crate) fn cube_state(&self) -> Option<([f64; 2], [f64; 2])> {
+        match self {
+            World::Cube(c) => Some((c.position.into(), c.velocity.into())),
+            _ => None,
+        }
+    }
+
+    /// The door, with a door.
+    pub(crate) fn door(&self) -> Option<&Door> {
+        match self {
+            World::Door(d, _) => Some(d),
+            _ => None,
+        }
+    }
+
+    /// The environment at rest, placed from the end effector's initial (x, y) `grasp` so that
+    /// the coupling spring starts at rest (see [`PlantConfig::cube_offset`],
+    /// [`DoorGeometry`]); `gravity` (m/s², ≥ 0) loads the door's floor friction.
+    pub(crate) fn initial(
+        environment: &Environment,
+        config: &PlantConfig,
+        grasp: Vector2<f64>,
+        gravity: f64,
+    ) -> World {
+        match *environment {
+            Environment::None | Environment::Payload { .. } => World::Free,
+            Environment::Cube { mass, mu } => {
+                let offset = Vector2::from(config.cube_offset);
+                World::Cube(Cube {
+                    mass,
+                    mu,
+                    position: grasp + offset,
+                    velocity: Vector2::zeros(),
+                    grasp: -offset,
+                })
+            }
+            Environment::Door {
+                mass,
+                damping,
+                stiffness,
+                mu,
+            } => {
+                let g = &config.door;
+                let (s, c) = (g.closed_direction + g.initial_angle).sin_cos();
+                let door = Door {
+                    inertia: Door::hinge_inertia(mass),
+                    damping,
+                    stiffness,
+                    friction_torque: mu * mass * gravity * DOOR_WIDTH / 2.0,
+                    hinge: grasp - Vector2::new(c, s) * g.handle_radius,
+                    closed_direction: g.closed_direction,
+                    handle_radius: g.handle_radius,
+                    angle: g.initial_angle,
+                    rate: 0.0,
+                };
+                World::Door(door, g.held)
+            }
+        }
+    }
 }
 
 /// The simulated robot and its environment (see the [module](self) documentation).
@@ -185,13 +316,7 @@ impl<const NV: usize> Plant<NV> {
         x0: &RobotState<NV>,
         config: PlantConfig,
     ) -> Result<Self, PlantError> {
-        model.validate().map_err(PlantError::Model)?;
-        config.validate()?;
-        environment.validate()?;
-        if !(x0.q.iter().chain(x0.v.iter()).all(|x| x.is_finite())) {
-            return Err(PlantError::NonFiniteState);
-        }
-        let ee = model.frame_index("ee").ok_or(PlantError::NoEndEffector)?;
+        let ee = validate_setup(model, &environment, x0, &config)?;
         let model = match environment {
             Environment::Payload { mass } if mass > 0.0 => payload::with_payload(model, ee, mass),
             _ => *model,
@@ -200,41 +325,7 @@ impl<const NV: usize> Plant<NV> {
         let mut data = Box::new(Data::new());
         forward_kinematics(&model, &mut data, &x0.q);
         let p = frame_placement(&model, &data, ee)?.translation;
-        let grasp = Vector2::new(p.x, p.y);
-        let world = match environment {
-            Environment::None | Environment::Payload { .. } => World::Free,
-            Environment::Cube { mass, mu } => {
-                let offset = Vector2::from(config.cube_offset);
-                World::Cube(Cube {
-                    mass,
-                    mu,
-                    position: grasp + offset,
-                    velocity: Vector2::zeros(),
-                    grasp: -offset,
-                })
-            }
-            Environment::Door {
-                mass,
-                damping,
-                stiffness,
-                mu,
-            } => {
-                let g = &config.door;
-                let (s, c) = (g.closed_direction + g.initial_angle).sin_cos();
-                let door = Door {
-                    inertia: Door::hinge_inertia(mass),
-                    damping,
-                    stiffness,
-                    friction_torque: mu * mass * gravity * DOOR_WIDTH / 2.0,
-                    hinge: grasp - Vector2::new(c, s) * g.handle_radius,
-                    closed_direction: g.closed_direction,
-                    handle_radius: g.handle_radius,
-                    angle: g.initial_angle,
-                    rate: 0.0,
-                };
-                World::Door(door, g.held)
-            }
-        };
+        let world = World::initial(&environment, &config, Vector2::new(p.x, p.y), gravity);
         Ok(Plant {
             model,
             data,
@@ -256,18 +347,8 @@ impl<const NV: usize> Plant<NV> {
     /// substeps no longer than [`PlantConfig::dt`] (at most 10⁹ of them). On `Err` the state is
     /// the one before the call.
     pub fn step(&mut self, tau_cmd: &SVector<f64, NV>, duration: f64) -> Result<(), PlantError> {
-        if let Some(joint) = tau_cmd.iter().position(|t| !t.is_finite()) {
-            return Err(PlantError::NonFiniteCommand { joint });
-        }
-        if !(duration.is_finite() && duration >= 0.0) {
-            return Err(PlantError::InvalidDuration);
-        }
-        let substeps = (duration / self.config.dt - 1e-9).ceil().max(0.0);
-        if substeps > MAX_SUBSTEPS {
-            return Err(PlantError::InvalidDuration);
-        }
-        let n = substeps as usize;
-        let tau = self.clamp(tau_cmd);
+        let n = hold_substeps(tau_cmd, duration, self.config.dt)?;
+        let tau = clamp_to_effort(&self.model, tau_cmd);
         if n == 0 {
             return Ok(());
         }
@@ -293,14 +374,6 @@ impl<const NV: usize> Plant<NV> {
     /// Holds `tau_cmd` for one control period ([`PlantConfig::control_period`]).
     pub fn hold(&mut self, tau_cmd: &SVector<f64, NV>) -> Result<(), PlantError> {
         self.step(tau_cmd, self.config.control_period)
-    }
-
-    /// The command clamped to the effort limits.
-    fn clamp(&self, tau: &SVector<f64, NV>) -> SVector<f64, NV> {
-        SVector::from_fn(|i, _| {
-            let e = self.model.joints[i].limits.effort;
-            if e > 0.0 { tau[i].clamp(-e, e) } else { tau[i] }
-        })
     }
 
     /// One semi-implicit Euler substep of the robot and its environment.
@@ -339,32 +412,12 @@ impl<const NV: usize> Plant<NV> {
             World::Door(door, true) => door.anchor(),
             World::Free | World::Door(_, false) => return Vector3::zeros(),
         };
-        let c = &self.config.coupling;
-        let f = -(Vector2::new(p.x, p.y) - a) * c.stiffness
-            - (Vector2::new(pv.x, pv.y) - va) * c.damping;
-        Vector3::new(f.x, f.y, 0.0)
+        self.config.coupling.force(p, pv, a, va)
     }
 
     /// Finite and within the divergence bound.
     fn is_sane(&self) -> bool {
-        let s = &self.state;
-        let robot = s.q.iter().all(|x| x.is_finite())
-            && s.v
-                .iter()
-                .all(|x| x.is_finite() && x.abs() <= self.config.max_speed);
-        let world = match &self.world {
-            World::Free => true,
-            World::Cube(c) => {
-                c.position.iter().all(|x| x.is_finite())
-                    && c.velocity
-                        .iter()
-                        .all(|x| x.is_finite() && x.abs() <= self.config.max_speed)
-            }
-            World::Door(d, _) => {
-                d.angle.is_finite() && d.rate.is_finite() && d.rate.abs() <= self.config.max_speed
-            }
-        };
-        robot && world
+        is_sane(&self.state, &self.world, self.config.max_speed)
     }
 
     /// The measured joint state: the true one with the configured noise and quantisation.
@@ -421,26 +474,17 @@ impl<const NV: usize> Plant<NV> {
 
     /// Centre position (m) and velocity (m/s) of the cube on the floor, with a cube.
     pub fn cube_state(&self) -> Option<([f64; 2], [f64; 2])> {
-        match &self.world {
-            World::Cube(c) => Some((c.position.into(), c.velocity.into())),
-            _ => None,
-        }
+        self.world.cube_state()
     }
 
     /// Door opening angle θ (rad), with a door.
     pub fn door_angle(&self) -> Option<f64> {
-        match &self.world {
-            World::Door(d, _) => Some(d.angle),
-            _ => None,
-        }
+        self.world.door().map(|d| d.angle)
     }
 
     /// Door opening rate θ̇ (rad/s), with a door.
     pub fn door_rate(&self) -> Option<f64> {
-        match &self.world {
-            World::Door(d, _) => Some(d.rate),
-            _ => None,
-        }
+        self.world.door().map(|d| d.rate)
     }
 
     /// The generalized gravity `g(q)` of the plant-side model at the current state: the torque

@@ -4,10 +4,12 @@
 //! ```
 //! use gmlmpc_sim::closed_loop::ControllerKind;
 //! use gmlmpc_sim::experiment::{Experiment, tables::EXP1};
+//! use gmlmpc_sim::plant::Engine;
 //! use gmlmpc_sim::report::summary::{RunSummary, to_json};
 //!
 //! let run = RunSummary {
 //!     experiment: Experiment::Exp1,
+//!     engine: Engine::Builtin,
 //!     task: EXP1[2].task,
 //!     env_name: EXP1[2].name.into(),
 //!     env: EXP1[2].params,
@@ -31,6 +33,7 @@ use super::ReportError;
 use crate::closed_loop::ControllerKind;
 use crate::experiment::Experiment;
 use crate::experiment::tables::EnvParams;
+use crate::plant::Engine;
 use crate::tasks::TaskKind;
 use serde::Serialize;
 use std::path::Path;
@@ -41,6 +44,8 @@ use std::path::Path;
 pub struct RunSummary {
     /// `exp1` or `exp2`.
     pub experiment: Experiment,
+    /// The plant's physics engine: `builtin` or `mujoco`.
+    pub engine: Engine,
     /// `carry`, `push` or `door`.
     pub task: TaskKind,
     /// The environment's name (`E1` … `E5` in experiment 2, the task in experiment 1).
@@ -98,6 +103,7 @@ pub(crate) mod tests {
     ) -> RunSummary {
         RunSummary {
             experiment,
+            engine: Engine::Builtin,
             task: env.task,
             env_name: env.name.into(),
             env: env.params,

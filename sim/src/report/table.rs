@@ -8,7 +8,7 @@
 //! use gmlmpc_sim::report::{summary::RunSummary, table::rmse_table};
 //!
 //! let run = |controller, rmse: f64| RunSummary {
-//!     experiment: Experiment::Exp1, task: EXP1[0].task, env_name: "carry".into(),
+//!     experiment: Experiment::Exp1, engine: Engine::Builtin, task: EXP1[0].task, env_name: "carry".into(),
 //!     env: EXP1[0].params, controller, rmse, rmse_last_third: rmse / 4.0,
 //!     selected_task: None, selected_model: None, selection_time_s: None, selection_changes: 0, solver_failures: 0,
 //!     torque_limit_hits: 0, diverged: false,

@@ -53,7 +53,7 @@ use std::str::FromStr;
 use gmlmpc_core::spatial::{Motion, Se3, exp3};
 use nalgebra::{SVector, Vector3};
 
-use crate::plant::{Environment, Plant, PlantConfig, RobotState};
+use crate::plant::{Environment, Plant, PlantConfig, PlantEngine, RobotState};
 
 /// Joints of the mobile iiwa14 (base x, y, yaw, then the arm's seven).
 pub const NV: usize = 10;
@@ -395,7 +395,7 @@ impl Task {
 
     /// The task's error metric (see the [module](self) docs) for the plant's true state at its
     /// current time.
-    pub fn error(&self, plant: &Plant<NV>) -> Result<f64, TaskError> {
+    pub fn error<P: PlantEngine<NV> + ?Sized>(&self, plant: &P) -> Result<f64, TaskError> {
         let t = plant.time();
         if let Some(e) = self.joint_error(t, plant.state()) {
             return Ok(e);

@@ -73,7 +73,7 @@ use nalgebra::{SVector, Vector2, Vector3};
 use crate::plant::sensor::Sensor;
 use crate::plant::{
     Environment, Measurement, PlantConfig, PlantEngine, PlantError, RobotState, World,
-    clamp_to_effort, hold_substeps, is_sane, validate_setup,
+    clamp_to_effort, hold_substeps, is_sane, measurement, validate_setup,
 };
 
 /// MuJoCo's warnings of an unstable simulation (it resets the state after them).
@@ -381,16 +381,7 @@ impl<const NV: usize> PlantEngine<NV> for MujocoPlant<NV> {
     }
 
     fn measure(&mut self) -> Measurement<NV> {
-        let RobotState { q, v } = self.state;
-        let (q, v) = match &mut self.sensor {
-            Some(s) => s.measure(&q, &v),
-            None => (q, v),
-        };
-        Measurement {
-            time: self.data.time(),
-            q,
-            v,
-        }
+        measurement(&mut self.sensor, &self.state, self.data.time())
     }
 
     fn time(&self) -> f64 {

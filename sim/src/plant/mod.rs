@@ -204,6 +204,19 @@ pub(crate) fn is_sane<const NV: usize>(
     robot && world
 }
 
+/// What `sensor` (exact without one) reports of the true `state` at `time`.
+pub(crate) fn measurement<const NV: usize>(
+    sensor: &mut Option<Sensor>,
+    state: &RobotState<NV>,
+    time: f64,
+) -> Measurement<NV> {
+    let (q, v) = match sensor {
+        Some(s) => s.measure(&state.q, &state.v),
+        None => (state.q, state.v),
+    };
+    Measurement { time, q, v }
+}
+
 /// The true environment's state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum World {
@@ -422,16 +435,7 @@ impl<const NV: usize> Plant<NV> {
 
     /// The measured joint state: the true one with the configured noise and quantisation.
     pub fn measure(&mut self) -> Measurement<NV> {
-        let RobotState { q, v } = self.state;
-        let (q, v) = match &mut self.sensor {
-            Some(s) => s.measure(&q, &v),
-            None => (q, v),
-        };
-        Measurement {
-            time: self.time,
-            q,
-            v,
-        }
+        measurement(&mut self.sensor, &self.state, self.time)
     }
 
     /// Simulated time (s).

@@ -5,6 +5,7 @@
 //! ```
 //! use gmlmpc_sim::closed_loop::ControllerKind;
 //! use gmlmpc_sim::experiment::{Experiment, tables::EXP1};
+//! use gmlmpc_sim::plant::Engine;
 //! use gmlmpc_sim::report::{summary::RunSummary, table::rmse_table};
 //!
 //! let run = |controller, rmse: f64| RunSummary {

@@ -8,7 +8,7 @@ use nalgebra::{SVector, Vector6};
 use super::RunError;
 use super::link::LinkConfig;
 use super::profile::PlantProfile;
-use crate::plant::{InertialMismatch, JointFriction, SensorNoise};
+use crate::plant::{Engine, InertialMismatch, JointFriction, SensorNoise};
 use crate::tasks::{BASE_JOINTS, NV, Robot, TaskKind};
 
 /// The mobile Panda's control rate (Hz): what the emulated vcan VM of the hardware-in-the-loop
@@ -59,6 +59,8 @@ pub struct RunConfig {
     /// Whether the controller predicts the measured state over the link's delay
     /// ([`Config::latency`]).
     pub compensate_latency: bool,
+    /// The physics engine of the plant. Default [`Engine::Builtin`].
+    pub engine: Engine,
 }
 
 impl Default for RunConfig {
@@ -98,6 +100,7 @@ impl Default for RunConfig {
             mismatch: None,
             link: LinkConfig::IDEAL,
             compensate_latency: false,
+            engine: Engine::Builtin,
         }
     }
 }

@@ -16,7 +16,7 @@ use super::{
     ACMPC_GAINS, ControllerKind, EnvironmentParams, MixtureBank, RunConfig, RunError, RunRecord,
     Sample, Summary,
 };
-use crate::plant::{Plant, PlantConfig, PlantError};
+use crate::plant::{PlantConfig, PlantEngine, PlantError};
 use crate::tasks::{NV, Task, TaskReference, TrueEnvironment};
 
 /// States of the robot.
@@ -196,7 +196,7 @@ fn simulate<E: Estimator<EX>, const EX: usize, const H: usize>(
         mismatch: config.mismatch,
         ..*task.plant_config()
     };
-    let mut plant = Plant::with_config(
+    let mut plant = config.engine.plant(
         model,
         *task.environment(),
         task.initial_state(),
@@ -231,7 +231,7 @@ fn simulate<E: Estimator<EX>, const EX: usize, const H: usize>(
             v: y.v,
             t: y.time,
         };
-        let error = task.error(&plant)?;
+        let error = task.error(&*plant)?;
         let command = controller.step(&measurement, task.reference());
         samples.push(Sample::new(
             plant.time(),
@@ -242,7 +242,7 @@ fn simulate<E: Estimator<EX>, const EX: usize, const H: usize>(
             bank,
         ));
         let held = match &mut link {
-            Some(link) => hold_through(link, &mut plant, &command.tau, n, h),
+            Some(link) => hold_through(link, &mut *plant, &command.tau, n, h),
             None => plant.step(&command.tau, config.period),
         };
         match held {
@@ -277,7 +277,7 @@ fn simulate<E: Estimator<EX>, const EX: usize, const H: usize>(
 /// drives apply their torque for each substep, the encoders sample after each.
 fn hold_through<const NV_: usize>(
     link: &mut Link<NV_>,
-    plant: &mut Plant<NV_>,
+    plant: &mut dyn PlantEngine<NV_>,
     tau: &SVector<f64, NV_>,
     n: usize,
     h: f64,

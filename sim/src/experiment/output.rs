@@ -288,6 +288,7 @@ mod tests {
                 controller,
                 seed: 0,
             },
+            engine: crate::plant::Engine::Builtin,
             bank,
             plant: PlantProfile::Ideal,
             record: RunRecord {

@@ -12,6 +12,7 @@ use super::tables::{EXP1, TABLE_II_DOOR, TABLE_II_PUSH, TestEnvironment};
 use super::training::{bank, single};
 use super::{Experiment, ExperimentError};
 use crate::closed_loop::{ControllerKind, MixtureBank, PlantProfile, RunConfig, RunRecord, run};
+use crate::plant::Engine;
 use crate::report::summary::RunSummary;
 use crate::tasks::{Task, Timing};
 
@@ -114,6 +115,8 @@ pub struct ExperimentSettings {
     pub profile: PlantProfile,
     /// Whether gmL-MPC runs under its monitor; `None` (the default): the bank's setting.
     pub monitor: Option<bool>,
+    /// The plant's physics engine (default: the built-in plant).
+    pub engine: Engine,
 }
 
 impl Default for ExperimentSettings {
@@ -128,6 +131,7 @@ impl Default for ExperimentSettings {
             prediction: None,
             profile: PlantProfile::Ideal,
             monitor: None,
+            engine: Engine::Builtin,
         }
     }
 }
@@ -138,6 +142,8 @@ impl Default for ExperimentSettings {
 pub struct Outcome {
     /// The run.
     pub spec: RunSpec,
+    /// The plant's physics engine.
+    pub engine: Engine,
     /// The names of the bank's task models, in the order of the record's task weights.
     pub bank: Vec<String>,
     /// The closed-loop record.
@@ -152,6 +158,7 @@ impl Outcome {
         let s = &self.record.summary;
         RunSummary {
             experiment: self.spec.experiment,
+            engine: self.engine,
             task: self.spec.env.task,
             env_name: self.spec.env.name.to_string(),
             env: self.spec.env.params,
@@ -216,6 +223,7 @@ fn execute_one(spec: &RunSpec, settings: &ExperimentSettings) -> Result<Outcome,
     let kind = spec.env.task;
     let timing = settings.timing.unwrap_or(Timing::for_task(kind));
     let mut config = settings.profile.apply(RunConfig::for_task(kind), spec.seed);
+    config.engine = settings.engine;
     if let Some(h) = settings.horizon {
         config.horizon = h;
     }
@@ -270,6 +278,7 @@ fn execute_one(spec: &RunSpec, settings: &ExperimentSettings) -> Result<Outcome,
     };
     Ok(Outcome {
         spec: *spec,
+        engine: settings.engine,
         bank: names,
         record,
         plant: settings.profile,

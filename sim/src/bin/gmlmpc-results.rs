@@ -37,7 +37,10 @@ fn text(path: &Path) -> Result<String, Failure> {
 }
 
 /// Every file to write, with its content, and the plots in `docs/experiments/` to remove.
-fn plan(cli: &Cli) -> Result<(Vec<(PathBuf, Vec<u8>)>, Vec<PathBuf>), Failure> {
+type Plan = (Vec<(PathBuf, Vec<u8>)>, Vec<PathBuf>);
+
+/// The [`Plan`] of `cli`.
+fn plan(cli: &Cli) -> Result<Plan, Failure> {
     let shape = |e: gmlmpc_sim::report::ReportError| (2, e.to_string());
     let json = text(&cli.dir.join("summary.json"))?;
     let names = std::fs::read_dir(&cli.dir)

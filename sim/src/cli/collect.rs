@@ -11,6 +11,7 @@ use std::process::ExitCode;
 use clap::Args;
 use gmlmpc_sim::experiment::collect::{CollectSettings, RESIDUAL_ALPHAS, collect};
 use gmlmpc_sim::experiment::training::models_for;
+use gmlmpc_sim::closed_loop::PlantProfile;
 use gmlmpc_sim::plant::Engine;
 use gmlmpc_sim::tasks::Robot;
 
@@ -34,6 +35,9 @@ pub struct Collect {
     /// The plant's physics engine: `builtin` or `mujoco` (needs the cargo feature `mujoco`).
     #[arg(long, default_value = "builtin")]
     engine: Engine,
+    /// The plant's imperfections, drawn anew for every run: `ideal`, `realistic` or `harsh`.
+    #[arg(long, default_value = "ideal")]
+    plant: String,
 }
 
 impl Collect {
@@ -46,6 +50,10 @@ impl Collect {
                 return ExitCode::from(2);
             }
         };
+        let Some(profile) = PlantProfile::from_name(&self.plant) else {
+            eprintln!("error: --plant: unknown profile `{}`", self.plant);
+            return ExitCode::from(2);
+        };
         let models = models_for(robot);
         let standard = CollectSettings::new(self.seed);
         let settings = CollectSettings {
@@ -56,6 +64,7 @@ impl Collect {
                 standard.alphas
             },
             engine: self.engine,
+            profile,
             ..standard
         };
         let bar = super::progress::runs_bar("collect");

@@ -32,7 +32,7 @@ use std::path::Path;
 
 use super::ExperimentError;
 use super::training::ModelSpec;
-use crate::closed_loop::{ControllerKind, RunConfig, run, run_known};
+use crate::closed_loop::{ControllerKind, PlantProfile, RunConfig, run, run_known};
 use crate::plant::{Engine, Environment, PlantConfig, SensorNoise};
 use crate::report::series::TimeSeries;
 use crate::tasks::{Robot, Task, TaskKind, Timing, TrueEnvironment};
@@ -91,6 +91,11 @@ pub struct CollectSettings {
     pub alphas: &'static [f64],
     /// The plant's physics engine (default: the built-in plant).
     pub engine: Engine,
+    /// The plant's imperfections: a profile other than [`PlantProfile::Ideal`] is drawn anew
+    /// for every run (domain randomisation: run `n`'s mismatch and noise are seeded by the
+    /// same Weyl sequence as its sensor noise), so that the mixtures see the spread of robots
+    /// the profile describes.
+    pub profile: PlantProfile,
 }
 
 impl CollectSettings {
@@ -105,6 +110,7 @@ impl CollectSettings {
             seed,
             alphas: &[0.0],
             engine: Engine::Builtin,
+            profile: PlantProfile::Ideal,
         }
     }
 
@@ -131,13 +137,14 @@ impl CollectSettings {
         if let Some(h) = self.horizon {
             config.horizon = h;
         }
-        config.noise = self.noise.map(|noise| SensorNoise {
-            seed: self
-                .seed
-                .wrapping_mul(0x9E37_79B9_7F4A_7C15)
-                .wrapping_add(n),
-            ..noise
-        });
+        let seed = self
+            .seed
+            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            .wrapping_add(n);
+        config.noise = self.noise.map(|noise| SensorNoise { seed, ..noise });
+        if self.profile != PlantProfile::Ideal {
+            config = self.profile.apply(config, seed);
+        }
         (self.timing.unwrap_or(self.robot.timing(task)), config)
     }
 }
@@ -347,6 +354,7 @@ mod tests {
             seed: 7,
             alphas,
             engine: Engine::Builtin,
+            profile: PlantProfile::Ideal,
         }
     }
 

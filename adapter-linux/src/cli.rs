@@ -1,9 +1,9 @@
 //! The `gmlmpc` command line.
 //!
 //! ```text
-//! gmlmpc run     --config robot.toml [--duration S] [--cycles N] [--interface IF]
-//! gmlmpc vdrive  --config robot.toml --task carry|pull|none [--mass KG] [--inject WHAT:JOINT@T]...
-//! gmlmpc monitor --config robot.toml [--duration S] [--interface IF]
+//! gmlmpc run     --config robot.toml [--set KEY=VALUE]... [--duration S] [--cycles N] [--interface IF]
+//! gmlmpc vdrive  --config robot.toml [--set KEY=VALUE]... --task carry|pull|none [--mass KG] [--inject WHAT:JOINT@T]...
+//! gmlmpc monitor --config robot.toml [--set KEY=VALUE]... [--duration S] [--interface IF]
 //! gmlmpc noise   --interface IF --kind malformed|unexpected|flood [--rate HZ] [--duration S]
 //! ```
 //!
@@ -19,7 +19,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use gmlmpc_canopen::CanFrame;
 use gmlmpc_core::algorithms::{forward_kinematics, frame_placement};
 use gmlmpc_core::multibody::Data;
@@ -64,15 +64,41 @@ pub enum NoiseKind {
     Flood,
 }
 
+/// The robot's configuration, as `run`, `vdrive` and `monitor` take it.
+#[derive(Args, Debug)]
+pub struct RobotArgs {
+    /// The robot configuration (TOML).
+    #[arg(long)]
+    config: PathBuf,
+    /// Use this CAN interface instead of the configured one.
+    #[arg(long)]
+    interface: Option<String>,
+    /// Override a key of the configuration, e.g. `--set timeouts.sdo_ms=1000` (a dotted path
+    /// of tables; a value that is not TOML is a string); repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+impl RobotArgs {
+    /// The configuration file with the overrides and the interface applied.
+    fn load(self) -> Result<Config, String> {
+        let mut config = Config::load_with(&self.config, &self.set).map_err(|e| e.to_string())?;
+        if let Some(i) = self.interface {
+            config.interface = i;
+        }
+        Ok(config)
+    }
+}
+
 /// The subcommands.
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Bring the drives up, run the controller loop, stop them safely.
     #[command(after_help = EXIT_STATUSES)]
     Run {
-        /// The robot configuration (TOML).
-        #[arg(long)]
-        config: PathBuf,
+        /// The robot configuration, its overrides and the interface.
+        #[command(flatten)]
+        robot: RobotArgs,
         /// Stop after this many seconds of loop.
         #[arg(long)]
         duration: Option<f64>,
@@ -80,19 +106,12 @@ pub enum Command {
         /// when the cycles overrun their period, as in an emulated VM).
         #[arg(long)]
         cycles: Option<u64>,
-        /// Use this CAN interface instead of the configured one.
-        #[arg(long)]
-        interface: Option<String>,
-        /// Override a key of the configuration, e.g. `--set timeouts.sdo_ms=1000` (a dotted
-        /// path of tables; a value that is not TOML is a string); repeatable.
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
     },
     /// Virtual CiA 402 drives backed by the simulated plant.
     Vdrive {
-        /// The robot configuration (TOML).
-        #[arg(long)]
-        config: PathBuf,
+        /// The robot configuration, its overrides and the interface.
+        #[command(flatten)]
+        robot: RobotArgs,
         /// The environment.
         #[arg(long, value_enum)]
         task: Task,
@@ -109,29 +128,15 @@ pub enum Command {
         /// Stop after this many seconds.
         #[arg(long)]
         duration: Option<f64>,
-        /// Use this CAN interface instead of the configured one.
-        #[arg(long)]
-        interface: Option<String>,
-        /// Override a key of the configuration, e.g. `--set timeouts.sdo_ms=1000` (a dotted
-        /// path of tables; a value that is not TOML is a string); repeatable.
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
     },
     /// Print the bus decoded in joint units.
     Monitor {
-        /// The robot configuration (TOML).
-        #[arg(long)]
-        config: PathBuf,
+        /// The robot configuration, its overrides and the interface.
+        #[command(flatten)]
+        robot: RobotArgs,
         /// Stop after this many seconds.
         #[arg(long)]
         duration: Option<f64>,
-        /// Use this CAN interface instead of the configured one.
-        #[arg(long)]
-        interface: Option<String>,
-        /// Override a key of the configuration, e.g. `--set timeouts.sdo_ms=1000` (a dotted
-        /// path of tables; a value that is not TOML is a string); repeatable.
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
     },
     /// Put malformed, unexpected or flooding frames on a bus (for the fault tests).
     Noise {
@@ -205,18 +210,6 @@ fn stop_flag(duration: Option<f64>) -> Result<Arc<AtomicBool>, String> {
     Ok(stop)
 }
 
-fn load(
-    path: &std::path::Path,
-    overrides: &[String],
-    interface: Option<String>,
-) -> Result<Config, String> {
-    let mut config = Config::load_with(path, overrides).map_err(|e| e.to_string())?;
-    if let Some(i) = interface {
-        config.interface = i;
-    }
-    Ok(config)
-}
-
 /// Runs the command line; the exit status.
 pub fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info"))
@@ -247,13 +240,11 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
     let usage = |m: String| (2u8, m);
     match command {
         Command::Run {
-            config,
+            robot,
             duration,
             cycles,
-            interface,
-            set,
         } => {
-            let config = load(&config, &set, interface).map_err(usage)?;
+            let config = robot.load().map_err(usage)?;
             let stop = stop_flag(duration).map_err(usage)?;
             let mut transport =
                 SocketCan::open(&config.interface).map_err(|e| (3, e.to_string()))?;
@@ -298,16 +289,14 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
             }
         }
         Command::Vdrive {
-            config,
+            robot,
             task,
             mass,
             mu,
             inject,
             duration,
-            interface,
-            set,
         } => {
-            let config = load(&config, &set, interface).map_err(usage)?;
+            let config = robot.load().map_err(usage)?;
             let injections = inject
                 .iter()
                 .map(|s| parse_injection(s))
@@ -341,13 +330,8 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
             println!("{}", vdrive_summary(&vd, &config));
             result.map(|()| 0).map_err(|e| (1, e.to_string()))
         }
-        Command::Monitor {
-            config,
-            duration,
-            interface,
-            set,
-        } => {
-            let config = load(&config, &set, interface).map_err(usage)?;
+        Command::Monitor { robot, duration } => {
+            let config = robot.load().map_err(usage)?;
             let stop = stop_flag(duration).map_err(usage)?;
             let monitor = Monitor::new(&config).map_err(|e| usage(e.to_string()))?;
             let mut t = SocketCan::open(&config.interface).map_err(|e| (3, e.to_string()))?;

@@ -307,9 +307,14 @@ impl Config {
             source,
         })?;
         let text = with_overrides(&text, overrides)?;
+        // With overrides, line numbers are those of the file as rewritten.
+        let name = match overrides {
+            [] => path.display().to_string(),
+            _ => format!("{} with --set", path.display()),
+        };
         Self::from_toml(&text).map_err(|e| match e {
-            ConfigError::Parse(m) => ConfigError::Parse(format!("{}: {m}", path.display())),
-            ConfigError::Invalid(m) => ConfigError::Invalid(format!("{}: {m}", path.display())),
+            ConfigError::Parse(m) => ConfigError::Parse(format!("{name}: {m}")),
+            ConfigError::Invalid(m) => ConfigError::Invalid(format!("{name}: {m}")),
             other => other,
         })
     }

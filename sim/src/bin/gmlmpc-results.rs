@@ -37,7 +37,12 @@ fn text(path: &Path) -> Result<String, Failure> {
 }
 
 /// Every file to write, with its content, and the plots in `docs/experiments/` to remove.
-fn plan(cli: &Cli) -> Result<(Vec<(PathBuf, Vec<u8>)>, Vec<PathBuf>), Failure> {
+struct Plan {
+    files: Vec<(PathBuf, Vec<u8>)>,
+    stale: Vec<PathBuf>,
+}
+
+fn plan(cli: &Cli) -> Result<Plan, Failure> {
     let shape = |e: gmlmpc_sim::report::ReportError| (2, e.to_string());
     let json = text(&cli.dir.join("summary.json"))?;
     let names = std::fs::read_dir(&cli.dir)
@@ -68,11 +73,11 @@ fn plan(cli: &Cli) -> Result<(Vec<(PathBuf, Vec<u8>)>, Vec<PathBuf>), Failure> {
             .collect(),
         Err(_) => Vec::new(),
     };
-    Ok((files, stale))
+    Ok(Plan { files, stale })
 }
 
 fn execute(cli: &Cli) -> Result<u8, Failure> {
-    let (files, stale) = plan(cli)?;
+    let Plan { files, stale } = plan(cli)?;
     if cli.check {
         let mut differ: Vec<String> = files
             .iter()

@@ -4,7 +4,8 @@
 //!
 //! The summary is read as JSON values, not as [`RunSummary`](super::summary::RunSummary): fields
 //! this renderer does not know are ignored, and a run is identified by its experiment, task,
-//! environment name and, when present, its `profile` and `seed`. Cells show the RMSE over the
+//! environment name and, when present, its `engine`, `plant` and `seed` (shown as columns when
+//! they differ between runs). Cells show the RMSE over the
 //! last third of the run and, in brackets, over the whole run; the lowest last third of a row
 //! is bold; a diverged run shows `diverged`.
 //!
@@ -36,7 +37,10 @@ const CONTROLLERS: [(&str, &str); 5] = [
 ];
 
 /// The fields that tell one row's runs apart from another's (those present).
-const ROW_KEYS: [&str; 5] = ["experiment", "task", "env_name", "profile", "seed"];
+const ROW_KEYS: [&str; 6] = ["experiment", "task", "env_name", "engine", "plant", "seed"];
+
+/// How many of [`ROW_KEYS`] are always columns; the others are when their values differ.
+const ALWAYS_SHOWN: usize = 3;
 
 /// The marker lines between which [`replace_region`] puts the README's table.
 pub const BEGIN: &str = "<!-- results:begin (written by gmlmpc-results; do not edit) -->";
@@ -131,10 +135,11 @@ impl<'a> Summary<'a> {
         format!("| {} |\n|{}\n", cols.join(" | "), "---|".repeat(cols.len()))
     }
 
-    /// The indices of the row keys that some run has.
+    /// The indices of the row keys shown: the first [`ALWAYS_SHOWN`], and those whose values
+    /// differ between rows.
     fn keys(&self) -> Vec<usize> {
         (0..ROW_KEYS.len())
-            .filter(|&k| self.rows.iter().any(|r| r[k].is_some()))
+            .filter(|&k| k < ALWAYS_SHOWN || self.rows.iter().any(|r| r[k] != self.rows[0][k]))
             .collect()
     }
 
@@ -401,6 +406,23 @@ mod tests {
             "{page}"
         );
         assert!(page.contains("![exp2_door_rmse.png](experiments/exp2_door_rmse.png)"));
+    }
+
+    #[test]
+    fn a_key_every_run_shares_is_no_column() {
+        let a = run("E1", "gml", 0.01, false).replace(
+            "\"env_name\"",
+            "\"plant\": \"ideal\", \"seed\": 0, \"env_name\"",
+        );
+        let b = run("E2", "gml", 0.02, false).replace(
+            "\"env_name\"",
+            "\"plant\": \"ideal\", \"seed\": 0, \"env_name\"",
+        );
+        let table = readme_table(&summary(&[a, b])).unwrap();
+        assert_eq!(
+            table.lines().next().unwrap(),
+            "| experiment | task | environment | gmL-MPC |"
+        );
     }
 
     #[test]

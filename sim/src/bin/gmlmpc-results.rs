@@ -37,9 +37,11 @@ fn text(path: &Path) -> Result<String, Failure> {
 }
 
 /// Every file to write, with its content, and the plots in `docs/experiments/` to remove.
-type Plan = (Vec<(PathBuf, Vec<u8>)>, Vec<PathBuf>);
+struct Plan {
+    files: Vec<(PathBuf, Vec<u8>)>,
+    stale: Vec<PathBuf>,
+}
 
-/// The [`Plan`] of `cli`.
 fn plan(cli: &Cli) -> Result<Plan, Failure> {
     let shape = |e: gmlmpc_sim::report::ReportError| (2, e.to_string());
     let json = text(&cli.dir.join("summary.json"))?;
@@ -71,11 +73,11 @@ fn plan(cli: &Cli) -> Result<Plan, Failure> {
             .collect(),
         Err(_) => Vec::new(),
     };
-    Ok((files, stale))
+    Ok(Plan { files, stale })
 }
 
 fn execute(cli: &Cli) -> Result<u8, Failure> {
-    let (files, stale) = plan(cli)?;
+    let Plan { files, stale } = plan(cli)?;
     if cli.check {
         let mut differ: Vec<String> = files
             .iter()

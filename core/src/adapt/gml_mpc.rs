@@ -127,16 +127,9 @@ pub struct Selection {
     /// eq. (8) uses the selected model).
     ///
     /// [`GmlMpcConfig::DEFAULT`] selects models, [`GmlMpcConfig::RESIDUAL`] tasks (held, see
-    /// [`hold`](Self::hold)). Selecting tasks picks the door within 0.52 s in experiment 1 where
-    /// selecting models never picks one of the eight near-identical door models. Without the
-    /// hold, the mobile iiwa14's residual bank as of `b9d48ba` (α to 1.25, the door's
-    /// `f_s` without its spring) and eq. (8)'s integral let the carry run end on a push model
-    /// (its last third 1.3e-2 rad against 1.6e-4 with the hold); with the earlier
-    /// bank and the filter, selecting tasks missed experiment 2's "below standardMPC" on doors
-    /// E4 and E5 (a doorf model's static force overshoots), and the mobile Panda's 15 kg pull
-    /// diverged in simulation at its earlier 40 Hz, H = 10 settings and bank (measured with
-    /// this set in the sim's `GML_CONFIG` and `gmlmpc-sim run --robot mobile_panda --task push
-    /// --controller gml --mass 15 --mu 0.05 --duration 4`).
+    /// [`hold`](Self::hold)). A bank with several near-identical variations of one task (the
+    /// door's hinges) has no model that leads its siblings by the margin, so selecting models
+    /// may never select that task; selecting tasks only asks the task to lead the others.
     pub by_task: bool,
     /// Whether a selected task is *held*: eq. (6)'s selection "is performed until convergence
     /// to a specific task is achieved" (section II-C), so once a task is selected no other

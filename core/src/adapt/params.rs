@@ -298,21 +298,16 @@ impl<const DO: usize> ParamMap<DO> {
 /// Parameters a regression does not predict (its [`ParamMap`] leaves them out) do not move
 /// under either law.
 ///
-/// The integral holds only if `E[a | e_x] ≈ 0` where the compensation is complete. With a GMM_A
-/// trained on standardMPC's data (labels the true `a`), it is so on carrying (experiment 1:
-/// m̂ settles at 12.9 kg for 12 kg, last-third error 2.6e-3 rad against the filter's 2.5e-2)
-/// but not on pushing and on the door — the door's hinge spring and floor friction are not
-/// what eq. (3) models — and the estimate winds up to the bounds (experiment 2's doors: f̂_s
-/// passes the needed 136 N within 1.3 s and reaches 1200 N; every door run ends above 1.6 rad
-/// of error). The mobile iiwa14's bank is therefore trained on *residuals*: runs with the
-/// controller holding `â = α a` (α from 0 to 2), each row labelled `r = a − â`
-/// (`gmlmpc-sim collect --residual`, `scripts/train-models --residual`), so that GMM_A
-/// predicts what the held estimate misses, ≈ 0 at the truth, and the integral
-/// `â̇ = g E[r | e_x]` stops there. With it and g = 2 /s
+/// The integral holds only if `E[a | e_x] ≈ 0` where the compensation is complete. A GMM_A
+/// trained on standardMPC's data (labels the true `a`) predicts the environment, not what the
+/// estimate misses, so where eq. (3) does not model the task exactly (the door's hinge spring
+/// and floor friction) the integral winds up to the bounds. The mobile iiwa14's bank is
+/// therefore trained on *residuals*: runs with the controller holding `â = α a` (α from 0 to
+/// 2), each row labelled `r = a − â` (`gmlmpc-sim collect --residual`, `scripts/train-models
+/// --residual`), so that GMM_A predicts what the held estimate misses, ≈ 0 at the truth, and
+/// the integral `â̇ = g E[r | e_x]` stops there
 /// ([`GmlMpcConfig::RESIDUAL`](super::GmlMpcConfig::RESIDUAL), the sim's default for that
-/// bank), experiment 1's last thirds were 0.3 % (carry) and 13 % (push) of standardMPC's,
-/// against the filter's 45 % and 37 % on the earlier bank (the README has today's numbers),
-/// and gmL-MPC is below standardMPC in all ten environments of experiment 2. The filter remains the law of a bank trained on standardMPC's data
+/// bank). The filter remains the law of a bank trained on standardMPC's data
 /// (the mobile Panda's, [`GmlMpcConfig::DEFAULT`](super::GmlMpcConfig::DEFAULT)).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Update {

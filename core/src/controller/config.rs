@@ -117,12 +117,8 @@ impl<const NV: usize, const EX: usize> Config<NV, EX> {
     /// The warm tick's line-search length the sim, the adapter and the firmware use:
     /// Crocoddyl's ten steps, 1 … 2⁻⁹.
     ///
-    /// On the controller bench and in the experiments every tick accepts a step ≥ ⅛, so a
-    /// search stopped at ⅛ (4 steps, this constant for a while) changes nothing there. Before
-    /// the warm start's last node held its velocity, 6.5 % of the bench's gmL-MPC ticks
-    /// rejected every step, and 4 steps saved them six futile rollouts. But with 5 nodes of
-    /// 10 ms, a 13 kg / 1 kg·m² estimate and a reference step, the plan needs steps of 1/16:
-    /// stopped at ⅛, 47 of 60 ticks accepted nothing and the plan drifted away.
+    /// A search cut shorter can reject tick after tick where a shorter step would have been
+    /// accepted (a short horizon after a reference step needs steps of 1/16).
     pub const LINE_SEARCH_STEPS: usize = 10;
 
     /// What a blank controller holds until it is configured: every number zero (so its safe

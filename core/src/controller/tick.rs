@@ -503,10 +503,7 @@ where
     /// error, and eq. (4)'s acceleration at rest is zero), so `λ_c = λ_s`. Evaluating eq. (3)
     /// at `v = 0` against the *moving* reference instead would put `H_env K_D ν_d + H_env ẍ_d`
     /// into it, a pull toward a force the held robot does not need, growing with the
-    /// reference's speed. (Measured with the oracle, 8 s runs at 25 nodes: carry 12 kg, joint
-    /// RMSE 2.4e-3 rad with that pull, 1.1e-3 without; push 12 kg on μ = 0.5, base velocity
-    /// RMSE 1.9e-3 and 1.1e-3 m/s. On the tests' 1.5 s carry at 10 nodes the pull happened to
-    /// help, 5.8e-3 against 6.9e-3 rad.)
+    /// reference's speed.
     fn holding_torque(
         &mut self,
         environment: &SmdEnvironment,

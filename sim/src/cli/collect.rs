@@ -9,9 +9,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
+use gmlmpc_sim::closed_loop::PlantProfile;
 use gmlmpc_sim::experiment::collect::{CollectSettings, RESIDUAL_ALPHAS, collect};
 use gmlmpc_sim::experiment::training::models_for;
-use gmlmpc_sim::closed_loop::PlantProfile;
 use gmlmpc_sim::plant::Engine;
 use gmlmpc_sim::tasks::Robot;
 

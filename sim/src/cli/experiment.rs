@@ -1,9 +1,11 @@
 //! `gmlmpc-sim experiment exp1|exp2|all --out DIR [--update integral:G|filter:TAU]
 //! [--lgmm-update integral:G|filter:TAU] [--select task|model] [--hold-selection BOOL]
-//! [--prediction model|task] [--engine builtin|mujoco]`: the paper's simulated experiments with
-//! all four controllers (see `gmlmpc_sim::experiment::runs` and `::output`). Prints the
-//! markdown RMSE table. Exit code 0 when every run was made and written, 1 otherwise, 2 on
-//! bad input (one line on stderr).
+//! [--prediction model|task] [--engine builtin|mujoco] [--plant ideal|realistic|harsh]
+//! [--seeds N] [--monitor BOOL]`: the paper's simulated experiments with all four controllers
+//! (see `gmlmpc_sim::experiment::runs` and `::output`). Prints the markdown RMSE table. Exit
+//! code 0 when every run was made and written and none diverged or faulted, 3 when a plant
+//! diverged, 4 when a controller faulted on some tick (the files are written either way), 1
+//! when a run could not be made or written, 2 on bad input (one line on stderr).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -12,7 +14,7 @@ use std::time::Instant;
 use clap::{Args, ValueEnum};
 use gmlmpc_core::adapt::{Prediction, Update};
 use gmlmpc_sim::closed_loop::PlantProfile;
-use gmlmpc_sim::experiment::runs::{ExperimentSettings, execute, runs};
+use gmlmpc_sim::experiment::runs::{ExperimentSettings, Outcome, execute, runs};
 use gmlmpc_sim::experiment::{Experiment, output};
 use gmlmpc_sim::plant::Engine;
 
@@ -146,11 +148,12 @@ impl ExperimentCmd {
             engine: self.engine,
             ..ExperimentSettings::default()
         };
-        let result = execute(&specs, &settings, &bar)
-            .and_then(|outcomes| output::write(&self.out, &outcomes));
+        let result = execute(&specs, &settings, &bar).and_then(|outcomes| {
+            output::write(&self.out, &outcomes).map(|table| (table, verdict(&outcomes)))
+        });
         bar.finish_and_clear();
         match result {
-            Ok(table) => {
+            Ok((table, code)) => {
                 print!("{table}");
                 println!(
                     "{} runs in {:.1} s; written to {}",
@@ -158,12 +161,25 @@ impl ExperimentCmd {
                     start.elapsed().as_secs_f64(),
                     self.out.display()
                 );
-                ExitCode::SUCCESS
+                code
             }
             Err(e) => {
                 eprintln!("error: {e}");
                 ExitCode::FAILURE
             }
         }
+    }
+}
+
+/// The exit code of a finished experiment: 3 when a plant diverged, 4 when a controller gave
+/// its safe command on some tick (a fault), 0 otherwise.
+fn verdict(outcomes: &[Outcome]) -> ExitCode {
+    let summaries = outcomes.iter().map(|o| &o.record.summary);
+    if summaries.clone().any(|s| s.diverged) {
+        ExitCode::from(3)
+    } else if summaries.clone().any(|s| s.faults > 0) {
+        ExitCode::from(4)
+    } else {
+        ExitCode::SUCCESS
     }
 }

@@ -12,12 +12,10 @@ use crate::plant::{Engine, InertialMismatch, JointFriction, SensorNoise};
 use crate::tasks::{BASE_JOINTS, NV, Robot, TaskKind};
 
 /// The mobile Panda's control rate (Hz): what the emulated vcan VM of the hardware-in-the-loop
-/// run sustains with gmL-MPC at [`PANDA_HORIZON`] (its cycle, plant included, within about
-/// half the period there on a loaded host; at 40 Hz it missed most deadlines).
+/// run sustains with gmL-MPC at [`PANDA_HORIZON`].
 pub const PANDA_RATE_HZ: f64 = 20.0;
 
-/// The mobile Panda's horizon (running nodes, one control period each: 0.25 s). The vcan VM's
-/// gmL-MPC tick grows with it (p50 44 ms at 10 nodes, 23 ms at 5, on a loaded host).
+/// The mobile Panda's horizon (running nodes, one control period each: 0.25 s).
 pub const PANDA_HORIZON: usize = 5;
 
 /// The horizons (running nodes) this build compiles; another is refused.
@@ -109,9 +107,8 @@ impl RunConfig {
     /// The settings of a task: the default, except that push tracks the base by its velocity
     /// alone (base position weights 0, base velocity weights 1000), the paper's "reach a
     /// desired state" with the base velocity as its metric. (With the base position tracked
-    /// too, the position error's feedback compensates the unknown friction and standard MPC's
-    /// velocity error vanishes: measured 7.7e-4 m/s over the last third against 1.4e-2 with
-    /// velocity tracking, the oracle's 2.4e-3 and 1.6e-3.)
+    /// too, the position error's feedback compensates the unknown friction, and standard
+    /// MPC's velocity error would vanish.)
     pub fn for_task(kind: TaskKind) -> Self {
         let mut config = RunConfig::default();
         if kind == TaskKind::Push {

@@ -1,5 +1,5 @@
 //! The plant: the mobile manipulator and the true environment behind its end effector, which
-//! the controller does not know (DESIGN.md, "The plant"; the paper's section III).
+//! the controller does not know (`docs/architecture.md`; the paper's section III).
 //!
 //! # Integration
 //!

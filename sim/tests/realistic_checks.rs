@@ -25,7 +25,7 @@ fn gml_mpc_does_no_harm_on_the_realistic_plant() {
     let path = root().join("target/experiments-realistic/summary.json");
     let runs: Vec<Value> = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let key = |r: &Value| (r["env_name"].to_string(), r["seed"].as_u64());
-    let of = |controller: &str| runs.iter().filter(move |r| r["controller"] == controller);
+    let of = |controller: &'static str| runs.iter().filter(move |r| r["controller"] == controller);
     let mut checked = 0;
     for gml in of("gml") {
         let standard = of("standard").find(|s| key(s) == key(gml)).unwrap();

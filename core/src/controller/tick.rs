@@ -376,17 +376,9 @@ where
         let u_ref = self
             .holding_torque(&environment, &now)
             .map_err(Fault::TaskErrors)?;
-        let contact = |r: &NodeReference<NV>| {
-            (environment != SmdEnvironment::NONE).then_some(NodeContact {
-                model: EeContact {
-                    model: self.model,
-                    frame_id: self.frame_id,
-                    environment,
-                    gains: self.config.gains,
-                },
-                reference: r.ee,
-            })
-        };
+        let (model, frame_id, gains) = (self.model, self.frame_id, self.config.gains);
+        let contact =
+            |r: &NodeReference<NV>| node_contact(model, frame_id, gains, environment, r.ee);
         let dt = self.config.node_dt;
         for (k, node) in self.problem.running_mut().iter_mut().enumerate() {
             let r = if k == 0 {
@@ -470,15 +462,13 @@ where
             .estimator
             .as_ref()
             .map_or(SmdEnvironment::NONE, |e| e.estimate().environment);
-        let contact = (environment != SmdEnvironment::NONE).then_some(NodeContact {
-            model: EeContact {
-                model: self.model,
-                frame_id: self.frame_id,
-                environment,
-                gains: self.config.gains,
-            },
-            reference: r.ee,
-        });
+        let contact = node_contact(
+            self.model,
+            self.frame_id,
+            self.config.gains,
+            environment,
+            r.ee,
+        );
         let predicted = latency::predict(
             self.model,
             &mut self.data,
@@ -565,4 +555,24 @@ where
     pub fn counters(&self) -> &Counters {
         &self.counters
     }
+}
+
+/// The contact of a node whose end effector tracks `reference` in `environment` (eq. 3 with
+/// the PD surrogate of eq. 4), `None` for no environment.
+fn node_contact<const NV: usize>(
+    model: &Model<NV>,
+    frame_id: usize,
+    gains: crate::contact::PdGains,
+    environment: SmdEnvironment,
+    reference: FrameReference,
+) -> Option<NodeContact<'_, NV>> {
+    (environment != SmdEnvironment::NONE).then_some(NodeContact {
+        model: EeContact {
+            model,
+            frame_id,
+            environment,
+            gains,
+        },
+        reference,
+    })
 }

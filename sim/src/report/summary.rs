@@ -2,7 +2,7 @@
 //! read.
 //!
 //! ```
-//! use gmlmpc_sim::closed_loop::ControllerKind;
+//! use gmlmpc_sim::closed_loop::{ControllerKind, PlantProfile};
 //! use gmlmpc_sim::experiment::{Experiment, tables::EXP1};
 //! use gmlmpc_sim::plant::Engine;
 //! use gmlmpc_sim::report::summary::{RunSummary, to_json};
@@ -14,6 +14,8 @@
 //!     env_name: EXP1[2].name.into(),
 //!     env: EXP1[2].params,
 //!     controller: ControllerKind::Gml,
+//!     plant: PlantProfile::Ideal,
+//!     seed: 0,
 //!     rmse: 0.05,
 //!     rmse_last_third: 0.004,
 //!     selected_task: Some("door".into()),
@@ -23,6 +25,8 @@
 //!     solver_failures: 0,
 //!     torque_limit_hits: 3,
 //!     diverged: false,
+//!     fallback_ticks: 0,
+//!     fallback_reason: None,
 //! };
 //! let json = to_json(&[run])?;
 //! assert!(json.contains(r#""controller": "gml""#) && json.contains(r#""kappa": 12.0"#));

@@ -7,7 +7,9 @@
 //!   task model over time; and for experiment 2 `exp2_<task>_weights.png`, the mean weight of
 //!   each model over the last third of each environment's run, as bars;
 //! - Fig. 4 bottom in manner: `exp2_<task>_rmse.png`, the RMSE per environment and controller;
-//! - `rmse.md`, the markdown RMSE table, and `summary.json`, one object per run.
+//! - `rmse.md`, the markdown RMSE table (the first seed's runs), with more than one seed
+//!   `rmse_seeds.md`, the mean and worst over the seeds and the worst ratio of gmL-MPC to
+//!   standardMPC; and `summary.json`, one object per run.
 
 use std::path::Path;
 
@@ -16,7 +18,8 @@ use super::{Experiment, ExperimentError};
 use crate::closed_loop::ControllerKind;
 use crate::report::plot::{BarGroup, Figure, Line, bars, lines};
 use crate::report::summary::{self, RunSummary};
-use crate::report::{ReportError, paper_name, table::rmse_table};
+use crate::report::table::{rmse_table, seeds_table};
+use crate::report::{ReportError, paper_name};
 use crate::tasks::TaskKind;
 
 /// Writes every file of the module docs for `outcomes` into `dir` (created), and returns the
@@ -43,10 +46,12 @@ pub fn write(dir: &Path, outcomes: &[Outcome]) -> Result<String, ExperimentError
         }
     }
     for &(experiment, task, env) in &envs {
+        // The plots show the first seed's runs.
         let of_env: Vec<&Outcome> = outcomes
             .iter()
             .filter(|o| {
                 (o.spec.experiment, o.spec.env.task, o.spec.env.name) == (experiment, task, env)
+                    && o.spec.seed == outcomes[0].spec.seed
             })
             .collect();
         let stem = format!("{}_{task}_{env}", experiment.name());
@@ -96,7 +101,11 @@ pub fn write(dir: &Path, outcomes: &[Outcome]) -> Result<String, ExperimentError
     for task in TaskKind::ALL {
         let exp2: Vec<&Outcome> = outcomes
             .iter()
-            .filter(|o| o.spec.experiment == Experiment::Exp2 && o.spec.env.task == task)
+            .filter(|o| {
+                o.spec.experiment == Experiment::Exp2
+                    && o.spec.env.task == task
+                    && o.spec.seed == outcomes[0].spec.seed
+            })
             .collect();
         if exp2.is_empty() {
             continue;
@@ -105,9 +114,15 @@ pub fn write(dir: &Path, outcomes: &[Outcome]) -> Result<String, ExperimentError
     }
     let summaries: Vec<RunSummary> = outcomes.iter().map(Outcome::summary).collect();
     summary::write(&dir.join("summary.json"), &summaries)?;
-    let table = rmse_table(&summaries);
+    let mut table = rmse_table(&summaries);
     let path = dir.join("rmse.md");
     std::fs::write(&path, &table).map_err(|source| ExperimentError::Io { path, source })?;
+    if summaries.iter().any(|s| s.seed != summaries[0].seed) {
+        let seeds = seeds_table(&summaries);
+        let path = dir.join("rmse_seeds.md");
+        std::fs::write(&path, &seeds).map_err(|source| ExperimentError::Io { path, source })?;
+        table = format!("{table}\nOver the seeds:\n\n{seeds}");
+    }
     Ok(table)
 }
 

@@ -80,6 +80,59 @@ pub fn rmse_table(runs: &[RunSummary]) -> String {
     out
 }
 
+/// Over the seeds of `runs`: one row per experiment, task and environment, one column per
+/// controller, each cell the mean and (in brackets) the worst RMSE over the last third, then
+/// the largest ratio of gmL-MPC's last third to standardMPC's of the same seed.
+pub fn seeds_table(runs: &[RunSummary]) -> String {
+    let controllers: Vec<ControllerKind> = ControllerKind::ALL
+        .into_iter()
+        .filter(|c| runs.iter().any(|r| r.controller == *c))
+        .collect();
+    let mut rows: Vec<&RunSummary> = Vec::new();
+    for run in runs {
+        if !rows.iter().any(|r| same_row(r, run)) {
+            rows.push(run);
+        }
+    }
+    let mut out = String::from("| experiment | task | environment | seeds |");
+    for c in &controllers {
+        out += &format!(" {} mean (worst) |", paper_name(*c));
+    }
+    out += " worst gmL-MPC / standardMPC |\n|---|---|---|---|";
+    out += &"---|".repeat(controllers.len() + 1);
+    out += "\n";
+    for row in rows {
+        let of = |c: ControllerKind| {
+            runs.iter()
+                .filter(move |r| same_row(r, row) && r.controller == c)
+        };
+        let seeds = of(ControllerKind::Standard)
+            .count()
+            .max(of(ControllerKind::Gml).count());
+        out += &format!(
+            "| {} | {} | {} | {seeds} |",
+            row.experiment.name(),
+            row.task,
+            row.env_name
+        );
+        for &c in &controllers {
+            let values: Vec<f64> = of(c).map(|r| r.rmse_last_third).collect();
+            let mean = values.iter().sum::<f64>() / values.len() as f64;
+            let worst = values.iter().copied().fold(f64::NAN, f64::max);
+            out += &format!(" {} ({}) |", number(mean), number(worst));
+        }
+        let ratio = of(ControllerKind::Gml)
+            .filter_map(|g| {
+                of(ControllerKind::Standard)
+                    .find(|s| s.seed == g.seed)
+                    .map(|s| g.rmse_last_third / s.rmse_last_third)
+            })
+            .fold(f64::NAN, f64::max);
+        out += &format!(" {} |\n", number(ratio));
+    }
+    out
+}
+
 fn same_row(a: &RunSummary, b: &RunSummary) -> bool {
     a.experiment == b.experiment && a.task == b.task && a.env_name == b.env_name && a.env == b.env
 }

@@ -148,9 +148,13 @@ pub fn bank(experiment: Experiment, task: TaskKind) -> Vec<String> {
 /// the residual collection ([`RESIDUAL_ALPHAS`]: its runs visit estimates up to that multiple
 /// of the truth), and a quarter more as margin. Computed once per robot.
 pub fn trained_range(robot: Robot) -> Bounds {
-    static RANGES: std::sync::OnceLock<[Bounds; 2]> = std::sync::OnceLock::new();
-    let ranges = RANGES.get_or_init(|| [Robot::MobileIiwa14, Robot::MobilePanda].map(range_of));
-    ranges[usize::from(robot == Robot::MobilePanda)]
+    static IIWA14: std::sync::OnceLock<Bounds> = std::sync::OnceLock::new();
+    static PANDA: std::sync::OnceLock<Bounds> = std::sync::OnceLock::new();
+    let cell = match robot {
+        Robot::MobileIiwa14 => &IIWA14,
+        Robot::MobilePanda => &PANDA,
+    };
+    *cell.get_or_init(|| range_of(robot))
 }
 
 fn range_of(robot: Robot) -> Bounds {

@@ -230,7 +230,7 @@ fn door_spring_torque_and_period_are_the_hand_derived_ones() {
 /// third is below standardMPC's, as on the built-in plant.
 #[test]
 fn every_controller_closes_the_loop_on_mujoco() {
-    let specs: Vec<_> = runs(Experiment::Exp1)
+    let specs: Vec<_> = runs(Experiment::Exp1, 1)
         .into_iter()
         .filter(|s| s.env.task == TaskKind::Carry)
         .collect();

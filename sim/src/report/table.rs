@@ -27,16 +27,7 @@ use crate::closed_loop::ControllerKind;
 /// The table of `runs` (see the module docs), rows in the order the runs first name them,
 /// columns in the paper's order of the controllers that occur; `–` where a run is missing.
 pub fn rmse_table(runs: &[RunSummary]) -> String {
-    let controllers: Vec<ControllerKind> = ControllerKind::ALL
-        .into_iter()
-        .filter(|c| runs.iter().any(|r| r.controller == *c))
-        .collect();
-    let mut rows: Vec<&RunSummary> = Vec::new();
-    for run in runs {
-        if !rows.iter().any(|r| same_row(r, run)) {
-            rows.push(run);
-        }
-    }
+    let (controllers, rows) = layout(runs);
     let mut out = String::from("| experiment | task | environment | parameters |");
     for c in &controllers {
         out += &format!(" {} |", paper_name(*c));
@@ -84,16 +75,7 @@ pub fn rmse_table(runs: &[RunSummary]) -> String {
 /// controller, each cell the mean and (in brackets) the worst RMSE over the last third, then
 /// the largest ratio of gmL-MPC's last third to standardMPC's of the same seed.
 pub fn seeds_table(runs: &[RunSummary]) -> String {
-    let controllers: Vec<ControllerKind> = ControllerKind::ALL
-        .into_iter()
-        .filter(|c| runs.iter().any(|r| r.controller == *c))
-        .collect();
-    let mut rows: Vec<&RunSummary> = Vec::new();
-    for run in runs {
-        if !rows.iter().any(|r| same_row(r, run)) {
-            rows.push(run);
-        }
-    }
+    let (controllers, rows) = layout(runs);
     let mut out = String::from("| experiment | task | environment | seeds |");
     for c in &controllers {
         out += &format!(" {} mean (worst) |", paper_name(*c));
@@ -131,6 +113,22 @@ pub fn seeds_table(runs: &[RunSummary]) -> String {
         out += &format!(" {} |\n", number(ratio));
     }
     out
+}
+
+/// The controllers that occur in `runs`, in the paper's order, and the first run of each row
+/// (experiment, task, environment), in the order the runs first name them.
+fn layout(runs: &[RunSummary]) -> (Vec<ControllerKind>, Vec<&RunSummary>) {
+    let controllers = ControllerKind::ALL
+        .into_iter()
+        .filter(|c| runs.iter().any(|r| r.controller == *c))
+        .collect();
+    let mut rows: Vec<&RunSummary> = Vec::new();
+    for run in runs {
+        if !rows.iter().any(|r| same_row(r, run)) {
+            rows.push(run);
+        }
+    }
+    (controllers, rows)
 }
 
 fn same_row(a: &RunSummary, b: &RunSummary) -> bool {
@@ -206,5 +204,27 @@ mod tests {
         assert_eq!(number(0.0), "0");
         assert_eq!(number(0.000123), "1.23e-4");
         assert_eq!(number(f64::INFINITY), "inf");
+    }
+
+    /// Two seeds: the mean and worst of each controller, and the worst ratio of gmL-MPC to
+    /// standardMPC taken seed by seed.
+    #[test]
+    fn the_seeds_table_gives_means_worsts_and_the_worst_ratio() {
+        let mut runs = Vec::new();
+        for (seed, std, gml) in [(0, 0.4, 0.1), (1, 0.2, 0.1)] {
+            for (c, rmse) in [(ControllerKind::Standard, std), (ControllerKind::Gml, gml)] {
+                runs.push(RunSummary {
+                    seed,
+                    ..run(Experiment::Exp1, &EXP1[0], c, rmse)
+                });
+            }
+        }
+        // `run` sets the last third to half the RMSE: standard 0.2 and 0.1, gmL-MPC 0.05 twice.
+        let table = seeds_table(&runs);
+        let row = table.lines().nth(2).unwrap();
+        assert_eq!(
+            row,
+            "| exp1 | carry | carry | 2 | 0.15 (0.2) | 0.05 (0.05) | 0.5 |"
+        );
     }
 }

@@ -1,12 +1,13 @@
 //! Bakes every robot of `models/robots/*.urdf` into `static` `Model` tables (see `src/robots.rs`)
-//! and every trained mixture of `models/gmm/*.json` into the `static` bank of `gmm::baked`.
+//! and each robot's bank folder `models/gmm/<robot>/` (its mixtures, `*.json`, and its
+//! `bank.toml`) into `gmm::baked::<robot>::{TASKS, SINGLES, SINGLE, PROFILE}`.
 //!
 //! - `GMLMPC_MODELS_DIR`: another models folder; its robots are read from `$GMLMPC_MODELS_DIR/robots/`.
 //! - `GMLMPC_REQUIRED_FRAMES`: comma-separated link names every robot must have (default `ee`,
 //!   the end effector the controller tracks; empty for none).
 //!
-//! A malformed URDF or model file fails the build with one line naming the file, the element
-//! (or field) and the problem.
+//! A malformed URDF, model file or `bank.toml` fails the build with one line naming the file,
+//! the element (or field, or key) and the problem.
 
 use std::path::PathBuf;
 

@@ -2,7 +2,6 @@
 //!
 //! ```text
 //! gmlmpc run     --config robot.toml [--set KEY=VALUE]... [--duration S] [--cycles N] [--interface IF]
-//! gmlmpc vdrive  --config robot.toml [--set KEY=VALUE]... --task carry|pull|none [--mass KG] [--inject WHAT:JOINT@T]...
 //! gmlmpc monitor --config robot.toml [--set KEY=VALUE]... [--duration S] [--interface IF]
 //! gmlmpc noise   --interface IF --kind malformed|unexpected|flood [--rate HZ] [--duration S]
 //! ```
@@ -10,7 +9,9 @@
 //! `run` exits 0 when stopped on request (SIGINT, SIGTERM, `--duration`, `--cycles`), else with the status
 //! of the fault that ended it ([`crate::supervision`]) or of the failure before the loop
 //! ([`crate::master::MasterError::exit_code`]). Logging goes to stderr (`RUST_LOG` sets the
-//! level, `info` by default); the run's report goes to stdout.
+//! level, `info` by default); the run's report goes to stdout. The virtual drives to run it
+//! against are the `gmlmpc-vdrives` program (crate `gmlmpc-vdrives`), which shares
+//! [`RobotArgs`] and [`run_command`].
 
 use std::io::Write as _;
 use std::path::PathBuf;
@@ -21,17 +22,13 @@ use std::time::{Duration, Instant};
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use gmlmpc_canopen::CanFrame;
-use gmlmpc_core::algorithms::{forward_kinematics, frame_placement};
-use gmlmpc_core::multibody::Data;
-use gmlmpc_sim::plant::Environment;
 
 use crate::config::{Config, ControllerConfig, NV};
 use crate::controller::{CycleController, Hold};
 use crate::monitor::{Monitor, stamp};
-use crate::mpc::{GML_HORIZON, HORIZON, Mpc};
-use crate::transport::socketcan::{DRIVE_FILTERS, MASTER_FILTERS, SocketCan};
+use crate::mpc::Mpc;
+use crate::transport::socketcan::{MASTER_FILTERS, SocketCan};
 use crate::transport::{Received, Transport};
-use crate::vdrive::{Injection, Misbehaviour, READY, VirtualDrives};
 
 /// The hardware link of gmL-MPC: CiA 402 over SocketCAN.
 #[derive(Parser, Debug)]
@@ -40,17 +37,6 @@ pub struct Cli {
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
-}
-
-/// The environment behind the virtual robot's end effector.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Task {
-    /// Free motion.
-    None,
-    /// Carry a payload fixed to the flange (`--mass`, default 1.23 kg).
-    Carry,
-    /// Pull a cart: a 1 m cube on the floor (`--mass`, default 15 kg; `--mu`, default 0.05).
-    Pull,
 }
 
 /// Frames `gmlmpc noise` sends.
@@ -64,7 +50,7 @@ pub enum NoiseKind {
     Flood,
 }
 
-/// The robot's configuration, as `run`, `vdrive` and `monitor` take it.
+/// The robot's configuration, as `run`, `monitor` and `gmlmpc-vdrives` take it.
 #[derive(Args, Debug)]
 pub struct RobotArgs {
     /// The robot configuration (TOML).
@@ -81,7 +67,7 @@ pub struct RobotArgs {
 
 impl RobotArgs {
     /// The configuration file with the overrides and the interface applied.
-    fn load(self) -> Result<Config, String> {
+    pub fn load(self) -> Result<Config, String> {
         let mut config = Config::load_with(&self.config, &self.set).map_err(|e| e.to_string())?;
         if let Some(i) = self.interface {
             config.interface = i;
@@ -106,28 +92,6 @@ pub enum Command {
         /// when the cycles overrun their period, as in an emulated VM).
         #[arg(long)]
         cycles: Option<u64>,
-    },
-    /// Virtual CiA 402 drives backed by the simulated plant.
-    Vdrive {
-        /// The robot configuration, its overrides and the interface.
-        #[command(flatten)]
-        robot: RobotArgs,
-        /// The environment.
-        #[arg(long, value_enum)]
-        task: Task,
-        /// Payload or cart mass (kg).
-        #[arg(long)]
-        mass: Option<f64>,
-        /// Cart floor friction.
-        #[arg(long)]
-        mu: Option<f64>,
-        /// Misbehave: `fault:J@T`, `silence:J@T`, `mute:J@T`, `disable:J@T` or `start-in-fault:J`
-        /// (joint index J, simulated seconds T after every drive is enabled).
-        #[arg(long)]
-        inject: Vec<String>,
-        /// Stop after this many seconds.
-        #[arg(long)]
-        duration: Option<f64>,
     },
     /// Print the bus decoded in joint units.
     Monitor {
@@ -165,33 +129,8 @@ const EXIT_STATUSES: &str = "Exit status: 0 stopped on request (SIGINT, SIGTERM,
 /// Stack of the thread that runs a command (the MPC's tick needs more than the default).
 const STACK: usize = 64 << 20;
 
-/// Parses `what:J@T`.
-pub fn parse_injection(s: &str) -> Result<Injection, String> {
-    let bad = || format!("--inject `{s}`: expected WHAT:JOINT@SECONDS or start-in-fault:JOINT");
-    let (what, rest) = s.split_once(':').ok_or_else(bad)?;
-    let (joint, at) = match rest.split_once('@') {
-        Some((j, t)) => (j, t.parse::<f64>().map_err(|_| bad())?),
-        None => (rest, 0.0),
-    };
-    let joint: usize = joint.parse().map_err(|_| bad())?;
-    if joint >= NV || !(at.is_finite() && at >= 0.0) {
-        return Err(format!(
-            "--inject `{s}`: joint must be < {NV}, time finite and ≥ 0"
-        ));
-    }
-    let what = match what {
-        "fault" => Misbehaviour::Fault,
-        "silence" => Misbehaviour::SilenceHeartbeat,
-        "mute" => Misbehaviour::Mute,
-        "disable" => Misbehaviour::Disable,
-        "start-in-fault" => Misbehaviour::StartInFault,
-        _ => return Err(bad()),
-    };
-    Ok(Injection { joint, at, what })
-}
-
 /// A flag raised by SIGINT, SIGTERM or after `duration` seconds.
-fn stop_flag(duration: Option<f64>) -> Result<Arc<AtomicBool>, String> {
+pub fn stop_flag(duration: Option<f64>) -> Result<Arc<AtomicBool>, String> {
     let stop = Arc::new(AtomicBool::new(false));
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
         signal_hook::flag::register(sig, Arc::clone(&stop))
@@ -212,16 +151,26 @@ fn stop_flag(duration: Option<f64>) -> Result<Arc<AtomicBool>, String> {
 
 /// Runs the command line; the exit status.
 pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    run_command("gmlmpc", move || execute(cli.command))
+}
+
+/// Runs `command` of program `name` with logging to stderr (`RUST_LOG`, `info` by default)
+/// in a worker thread with a large stack; its status, or its error printed as one line
+/// `name: message` with its status.
+pub fn run_command(
+    name: &'static str,
+    command: impl FnOnce() -> Result<u8, (u8, String)> + Send + 'static,
+) -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info"))
         .format_timestamp_millis()
         .init();
-    let cli = Cli::parse();
     // The MPC (about 0.5 MB at H = 10) is built on the stack before it is boxed, and its tick
     // keeps large temporaries: run everything in a thread with room for both.
     let worker = std::thread::Builder::new()
-        .name("gmlmpc".into())
+        .name(name.into())
         .stack_size(STACK)
-        .spawn(move || execute(cli.command));
+        .spawn(command);
     let result = match worker.map(|w| w.join()) {
         Ok(Ok(result)) => result,
         Ok(Err(_)) => Err((1, "internal error: the worker thread panicked".into())),
@@ -230,7 +179,7 @@ pub fn main() -> ExitCode {
     match result {
         Ok(code) => ExitCode::from(code),
         Err((code, msg)) => {
-            eprintln!("gmlmpc: {msg}");
+            eprintln!("{name}: {msg}");
             ExitCode::from(code)
         }
     }
@@ -274,61 +223,20 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
                 }
                 ControllerConfig::Mpc(m) => {
                     let mpc = Mpc::standard(model, m, period).map_err(|e| usage(e.to_string()))?;
-                    log::info!("controller: standard MPC, horizon {HORIZON} nodes");
+                    log::info!("controller: standard MPC, horizon {} nodes", mpc.horizon());
                     run_and_report(transport, &config, mpc, cycles, &stop)
                 }
                 ControllerConfig::Gml(g) => {
                     let mpc = Mpc::gml(&config.robot, config.rate_hz, g)
                         .map_err(|e| usage(e.to_string()))?;
                     log::info!(
-                        "controller: gmL-MPC following the {} task, horizon {GML_HORIZON} nodes",
-                        g.task
+                        "controller: gmL-MPC following the {} task, horizon {} nodes",
+                        g.task,
+                        mpc.horizon()
                     );
                     run_and_report(transport, &config, mpc, cycles, &stop)
                 }
             }
-        }
-        Command::Vdrive {
-            robot,
-            task,
-            mass,
-            mu,
-            inject,
-            duration,
-        } => {
-            let config = robot.load().map_err(usage)?;
-            let injections = inject
-                .iter()
-                .map(|s| parse_injection(s))
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(usage)?;
-            let environment = match task {
-                Task::None => Environment::None,
-                Task::Carry => Environment::Payload {
-                    mass: mass.unwrap_or(1.23),
-                },
-                Task::Pull => Environment::Cube {
-                    mass: mass.unwrap_or(15.0),
-                    mu: mu.unwrap_or(0.05),
-                },
-            };
-            let stop = stop_flag(duration).map_err(usage)?;
-            let mut transport =
-                SocketCan::open(&config.interface).map_err(|e| (3, e.to_string()))?;
-            transport
-                .set_filters(&DRIVE_FILTERS)
-                .map_err(|e| (3, e.to_string()))?;
-            let mut vd = VirtualDrives::new(transport, &config, environment, READY, &injections)
-                .map_err(|e| (2, e.to_string()))?;
-            log::info!(
-                "vdrive: {NV} virtual drives on {} ({:?}), {} Hz",
-                config.interface,
-                environment,
-                config.rate_hz
-            );
-            let result = vd.run(&stop);
-            println!("{}", vdrive_summary(&vd, &config));
-            result.map(|()| 0).map_err(|e| (1, e.to_string()))
         }
         Command::Monitor { robot, duration } => {
             let config = robot.load().map_err(usage)?;
@@ -425,59 +333,9 @@ pub fn noise_frames(kind: NoiseKind) -> Vec<CanFrame> {
         .collect()
 }
 
-/// The virtual drives' summary line: how long the plant ran and where the end effector went.
-fn vdrive_summary<T: Transport>(vd: &VirtualDrives<T>, config: &Config) -> String {
-    let plant = vd.plant();
-    let c = vd.counters();
-    let q = plant.state().q;
-    let q0 = nalgebra::SVector::<f64, NV>::from(*vd.initial_posture());
-    let arm = (3..NV).map(|j| (q[j] - q0[j]).abs()).fold(0.0, f64::max);
-    let ee = |q: &nalgebra::SVector<f64, NV>| {
-        let model = config.model().ok()?;
-        let mut data = Box::new(Data::new());
-        forward_kinematics(model, &mut data, q);
-        let ee = model.frame_index("ee")?;
-        frame_placement(model, &data, ee)
-            .ok()
-            .map(|p| p.translation)
-    };
-    let moved = match (ee(&q0), ee(&q)) {
-        (Some(a), Some(b)) => format!("{:.1} mm", (b - a).norm() * 1e3),
-        _ => "?".into(),
-    };
-    format!(
-        "vdrive: {} SYNCs, plant ran {:.3} s ({} periods), {} frames ignored, {} refused by the interface; end effector moved {moved}, largest arm joint change {arm:.4} rad",
-        c.syncs,
-        plant.time(),
-        c.stepped,
-        c.ignored,
-        c.tx_full
-    )
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn injections_parse_and_bad_ones_are_named() {
-        assert_eq!(
-            parse_injection("fault:4@1.5"),
-            Ok(Injection {
-                joint: 4,
-                at: 1.5,
-                what: Misbehaviour::Fault
-            })
-        );
-        assert_eq!(
-            parse_injection("start-in-fault:2").unwrap().what,
-            Misbehaviour::StartInFault
-        );
-        for bad in ["fault", "fault:11@1", "boom:1@1", "mute:1@x", "mute:1@-1"] {
-            let e = parse_injection(bad).unwrap_err();
-            assert!(e.contains(bad), "{e}");
-        }
-    }
 
     #[test]
     fn noise_is_what_it_says() {
@@ -494,21 +352,12 @@ mod tests {
 
     #[test]
     fn cli_parses() {
-        let cli = Cli::try_parse_from([
-            "gmlmpc",
-            "vdrive",
-            "--config",
-            "c.toml",
-            "--task",
-            "pull",
-            "--inject",
-            "fault:1@2",
-        ])
-        .unwrap();
+        let cli =
+            Cli::try_parse_from(["gmlmpc", "run", "--config", "c.toml", "--cycles", "4"]).unwrap();
         assert!(matches!(
             cli.command,
-            Command::Vdrive {
-                task: Task::Pull,
+            Command::Run {
+                cycles: Some(4),
                 ..
             }
         ));

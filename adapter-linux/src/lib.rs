@@ -2,8 +2,9 @@
 //!
 //! The hardware link of gmL-MPC (issue 7): a CiA 402 master on SocketCAN that brings the
 //! mobile manipulator's drives to operation enabled, runs the controller once per period
-//! against their feedback, supervises the drives and the bus, and stops them safely; virtual
-//! drives backed by the `sim` plant, a bus monitor, and the `gmlmpc` command line.
+//! against their feedback, supervises the drives and the bus, and stops them safely; a bus
+//! monitor, and the `gmlmpc` command line. The virtual drives to test it against, which need
+//! the simulated plant, are the crate `gmlmpc-vdrives`.
 //!
 //! | module | what |
 //! |---|---|
@@ -18,10 +19,9 @@
 //! | [`clock`] | the absolute-deadline clock |
 //! | [`timing`] | cycle-latency statistics |
 //! | [`rt`] | SCHED_FIFO and mlockall |
-//! | [`vdrive`] | virtual CiA 402 drives on the sim plant |
 //! | [`monitor`] | the bus decoded in joint units |
 //! | [`run`] | `gmlmpc run`: bring-up, loop, shutdown, outcome |
-//! | [`cli`] | the `gmlmpc` command line: `run`, `vdrive`, `monitor`, `noise` |
+//! | [`cli`] | the `gmlmpc` command line: `run`, `monitor`, `noise` |
 
 pub mod admittance;
 pub mod cli;
@@ -37,4 +37,3 @@ pub mod run;
 pub mod supervision;
 pub mod timing;
 pub mod transport;
-pub mod vdrive;

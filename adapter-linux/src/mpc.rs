@@ -1,14 +1,15 @@
-//! The MPC of `core::controller` as the loop's [`CycleController`], over a horizon of
-//! `H` nodes, with any [`Estimator`]:
+//! The MPC of `core::controller` as the loop's [`CycleController`], over a horizon of any
+//! length up to the capacity `H` ([`HORIZON_CAPACITY`] by default), with any [`Estimator`]:
 //!
 //! - standard MPC ([`Mpc::standard`], `kind = "mpc"`, [`MpcConfig`]): no environment model,
-//!   holding the posture of the first measurement, over [`HORIZON`] nodes;
+//!   holding the posture of the first measurement, over `controller.horizon` nodes
+//!   ([`HORIZON`] by default);
 //! - gmL-MPC ([`Mpc::gml`], `kind = "gml"`, [`GmlConfig`]): the robot's baked bank
 //!   (`gmm::baked::mobile_panda` for the Panda) selects the task and estimates its environment,
 //!   and the MPC follows the reference of the same task in `gmlmpc_sim` (the one the models
 //!   were trained on) at the settings they were trained with
-//!   ([`RunConfig::for_robot`](gmlmpc_sim::closed_loop::RunConfig::for_robot), over
-//!   [`GML_HORIZON`] nodes), so that a run over CAN is
+//!   ([`RunConfig::for_robot`](gmlmpc_sim::closed_loop::RunConfig::for_robot), its horizon
+//!   included), so that a run over CAN is
 //!   comparable with `gmlmpc-sim run`.
 //!   Its [`report`](CycleController::report) names the selected task, the estimate and the
 //!   task's error metric at the last tick ([`EstimateReport`]).
@@ -19,17 +20,15 @@ use gmlmpc_core::controller::{
 };
 use gmlmpc_core::gmm::baked::{A_DIM, EX_DIM, TaskModels};
 use gmlmpc_core::multibody::{Data, Model};
-use gmlmpc_sim::closed_loop::{GML_WINDOW, MixtureBank};
+use gmlmpc_sim::closed_loop::MixtureBank;
 use gmlmpc_sim::plant::{Environment, PlantConfig, RobotState};
 use gmlmpc_sim::tasks::Task;
 use nalgebra::SVector;
 
 use crate::config::{ConfigError, GmlConfig, MpcConfig, NV};
-pub use crate::config::{EX, GML_HORIZON};
+pub use crate::config::{EX, GML_WINDOW, HORIZON, HORIZON_CAPACITY};
 use crate::controller::{CycleController, EstimateReport, JointState};
 
-/// Nodes of standard MPC's horizon (short: the vcan VM emulates its CPU).
-pub const HORIZON: usize = 10;
 const NX: usize = 2 * NV;
 
 /// What the MPC tracks.
@@ -46,8 +45,8 @@ enum Target {
 /// The gmL-MPC estimator on a baked bank over the full e_x layout.
 pub type Gml = GmlMpc<'static, TaskModels, EX_DIM, A_DIM, GML_WINDOW>;
 
-/// The MPC with estimator `E` observing `X` e_x columns over `H` nodes.
-pub struct Mpc<E: Estimator<X>, const X: usize = EX, const H: usize = HORIZON> {
+/// The MPC with estimator `E` observing `X` e_x columns over up to `H` nodes.
+pub struct Mpc<E: Estimator<X>, const X: usize = EX, const H: usize = HORIZON_CAPACITY> {
     controller: Box<Controller<'static, E, NV, NX, X, H>>,
     model: &'static Model<NV>,
     ee: usize,
@@ -67,7 +66,7 @@ impl Mpc<Standard> {
     }
 }
 
-impl Mpc<Gml, EX_DIM, GML_HORIZON> {
+impl Mpc<Gml, EX_DIM> {
     /// gmL-MPC of `robot` (named as in the configuration) at `rate_hz` following `config`'s
     /// task.
     pub fn gml(robot: &str, rate_hz: f64, config: &GmlConfig) -> Result<Self, ConfigError> {
@@ -109,6 +108,11 @@ impl<E: Estimator<EX>> Mpc<E> {
 }
 
 impl<E: Estimator<X>, const X: usize, const H: usize> Mpc<E, X, H> {
+    /// The horizon the controller runs (running nodes).
+    pub fn horizon(&self) -> usize {
+        self.controller.config().horizon
+    }
+
     fn with_core(
         model: &'static Model<NV>,
         core: Config<NV, X>,

@@ -12,7 +12,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use gmlmpc_codegen::gmm_factor::MixtureSpec;
 use gmlmpc_core::adapt::{
     Bounds, EeMotion, Estimator, GmlMpc, GmlMpcConfig, Observation, ParamMap, Prediction,
-    Selection, Task, Update,
+    Selection, Switch, Task, Update,
 };
 use gmlmpc_core::gmm::baked::KnownEnvironment;
 use gmlmpc_core::gmm::{Gmm, Gmr};
@@ -103,7 +103,11 @@ fn bench(c: &mut Criterion) {
             consecutive: 1,
             margin: 0.0,
             by_task: false,
-            hold: false,
+            switch: Switch {
+                margin: 0.0,
+                consecutive: 1,
+                restart: false,
+            },
         },
         prediction: Prediction::MostLikelyModel,
         static_offset: Default::default(),

@@ -60,7 +60,7 @@ fn rollout(p: &LqProblem) -> Trajectory<NX, NU, H> {
     let mut traj = Trajectory::constant(*p.x0(), SVector::zeros());
     let mut x = *p.x0();
     for t in 0..H {
-        traj.xs[t] = x;
+        traj.xs_mut()[t] = x;
         x = node.a * x + node.c;
     }
     traj.x_terminal = x;

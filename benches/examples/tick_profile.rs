@@ -63,7 +63,7 @@ fn profile_on<E: Estimator<EX>, R: Reference<NV>>(estimator: E, n: usize, refere
             *p99 as f64 / 1e3
         );
     }
-    println!("u0 = {:?}", ctrl.solver().trajectory().us[0].as_slice());
+    println!("u0 = {:?}", ctrl.solver().trajectory().us()[0].as_slice());
     println!("x1 = {:?}", state.0.as_slice());
 }
 

@@ -63,7 +63,7 @@ pub fn next_state<V: Variant, const H: usize>(
     let node = p.running()[0];
     let mut data = Box::new(node.create_data());
     let (x1, _) = node
-        .calc(&mut data, x0, &solution.us[0])
+        .calc(&mut data, x0, &solution.us()[0])
         .expect("the first node");
     (x1, solution)
 }

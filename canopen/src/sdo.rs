@@ -604,39 +604,39 @@ mod tests {
                 found: 6
             })
         );
-        // Segmented initiate upload response (e = 0, s = 1: size in data).
-        let f = CanFrame::encoded(0x585, &[0x41, 0x08, 0x10, 0, 20, 0, 0, 0]);
-        assert_eq!(SdoResponse::decode(n5, &f), Err(DecodeError::SdoSegmented));
-        // Upload segment response with toggle bit (scs = 0).
-        let f = CanFrame::encoded(0x585, &[0x10, 0, 0, 0, 0, 0, 0, 0]);
-        assert_eq!(SdoResponse::decode(n5, &f), Err(DecodeError::SdoSegmented));
-        // Unknown command specifier 7.
-        let f = CanFrame::encoded(0x585, &[0xE0, 0, 0, 0, 0, 0, 0, 0]);
-        assert_eq!(
-            SdoResponse::decode(n5, &f),
-            Err(DecodeError::SdoCommand(0xE0))
-        );
-        // Reserved bits in a download response.
-        let f = CanFrame::encoded(0x585, &[0x61, 0x60, 0x60, 0, 0, 0, 0, 0]);
-        assert_eq!(
-            SdoResponse::decode(n5, &f),
-            Err(DecodeError::SdoCommand(0x61))
-        );
-        // e = 1, s = 0 with n != 0 is not a valid combination.
-        let f = CanFrame::encoded(0x585, &[0x46, 0x60, 0x60, 0, 0, 0, 0, 0]);
-        assert_eq!(
-            SdoResponse::decode(n5, &f),
-            Err(DecodeError::SdoCommand(0x46))
-        );
-        // Short frame.
-        let f = CanFrame::encoded(0x585, &[0x60, 0x60, 0x60, 0]);
-        assert_eq!(
-            SdoResponse::decode(n5, &f),
-            Err(DecodeError::Length {
-                expected: 8,
-                found: 4
-            })
-        );
+        let refused: [(&[u8], DecodeError); 6] = [
+            // Segmented initiate upload response (e = 0, s = 1: size in data).
+            (
+                &[0x41, 0x08, 0x10, 0, 20, 0, 0, 0],
+                DecodeError::SdoSegmented,
+            ),
+            // Upload segment response with toggle bit (scs = 0).
+            (&[0x10, 0, 0, 0, 0, 0, 0, 0], DecodeError::SdoSegmented),
+            // Unknown command specifier 7.
+            (&[0xE0, 0, 0, 0, 0, 0, 0, 0], DecodeError::SdoCommand(0xE0)),
+            // Reserved bits in a download response.
+            (
+                &[0x61, 0x60, 0x60, 0, 0, 0, 0, 0],
+                DecodeError::SdoCommand(0x61),
+            ),
+            // e = 1, s = 0 with n != 0 is not a valid combination.
+            (
+                &[0x46, 0x60, 0x60, 0, 0, 0, 0, 0],
+                DecodeError::SdoCommand(0x46),
+            ),
+            // Short frame.
+            (
+                &[0x60, 0x60, 0x60, 0],
+                DecodeError::Length {
+                    expected: 8,
+                    found: 4,
+                },
+            ),
+        ];
+        for (data, error) in refused {
+            let f = CanFrame::encoded(0x585, data);
+            assert_eq!(SdoResponse::decode(n5, &f), Err(error), "{data:02x?}");
+        }
         // A request is not a response.
         let f = CanFrame::encoded(0x605, &[0x40, 0x41, 0x60, 0, 0, 0, 0, 0]);
         assert!(matches!(

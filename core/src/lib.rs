@@ -24,6 +24,7 @@ pub mod controller;
 pub mod gmm;
 pub mod multibody;
 pub mod ocp;
+pub mod reference;
 pub mod robots;
 pub mod solver;
 pub mod spatial;

@@ -21,8 +21,8 @@
 //!
 //! **Every tick** is one [`Controller::step`]: task errors, the gmL-MPC estimator scoring each
 //! task of the bank over its window (eq. 6), eq. (7)'s weights of damping and stiffness, the
-//! GMR update of mass, inertia and static force (eq. 8, the filter of
-//! [`GmlMpcConfig::DEFAULT`]), the SMD contact wrench of eq. (3) in every node, a warm-started
+//! GMR update of mass, inertia and static force (eq. 8, the law of the bank's
+//! profile, [`GML`]), the SMD contact wrench of eq. (3) in every node, a warm-started
 //! BoxFDDP solve over [`H`] nodes, `τ = u₀` out.
 //!
 //! **In place.** The controller is built at boot into a zeroed static (`.bss`, a
@@ -49,10 +49,9 @@ use core::fmt;
 use gmlmpc_core::adapt::{Error as EstimatorError, GmlMpc, GmlMpcConfig};
 use gmlmpc_core::contact::PdGains;
 use gmlmpc_core::controller::{
-    Command, Config, ConfigError, Controller, E_X_LEN, ErrorColumns, JumpLimits, Measurement,
-    Weights,
+    Command, Config, ConfigError, Controller, ErrorColumns, JumpLimits, Measurement, Weights,
 };
-use gmlmpc_core::gmm::baked::{TaskModels, mobile_panda};
+use gmlmpc_core::gmm::baked::{BankProfile, TaskModels, mobile_panda};
 use gmlmpc_core::robots::{MOBILE_PANDA, MOBILE_PANDA_NV};
 use gmlmpc_core::solver::Clock;
 use nalgebra::{SVector, Vector6};
@@ -65,23 +64,24 @@ pub const NX: usize = 2 * NV;
 pub const EX: usize = mobile_panda::EX_DIM;
 /// GMR outputs of the bank's GMM_A (`a = [m, I, f_s]`).
 pub const DA: usize = mobile_panda::A_DIM;
-/// The Panda's control period (s): 20 Hz, the rate of its hardware-in-the-loop runs, which its
-/// bank is trained at.
-pub const PERIOD: f64 = 1.0 / 20.0;
-/// Horizon: 5 running nodes of one period each (0.25 s), the Panda's.
-pub const H: usize = 5;
-/// Length of the eq. (6) window (ticks).
-pub const WINDOW: usize = 30;
+/// How the Panda's bank must be run: the profile of `models/gmm/mobile_panda/bank.toml`.
+pub const PROFILE: BankProfile<EX, DA> = mobile_panda::PROFILE;
+/// The Panda's control period (s): its bank's profile's, the rate its bank is trained at.
+pub const PERIOD: f64 = PROFILE.period();
+/// Horizon: its bank's profile's running nodes; also the controller's capacity, so that the
+/// static holds no node more than the horizon uses.
+pub const H: usize = PROFILE.horizon;
+/// Length of the eq. (6) window (ticks): its bank's profile's.
+pub const WINDOW: usize = PROFILE.window;
 
 /// The task models gmL-MPC scores: the mobile Panda's bank baked into `gmlmpc-core` from
 /// `models/gmm/mobile_panda/`.
 pub static BANK: &[TaskModels<EX, DA>] = mobile_panda::TASKS;
-/// The columns of the bank: the whole e_x layout in order (it does not compile unless
-/// `EX == E_X_LEN`).
-pub const COLUMNS: ErrorColumns<EX> = ErrorColumns::<E_X_LEN>::ALL;
-/// gmL-MPC's settings for a bank whose GMM_A predict the environment `a`, as the Panda's:
-/// eq. (8) as the filter, the most likely model's GMR, `f_s` 5 cm out along the flange normal.
-pub const GML: GmlMpcConfig<DA> = GmlMpcConfig::DEFAULT;
+/// The columns of the bank: its profile's.
+pub const COLUMNS: ErrorColumns<EX> = PROFILE.columns;
+/// gmL-MPC's settings: the bank's profile's (for a bank whose GMM_A predict the environment
+/// `a`, as the Panda's: eq. (8) as the filter, the most likely model's GMR).
+pub const GML: GmlMpcConfig<DA> = PROFILE.gml;
 
 /// The estimator of this firmware: gmL-MPC over [`BANK`].
 pub type Estimator = GmlMpc<'static, TaskModels<EX, DA>, EX, DA, WINDOW>;
@@ -125,7 +125,8 @@ impl fmt::Display for SetupError {
 
 /// The controller's configuration, the Panda's hardware-in-the-loop settings: state
 /// activations 1 on `q` and 0.1 on `v` over [`Weights::default`], PD gains 25 and 10 in the
-/// surrogate of eq. (4), the Panda's effort limits, [`H`] nodes of one [`PERIOD`], one solver
+/// surrogate of eq. (4), the Panda's effort limits, [`H`] nodes of its profile's `node_dt`
+/// at [`PERIOD`], one solver
 /// iteration per warm tick and ten cold, the jump limits of the simulated runs.
 pub fn config() -> Config<NV, EX> {
     Config {
@@ -139,7 +140,8 @@ pub fn config() -> Config<NV, EX> {
             kd: Vector6::repeat(10.0),
         },
         torque_limits: Config::<NV, EX>::effort_limits(&MOBILE_PANDA),
-        node_dt: PERIOD,
+        horizon: H,
+        node_dt: PROFILE.node_dt,
         period: PERIOD,
         max_iterations: 1,
         cold_iterations: 10,

@@ -4,12 +4,12 @@
 //! model that predicts a residual at α = 1 (the truth) moves the estimate past it.
 //!
 //! ```sh
-//! scripts/train-models --residual   # the collection lands in target/training-data-residual
+//! scripts/train-models   # the residual collection lands in target/training-data-mobile_iiwa14
 //! # door_b2_k9 (model 8) from t = 6.5 s on, the static force along the door's opening at the
 //! # goal: the committed file against one trained otherwise into target/ (e.g. with
 //! # `models-gen train --reg-covar 1e-6`, scikit-learn's raw default)
 //! cargo run --release -p gmlmpc-models-gen --example gmr_at_rest -- \
-//!     target/training-data-residual/door.csv --model 8 --from 6.5 \
+//!     target/training-data-mobile_iiwa14/door.csv --model 8 --from 6.5 \
 //!     --along r_fs_x=-0.8660254,r_fs_y=-0.5 \
 //!     models/gmm/door_b2_k9.gmm_a.json target/door_b2_k9.raw.gmm_a.json
 //! ```

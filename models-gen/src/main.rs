@@ -23,6 +23,8 @@ enum Command {
     /// Fit a Gaussian mixture to CSV columns by EM and write a model file.
     #[command(long_about = cli::train::ABOUT)]
     Train(cli::train::TrainArgs),
+    /// Train a robot's whole bank from the recipe of its bank.toml (collect, then train).
+    TrainBank(cli::train_bank::TrainBankArgs),
     /// Check the mixture evaluator against evaluator fixtures (gmm-eval-fixture/1).
     VerifyGmm(cli::verify_gmm::VerifyGmm),
 }
@@ -31,6 +33,7 @@ fn main() -> ExitCode {
     let result = match Cli::parse().command {
         Command::VerifyDynamics(cmd) => return cmd.run(),
         Command::Train(args) => cli::train::run(&args),
+        Command::TrainBank(args) => cli::train_bank::run(&args),
         Command::VerifyGmm(args) => args.run(),
     };
     match result {

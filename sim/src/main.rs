@@ -28,6 +28,9 @@ enum Command {
     /// Run one task (carry, push, door) in closed loop with one controller (standard, acmpc,
     /// lgmm, gml, oracle) and print its error metric.
     Run(cli::run::Run),
+    /// Calibrate gmL-MPC's selection margins (eq. 6's commit and switch) on a held-out
+    /// collection and report the rule's behaviour on it.
+    Calibrate(cli::calibrate::Calibrate),
 }
 
 fn main() -> ExitCode {
@@ -36,5 +39,6 @@ fn main() -> ExitCode {
         Command::Collect(cmd) => cmd.run(),
         Command::Experiment(cmd) => cmd.run(),
         Command::Run(cmd) => cmd.run(),
+        Command::Calibrate(cmd) => cmd.run(),
     }
 }

@@ -194,10 +194,10 @@ fn bad_inputs_are_one_line_errors() {
     );
     let e = refused("h0.json", same, urdf, &["--horizon", "0"]);
     assert_eq!(e, "error: --horizon: is 0, expected ≥ 1");
-    let e = refused("h30.json", same, urdf, &["--horizon", "30"]);
-    assert!(
-        e.starts_with("error: --horizon: 30 is not a compiled horizon"),
-        "{e}"
+    let e = refused("h201.json", same, urdf, &["--horizon", "201"]);
+    assert_eq!(
+        e,
+        "error: --horizon: is 201, this build solves at most 200 nodes"
     );
     let e = refused("solver.json", same, urdf, &["--solver", "ilqr"]);
     assert_eq!(
@@ -243,4 +243,22 @@ fn another_robot_with_ten_joints_solves() {
         (r["cost"].as_f64().unwrap() - iiwa).abs() > 1e-3 * iiwa,
         "{r}"
     );
+}
+
+/// Horizons no reference was solved for: T = 40 and T = 75 (any T up to the capacity) converge
+/// with both solvers, BoxFDDP within the bounds, and the end effector closes in on the target
+/// (0.46 m away at the start).
+#[test]
+fn horizons_between_the_reference_ones_solve() {
+    for horizon in ["40", "75"] {
+        for solver in ["fddp", "box-fddp"] {
+            let r = report(&["--solver", solver, "--horizon", horizon]);
+            assert_eq!(r["horizon"].to_string(), horizon, "{r}");
+            assert_eq!(r["converged"], true, "{r}");
+            assert!(r["ee_error_m"].as_f64().unwrap() < 0.05, "{r}");
+            if solver == "box-fddp" {
+                assert_eq!(r["limits_hold"], true, "{r}");
+            }
+        }
+    }
 }

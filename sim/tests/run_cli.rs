@@ -49,9 +49,9 @@ fn bad_input_is_one_line_and_exit_code_2() {
                 "--controller",
                 "standard",
                 "--horizon",
-                "7",
+                "201",
             ],
-            "horizon 7 is not compiled",
+            "horizon 201 is not in 1..=200",
         ),
         (
             vec!["--task", "carry", "--controller", "gml"],
@@ -60,8 +60,9 @@ fn bad_input_is_one_line_and_exit_code_2() {
     ]
     .into_iter()
     // With the pretrained models baked, gmL-MPC runs: the refusal is for a build without.
-    .filter(|(args, _)| !args.contains(&"gml") || gmlmpc_core::gmm::baked::TASKS.is_empty())
-    {
+    .filter(|(args, _)| {
+        !args.contains(&"gml") || gmlmpc_core::gmm::baked::mobile_iiwa14::TASKS.is_empty()
+    }) {
         let out = run(&args);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");

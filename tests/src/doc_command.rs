@@ -40,3 +40,16 @@ pub fn run_doc_ok(binary: &str, command: &str) -> Output {
     assert!(out.status.success(), "{command}: {out:?}");
     out
 }
+
+/// Runs `command` with `binary` where its CAN interface `vcan0` is absent: it must exit with
+/// code 3, naming the interface. Not run where `vcan0` is up (it would wait for drives).
+pub fn fails_without_the_interface(binary: &str, command: &str) {
+    if Path::new("/sys/class/net/vcan0").exists() {
+        eprintln!("vcan0 is up here: `{command}` would wait for drives; not run");
+        return;
+    }
+    let out = run_doc(binary, command);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{command}: {stderr}");
+    assert!(stderr.contains("vcan0"), "{command}: {stderr}");
+}

@@ -76,6 +76,7 @@ fn test_dirs(root: &Path) -> Vec<PathBuf> {
         "models-gen",
         "models-gen/codegen",
         "adapter-linux",
+        "vdrives",
         "sim",
         "tests",
         "firmware",
@@ -88,16 +89,10 @@ fn test_dirs(root: &Path) -> Vec<PathBuf> {
 }
 
 /// Pages whose commands record a study made by hand rather than instruct, and are not run.
-const RECORDS: [(&str, &str); 2] = [
-    (
-        "docs/em-init.md",
-        "a study of the EM initialisations: minutes of EM restarts, run by hand",
-    ),
-    (
-        "docs/performance.md",
-        "sittings run by hand, until scripts/bench-ratios writes the page",
-    ),
-];
+const RECORDS: [(&str, &str); 1] = [(
+    "docs/em-init.md",
+    "a study of the EM initialisations: minutes of EM restarts, run by hand",
+)];
 
 /// The documented pages: `README.md` and every `docs/*.md` but the [`RECORDS`].
 fn pages(root: &Path) -> Vec<PathBuf> {

@@ -8,7 +8,7 @@ use gmlmpc_core::gmm::baked::mobile_panda;
 use gmlmpc_core::robots::MOBILE_PANDA;
 use gmlmpc_core::solver::NoClock;
 use gmlmpc_firmware::{BANK, COLUMNS, Firmware, GML, H, PERIOD, WINDOW, config, replay, run};
-use gmlmpc_sim::closed_loop::{GML_WINDOW, PANDA_HORIZON, PANDA_RATE_HZ, RunConfig, gml_config};
+use gmlmpc_sim::closed_loop::{GML_WINDOW, MixtureBank, RunConfig};
 use gmlmpc_sim::tasks::{Robot, TaskKind};
 use gmlmpc_tests::firmware_replay::{COMMAND, PATH, Recording};
 
@@ -23,11 +23,9 @@ fn the_firmware_has_the_simulators_panda_settings_and_bank() {
     let robot = Robot::MobilePanda;
     let sim = RunConfig::for_robot(robot, TaskKind::Push);
     assert_eq!(config(), sim.controller_config(&MOBILE_PANDA, COLUMNS));
-    assert_eq!(GML, gml_config(robot));
-    assert_eq!(
-        (H, PERIOD, WINDOW),
-        (PANDA_HORIZON, 1.0 / PANDA_RATE_HZ, GML_WINDOW)
-    );
+    let bank = MixtureBank::baked_full_layout_for(robot).expect("the Panda's bank is baked");
+    assert_eq!((GML, COLUMNS), (bank.gml, bank.columns));
+    assert_eq!((H, PERIOD, WINDOW), (sim.horizon, sim.period, GML_WINDOW));
     let names = |b: &[gmlmpc_core::gmm::baked::TaskModels]| -> Vec<&str> {
         b.iter().map(|t| t.task).collect()
     };

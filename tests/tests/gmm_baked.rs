@@ -79,12 +79,16 @@ fn baked_statics_match_the_fixture_references() {
 
 #[test]
 fn core_bakes_one_task_per_gmm_b_file_in_models() {
-    // Core's own bank comes from `models/gmm/` (no model file there yet: then it is empty, with
-    // the default sizes). Not checked when the build is pointed elsewhere.
+    // Core's mobile iiwa14 bank comes from `models/gmm/mobile_iiwa14/` (no model file there:
+    // then it is empty, with the default sizes). Not checked when the build is pointed
+    // elsewhere.
     if option_env!("GMLMPC_MODELS_DIR").is_some() {
         return;
     }
-    let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../models/gmm"));
+    let dir = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../models/gmm/mobile_iiwa14"
+    ));
     let files: Vec<_> = std::fs::read_dir(dir)
         .map(|d| {
             d.filter_map(|e| e.ok().map(|e| e.path()))
@@ -99,9 +103,9 @@ fn core_bakes_one_task_per_gmm_b_file_in_models() {
                 == gmlmpc_codegen::gmm_file::Role::GmmB
         })
         .count();
-    assert_eq!(gmlmpc_core::gmm::baked::TASKS.len(), gmm_b);
+    assert_eq!(gmlmpc_core::gmm::baked::mobile_iiwa14::TASKS.len(), gmm_b);
     if files.is_empty() {
-        assert!(gmlmpc_core::gmm::baked::SINGLE.is_none());
+        assert!(gmlmpc_core::gmm::baked::mobile_iiwa14::SINGLE.is_none());
         assert_eq!(
             (
                 gmlmpc_core::gmm::baked::EX_DIM,

@@ -130,7 +130,7 @@ fn check_trajectory(o: &Outcome<50>, key: &str, tol: f64) {
         assert!(e <= tol * x_scale, "{key}: x[{t}] off by {e:e}");
     }
     for t in 0..50 {
-        let e = (o.trajectory.us[t] - theirs_u[t]).amax();
+        let e = (o.trajectory.us()[t] - theirs_u[t]).amax();
         assert!(e <= tol * u_scale, "{key}: u[{t}] off by {e:e}");
     }
 }
@@ -214,12 +214,12 @@ fn box_fddp_tight_bounds_reproduce_crocoddyl() {
         let b = p.running()[0].bounds.unwrap();
         let o = solve::<BoxFddpVariant, 50>(true, None);
         check(&o, "BoxFDDP_tight_T50", 1e-7, true);
-        assert!(o.trajectory.us.iter().all(|u| b.contains(u)));
+        assert!(o.trajectory.us().iter().all(|u| b.contains(u)));
         let o = solve::<BoxFddpVariant, 50>(true, Some(1e-9));
         check(&o, "BoxFDDP_tight_T50_thstop1e-9", 1e-7, true);
         let traj = o.trajectory;
-        assert!(traj.us.iter().all(|u| b.contains(u)));
-        let saturated = traj.us.iter().filter(|u| u[0] == b.upper[0]).count();
+        assert!(traj.us().iter().all(|u| b.contains(u)));
+        let saturated = traj.us().iter().filter(|u| u[0] == b.upper[0]).count();
         assert!(saturated > 0, "base_x should saturate");
     });
 }
@@ -258,7 +258,7 @@ fn warm_started_receding_horizon_solves_stay_feasible_and_cheap() {
         let mut data = Box::new(node.create_data());
         for (tick, iterations) in [1usize, 3, 1, 3, 1].into_iter().enumerate() {
             let traj = *solver.trajectory();
-            let (x1, _) = node.calc(&mut data, p.x0(), &traj.us[0]).unwrap();
+            let (x1, _) = node.calc(&mut data, p.x0(), &traj.us()[0]).unwrap();
             p.set_x0(x1).unwrap();
             solver.shift();
             solver.settings.max_iter = iterations;

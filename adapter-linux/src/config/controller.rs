@@ -4,19 +4,24 @@
 
 use gmlmpc_core::contact::PdGains;
 use gmlmpc_core::controller::{Config, ErrorColumns, JumpLimits, Weights};
+use gmlmpc_core::gmm::baked::mobile_panda;
 use gmlmpc_core::multibody::Model;
-use gmlmpc_sim::closed_loop::{MixtureBank, PANDA_HORIZON, RunConfig};
+use gmlmpc_sim::closed_loop::{MixtureBank, RunConfig};
 use gmlmpc_sim::tasks::{Robot, TaskKind};
 use nalgebra::{SVector, Vector6};
 use serde::Deserialize;
 
 use super::{ConfigError, NV};
 
-/// Nodes of gmL-MPC's horizon: the mobile Panda's, which its models are trained with
-/// ([`PANDA_HORIZON`]).
-pub const GML_HORIZON: usize = PANDA_HORIZON;
+/// Length of gmL-MPC's eq. (6) window (ticks): the mobile Panda's bank's profile's.
+pub const GML_WINDOW: usize = mobile_panda::PROFILE.window;
 /// Task-error columns the estimator observes.
 pub const EX: usize = 6;
+/// The longest horizon (running nodes) the MPC's controller is built for; `horizon` may be
+/// anything from 1 to it.
+pub const HORIZON_CAPACITY: usize = 50;
+/// Standard MPC's default horizon (short: the vcan VM emulates its CPU).
+pub const HORIZON: usize = 10;
 /// `[controller]` with `kind = "mpc"`: the weights, gains and solver settings of
 /// [`gmlmpc_core::controller::Config`], flattened.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -42,6 +47,10 @@ pub struct MpcConfig {
     pub kp: Vec<f64>,
     /// See `kp`.
     pub kd: Vec<f64>,
+    /// Running nodes of the horizon, 1 to [`HORIZON_CAPACITY`] (optional; default
+    /// [`HORIZON`], 10).
+    #[serde(default = "horizon")]
+    pub horizon: usize,
     /// Time step of the nodes (s).
     pub node_dt: f64,
     /// Solver iterations per warm tick.
@@ -57,6 +66,10 @@ pub struct MpcConfig {
     pub jump_velocity: f64,
     /// The task-error columns of the estimator (6 of `E_X_NAMES`' indices).
     pub columns: Vec<usize>,
+}
+
+fn horizon() -> usize {
+    HORIZON
 }
 
 fn line_search_steps() -> usize {
@@ -91,6 +104,7 @@ impl MpcConfig {
             },
             gains,
             torque_limits: Config::<NV, EX>::effort_limits(model),
+            horizon: self.horizon,
             node_dt: self.node_dt,
             period,
             max_iterations: self.max_iterations,
@@ -140,15 +154,16 @@ impl GmlConfig {
             }
         };
         let run = RunConfig::for_robot(robot, kind);
-        let trained = 1.0 / run.period;
+        let trained = robot.profile().rate_hz;
         if (rate_hz - trained).abs() > 1e-9 * trained {
             return Err(invalid(format!(
                 "the {robot} models are trained at {trained} Hz; rate_hz = {rate_hz}"
             )));
         }
-        if run.horizon != GML_HORIZON {
+        if run.horizon > HORIZON_CAPACITY {
             return Err(invalid(format!(
-                "the {robot} models are trained with {} nodes; this build runs {GML_HORIZON}",
+                "the {robot} models are trained with {} nodes; this build holds at most \
+                 {HORIZON_CAPACITY}",
                 run.horizon
             )));
         }

@@ -25,7 +25,7 @@ use gmlmpc_core::robots::{MOBILE_IIWA14, MOBILE_PANDA};
 use serde::Deserialize;
 
 mod controller;
-pub use controller::{EX, GML_HORIZON, GmlConfig, MpcConfig};
+pub use controller::{EX, GML_WINDOW, GmlConfig, HORIZON, HORIZON_CAPACITY, MpcConfig};
 
 /// Number of joints of the robots this adapter drives (base x, y, yaw and a 7-joint arm).
 pub const NV: usize = 10;

@@ -7,8 +7,8 @@
 
 use gmlmpc_codegen::gmm_factor::MixtureSpec;
 use gmlmpc_core::adapt::{
-    Bounds, Estimator, Fixed, GmlMpc, GmlMpcConfig, ParamMap, Params, Prediction, Selection, Task,
-    Update,
+    Bounds, Estimator, Fixed, GmlMpc, GmlMpcConfig, ParamMap, Params, Prediction, Selection,
+    Switch, Task, Update,
 };
 use gmlmpc_core::contact::PdGains;
 use gmlmpc_core::controller::{
@@ -46,6 +46,7 @@ pub fn config() -> Config<NV, EX> {
         weights: Weights::default(),
         gains: PdGains::new(Vector6::repeat(100.0), Vector6::repeat(20.0)).unwrap(),
         torque_limits: Config::<NV, EX>::effort_limits(&MOBILE_IIWA14),
+        horizon: H,
         node_dt: DT,
         period: DT,
         max_iterations: 1,
@@ -240,7 +241,11 @@ pub fn gml_mpc<'a>(tasks: &'a [Task<'a, EX, DA>]) -> GmlMpc<'a, Task<'a, EX, DA>
                 consecutive: 5,
                 margin: 0.0,
                 by_task: false,
-                hold: false,
+                switch: Switch {
+                    margin: 0.0,
+                    consecutive: 5,
+                    restart: false,
+                },
             },
             prediction: Prediction::MostLikelyModel,
             static_offset: Vector3::zeros(),
@@ -282,7 +287,7 @@ pub fn run<E: Estimator<EX>, R: Reference<NV>, C: Clock>(
             };
             let out = c.step_with_clock(&m, reference, clock);
             assert_eq!(out.status.fault, None, "tick at t = {t}");
-            *state = (c.solver().trajectory().xs[1], t + DT);
+            *state = (c.solver().trajectory().xs()[1], t + DT);
             out.status
         })
         .collect()

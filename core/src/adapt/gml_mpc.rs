@@ -12,14 +12,14 @@
 //!    the eight door hinges — and eq. (6) picks "the most probable task": the models are
 //!    grouped by their [`TaskModel::task`] (with [`Selection::by_task`]; without it every model
 //!    is a task of its own), and a task scores the best score of its models
-//!    (Fig. 2: "the most similar models for each task"). The most likely task is *selected*
-//!    once, for [`Selection::consecutive`] ticks in a row, it has a full window and leads the
-//!    runner-up *task* by at least [`Selection::margin`] (nats of mean log-likelihood; a
-//!    runner-up at −∞, or none, is an infinite lead). Models of the same task, nearly alike,
-//!    never have to out-score one another. A selected task stays selected until another task
-//!    passes the same test, so one noisy tick cannot flip it. When **every** model scores −∞,
-//!    nothing explains the errors: the selection is dropped and the estimator is back to
-//!    standard MPC (λ_c = 0, â = 0).
+//!    (Fig. 2: "the most similar models for each task"). Which task is *selected* is a
+//!    sequential test on the log-likelihood ratio of the leading task over the runner-up
+//!    ([`Selection`], `adapt::selection`): commit once the lead is sure, and replace a
+//!    selected task only when another leads it by the switch's margin for the switch's
+//!    ticks, so one noisy tick cannot flip it. Models of the same task, nearly alike, never
+//!    have to out-score one another. When **every** model scores −∞, nothing explains the
+//!    errors: the selection is dropped and the estimator is back to standard MPC
+//!    (λ_c = 0, â = 0).
 //! 3. **Damping and stiffness (eq. 7).** `b̂ = Σ w_i b_i`, `κ̂ = Σ w_i κ_i` over the models whose
 //!    score is not −∞, with `w_i = exp(S_i − max S) / Σ_k exp(S_k − max S)`: the paper's
 //!    "normalized log-exp-log likelihood" read as the softmax of the scores S_i, i.e. the
@@ -39,6 +39,7 @@
 
 use nalgebra::Vector3;
 
+use super::selection::{Selection, Selector, Switch, Transition};
 use super::{
     Bounds, Error, Estimate, Estimator, MAX_TASKS, Observation, ParamMap, Params, Standard, Status,
     Update, check_inputs, estimate_of,
@@ -114,31 +115,6 @@ impl<const EX: usize, const DA: usize> TaskModel<EX, DA> for Task<'_, EX, DA> {
     }
 }
 
-/// The convergence rule of the task selection (see the module docs).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Selection {
-    /// Consecutive ticks a task must lead before it is selected (≥ 1).
-    pub consecutive: u32,
-    /// Lead over the runner-up task's score required on each of those ticks (nats, ≥ 0).
-    pub margin: f64,
-    /// Whether eq. (6) selects among *tasks* — the models grouped by [`TaskModel::task`], a
-    /// task scoring its best model, eq. (8) from the selected task's most likely model each
-    /// tick — or among the models themselves (`false`: every model is a task of its own, and
-    /// eq. (8) uses the selected model).
-    ///
-    /// [`GmlMpcConfig::DEFAULT`] selects models, [`GmlMpcConfig::RESIDUAL`] tasks (held, see
-    /// [`hold`](Self::hold)). A bank with several near-identical variations of one task (the
-    /// door's hinges) has no model that leads its siblings by the margin, so selecting models
-    /// may never select that task; selecting tasks only asks the task to lead the others.
-    pub by_task: bool,
-    /// Whether a selected task is *held*: eq. (6)'s selection "is performed until convergence
-    /// to a specific task is achieved" (section II-C), so once a task is selected no other
-    /// can take its place; only when every model scores −∞ is the selection dropped (back to
-    /// standard MPC, and selecting anew). Without it a selected task stays selected until
-    /// another task passes the same convergence test.
-    pub hold: bool,
-}
-
 /// Where eq. (8) reads `E[a | e_x]` once a task is selected.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Prediction {
@@ -189,26 +165,30 @@ impl GmlMpcConfig<7> {
             consecutive: 15,
             margin: 1.0,
             by_task: false,
-            hold: false,
+            switch: Switch {
+                margin: 1.0,
+                consecutive: 15,
+                restart: false,
+            },
         },
         prediction: Prediction::MostLikelyModel,
         static_offset: Vector3::new(0.0, 0.0, 0.05),
     };
 
     /// [`DEFAULT`](Self::DEFAULT) for a bank whose GMM_A predict the residual `r = a − â` of
-    /// the estimate held (the mobile iiwa14's baked bank, `scripts/train-models --residual`):
+    /// the estimate held (the mobile iiwa14's baked bank, `residual = true` in its `bank.toml`):
     /// eq. (8) as the integral `â̇ = g E[r | e_x]` with `g = 2 /s`, one over the experiments'
     /// 0.5 s horizon (25 nodes of 0.02 s), so that the estimate closes the residual no faster
     /// than the MPC responds to it within its horizon and each step reads errors the previous
     /// estimate has already shaped. Eq. (6) selects a *task* among the models grouped by
-    /// task and holds it ([`Selection::by_task`], [`Selection::hold`]), with
+    /// task and holds it ([`Selection::by_task`], [`Switch::NEVER`]), with
     /// [`DEFAULT`](Self::DEFAULT)'s streak and margin, and eq. (8) reads the selected task's
     /// GMM_A averaged by eq. (7)'s weights ([`Prediction::TaskAverage`]).
     pub const RESIDUAL: Self = GmlMpcConfig {
         update: Update::Integral { gain: 2.0 },
         selection: Selection {
             by_task: true,
-            hold: true,
+            switch: Switch::NEVER,
             ..Self::DEFAULT.selection
         },
         prediction: Prediction::TaskAverage,
@@ -226,12 +206,10 @@ pub struct GmlMpc<'a, M, const EX: usize, const DA: usize, const N: usize> {
     windows: [LoglikWindow<N>; MAX_TASKS],
     /// Ticks until the last −∞ sample leaves task j's window (0: none inside).
     neg_inf_left: [usize; MAX_TASKS],
-    /// The selected task (its group's id).
-    selected: Option<usize>,
+    /// The convergence rule's state: the selected task (its group's id).
+    selector: Selector,
     /// GMM_A* of the last update (a model of the selected task).
     model: Option<usize>,
-    candidate: Option<usize>,
-    streak: u32,
     weights: [f64; MAX_TASKS],
     params: Params,
     rejected: u32,
@@ -240,7 +218,7 @@ pub struct GmlMpc<'a, M, const EX: usize, const DA: usize, const N: usize> {
 impl<'a, M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize>
     GmlMpc<'a, M, EX, DA, N>
 {
-    /// An estimator over `tasks` (e.g. `baked::TASKS`); [`Error::TaskCount`] for none or more
+    /// An estimator over `tasks` (e.g. `baked::mobile_iiwa14::TASKS`); [`Error::TaskCount`] for none or more
     /// than [`MAX_TASKS`], [`Error::InvalidConfig`] for an invalid configuration or a known b
     /// or κ outside the bounds.
     pub fn new(tasks: &'a [M], config: GmlMpcConfig<DA>) -> Result<Self, Error> {
@@ -257,11 +235,8 @@ impl<'a, M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize>
             (0.0..=b.damping_max).contains(&k.damping)
                 && (0.0..=b.stiffness_max).contains(&k.stiffness)
         });
-        let valid = s.consecutive > 0
-            && s.margin.is_finite()
-            && s.margin >= 0.0
-            && known_ok
-            && config.static_offset.iter().all(|v| v.is_finite());
+        s.validate()?;
+        let valid = known_ok && config.static_offset.iter().all(|v| v.is_finite());
         if !valid {
             return Err(Error::InvalidConfig);
         }
@@ -275,10 +250,8 @@ impl<'a, M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize>
             group,
             windows: core::array::from_fn(|_| LoglikWindow::new()),
             neg_inf_left: [0; MAX_TASKS],
-            selected: None,
+            selector: Selector::new(),
             model: None,
-            candidate: None,
-            streak: 0,
             weights: [0.0; MAX_TASKS],
             params: Params::ZERO,
             rejected: 0,
@@ -309,9 +282,14 @@ impl<'a, M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize>
         }
     }
 
-    /// The score of every task, at its group's id: the best score of its models (−∞
-    /// elsewhere).
-    fn task_scores(&self, scores: &[f64; MAX_TASKS]) -> [f64; MAX_TASKS] {
+    /// The eq. (6) score of every task, at its group's id (the bank index of its first model):
+    /// the best score of its models (−∞ elsewhere), what the convergence rule reads.
+    pub fn task_scores(&self) -> [f64; MAX_TASKS] {
+        self.group_scores(&self.scores())
+    }
+
+    /// The best of `scores` per task, at its group's id (−∞ elsewhere).
+    fn group_scores(&self, scores: &[f64; MAX_TASKS]) -> [f64; MAX_TASKS] {
         let mut by_task = [f64::NEG_INFINITY; MAX_TASKS];
         for (j, &s) in scores.iter().enumerate().take(self.tasks.len()) {
             let g = self.group[j];
@@ -332,34 +310,17 @@ impl<'a, M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize>
         best
     }
 
-    /// The convergence rule on this tick's model scores, over tasks.
+    /// The convergence rule on this tick's model scores, over tasks; a switch that restarts
+    /// drops the estimate built under the replaced task.
     fn select(&mut self, scores: &[f64; MAX_TASKS]) {
-        let by_task = self.task_scores(scores);
-        let (mut best, mut best_s, mut second) = (0, f64::NEG_INFINITY, f64::NEG_INFINITY);
-        for (g, &s) in by_task.iter().enumerate() {
-            if s > best_s {
-                (best, best_s, second) = (g, s, best_s);
-            } else if s > second {
-                second = s;
-            }
-        }
-        let sel = self.config.selection;
-        if sel.hold && self.selected.is_some() {
-            return;
-        }
-        let leads = self.windows[best].is_full() && best_s - second >= sel.margin;
-        if !leads || self.selected == Some(best) {
-            (self.candidate, self.streak) = (None, 0);
-            return;
-        }
-        if self.candidate == Some(best) {
-            self.streak = self.streak.saturating_add(1);
-        } else {
-            (self.candidate, self.streak) = (Some(best), 1);
-        }
-        if self.streak >= sel.consecutive {
-            self.selected = Some(best);
-            (self.candidate, self.streak) = (None, 0);
+        let rule = self.config.selection;
+        let by_task = self.group_scores(scores);
+        let windows = &self.windows;
+        let transition = self
+            .selector
+            .step(&rule, &by_task, |g| windows[g].is_full());
+        if matches!(transition, Transition::Switch { .. }) && rule.switch.restart {
+            self.params = Params::ZERO;
         }
     }
 
@@ -388,8 +349,8 @@ impl<'a, M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize>
 
     fn status(&self) -> Status {
         Status {
-            task: self.selected,
-            model: self.selected.and(self.model),
+            task: self.selector.selected(),
+            model: self.selector.selected().and(self.model),
             weights: self.weights,
             rejected: self.rejected,
             fallback: None,
@@ -428,13 +389,13 @@ impl<M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize> Est
         self.weights = softmax(&scores);
         if scores.iter().all(|s| *s == f64::NEG_INFINITY) {
             // Nothing explains the errors: standard MPC.
-            (self.selected, self.candidate, self.streak) = (None, None, 0);
+            self.selector.clear();
             self.model = None;
             self.params = Params::ZERO;
             return Ok(self.estimate());
         }
         self.select(&scores);
-        let Some(g) = self.selected else {
+        let Some(g) = self.selector.selected() else {
             return Ok(self.estimate());
         };
         let j = self.best_model(g, &scores);
@@ -465,7 +426,7 @@ impl<M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize> Est
     }
 
     fn estimate(&self) -> Estimate {
-        match self.selected {
+        match self.selector.selected() {
             Some(_) => estimate_of(&self.params, &self.config.static_offset, self.status()),
             None => Estimate {
                 status: self.status(),
@@ -484,7 +445,7 @@ impl<M: TaskModel<EX, DA>, const EX: usize, const DA: usize, const N: usize> Est
     fn reset(&mut self) {
         self.windows.iter_mut().for_each(LoglikWindow::clear);
         self.neg_inf_left = [0; MAX_TASKS];
-        (self.selected, self.candidate, self.streak) = (None, None, 0);
+        self.selector.clear();
         self.model = None;
         self.weights = [0.0; MAX_TASKS];
         self.params = Params::ZERO;
@@ -583,7 +544,7 @@ mod tests {
         let bank = Bank::new();
         let tasks = bank.tasks();
         let mut cfg = config();
-        cfg.selection.hold = true;
+        cfg.selection.switch = Switch::NEVER;
         let mut est = GmlMpc::<_, 2, 7, 4>::new(&tasks, cfg).unwrap();
         assert_eq!(task_after(&mut est, [1.0, 0.0], 20), Some(0));
         // Task 1's errors for as long as it took to switch without the hold: still task 0.
@@ -603,7 +564,11 @@ mod tests {
             consecutive: 1,
             margin: 0.0,
             by_task: true,
-            hold: false,
+            switch: Switch {
+                margin: 0.0,
+                consecutive: 1,
+                restart: false,
+            },
         };
         let mut est = GmlMpc::<_, 2, 7, 3>::new(&tasks, cfg).unwrap();
         // Three samples slightly on task 1's side of the middle.
@@ -886,8 +851,11 @@ mod tests {
             prediction: c.prediction,
             static_offset: c.static_offset,
         };
-        let est = GmlMpc::<_, { baked::EX_DIM }, { baked::A_DIM }, 50>::new(baked::TASKS, cfg);
-        if baked::TASKS.is_empty() {
+        let est = GmlMpc::<_, { baked::EX_DIM }, { baked::A_DIM }, 50>::new(
+            baked::mobile_iiwa14::TASKS,
+            cfg,
+        );
+        if baked::mobile_iiwa14::TASKS.is_empty() {
             assert_eq!(est.err(), Some(Error::TaskCount));
         } else {
             assert!(est.is_ok());

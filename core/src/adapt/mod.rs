@@ -45,6 +45,7 @@ mod fixed;
 mod gml_mpc;
 mod monitor;
 mod params;
+pub mod selection;
 mod single_gmm;
 mod standard;
 #[cfg(test)]
@@ -52,9 +53,10 @@ mod test_mixtures;
 
 pub use adaptive_control::{AdaptiveControl, AdaptiveGains};
 pub use fixed::Fixed;
-pub use gml_mpc::{GmlMpc, GmlMpcConfig, Prediction, Selection, Task, TaskModel, task_of};
+pub use gml_mpc::{GmlMpc, GmlMpcConfig, Prediction, Task, TaskModel, task_of};
 pub use monitor::{Fallback, MonitorConfig, Monitored, RateLimits};
 pub use params::{Bounds, ParamMap, Params, Update};
+pub use selection::{Selection, Switch};
 pub use single_gmm::SingleGmm;
 pub use standard::Standard;
 

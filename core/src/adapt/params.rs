@@ -303,8 +303,8 @@ impl<const DO: usize> ParamMap<DO> {
 /// estimate misses, so where eq. (3) does not model the task exactly (the door's hinge spring
 /// and floor friction) the integral winds up to the bounds. The mobile iiwa14's bank is
 /// therefore trained on *residuals*: runs with the controller holding `â = α a` (α from 0 to
-/// 2), each row labelled `r = a − â` (`gmlmpc-sim collect --residual`, `scripts/train-models
-/// --residual`), so that GMM_A predicts what the held estimate misses, ≈ 0 at the truth, and
+/// 2), each row labelled `r = a − â` (`gmlmpc-sim collect --residual`, the recipe
+/// `residual = true` of its `bank.toml`), so that GMM_A predicts what the held estimate misses, ≈ 0 at the truth, and
 /// the integral `â̇ = g E[r | e_x]` stops there
 /// ([`GmlMpcConfig::RESIDUAL`](super::GmlMpcConfig::RESIDUAL), the sim's default for that
 /// bank). The filter remains the law of a bank trained on standardMPC's data

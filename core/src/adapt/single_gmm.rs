@@ -151,7 +151,7 @@ mod tests {
 
     #[test]
     fn the_baked_single_mixture_plugs_in() {
-        if let Some(single) = crate::gmm::baked::SINGLE {
+        if let Some(single) = crate::gmm::baked::mobile_iiwa14::SINGLE {
             let map = ParamMap::<{ crate::gmm::baked::A_DIM }>::NONE;
             let est = SingleGmm::new(
                 single,

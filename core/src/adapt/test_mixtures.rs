@@ -1,7 +1,7 @@
 //! Small hand-made mixtures for the estimator tests: 2-D task errors, two tasks with
 //! well-separated means and known damping and stiffness, regressions with known GMR means.
 
-use super::{Bounds, GmlMpcConfig, ParamMap, Prediction, Selection, Task, Update};
+use super::{Bounds, GmlMpcConfig, ParamMap, Prediction, Selection, Switch, Task, Update};
 use crate::gmm::baked::KnownEnvironment;
 use crate::gmm::kernel::LN_2PI;
 use crate::gmm::{Gmm, GmmParts, Gmr, GmrParts};
@@ -101,7 +101,11 @@ pub(crate) fn config() -> GmlMpcConfig<7> {
             consecutive: 3,
             margin: 1.0,
             by_task: true,
-            hold: false,
+            switch: Switch {
+                margin: 1.0,
+                consecutive: 3,
+                restart: false,
+            },
         },
         prediction: Prediction::MostLikelyModel,
         static_offset: nalgebra::Vector3::zeros(),

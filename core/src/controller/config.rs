@@ -11,7 +11,7 @@ use super::measurement::JumpLimits;
 use super::task_errors::ErrorColumns;
 use crate::contact::PdGains;
 use crate::multibody::Model;
-use crate::ocp::{ControlBounds, ProblemError};
+use crate::ocp::{ControlBounds, InvalidHorizon, ProblemError};
 use crate::solver::Settings;
 use crate::zero::vector;
 
@@ -87,6 +87,9 @@ pub struct Config<const NV: usize, const EX: usize> {
     pub gains: PdGains,
     /// Torque limits: BoxFDDP keeps the plan within them and the output is clamped to them.
     pub torque_limits: ControlBounds<NV>,
+    /// Running nodes of the horizon, `1 ≤ horizon ≤ H` for a
+    /// [`Controller`](super::Controller) of capacity `H`.
+    pub horizon: usize,
     /// Time step of the horizon's nodes (s).
     pub node_dt: f64,
     /// Controller period (s), the time step of the estimator's update.
@@ -142,6 +145,7 @@ impl<const NV: usize, const EX: usize> Config<NV, EX> {
             lower: vector(),
             upper: vector(),
         },
+        horizon: 0,
         node_dt: 0.0,
         period: 0.0,
         max_iterations: 0,
@@ -215,6 +219,8 @@ pub enum ConfigError {
     JumpLimits,
     /// The latency is negative, not finite, or more than [`MAX_LATENCY_PERIODS`] periods.
     Latency,
+    /// The horizon is 0 or more than the controller's capacity.
+    Horizon(InvalidHorizon),
     /// The end-effector frame is not one of the model's frames.
     UnknownFrame,
     /// The solver settings are inconsistent.
@@ -241,6 +247,7 @@ impl fmt::Display for ConfigError {
                 f,
                 "latency must be finite, ≥ 0 and at most {MAX_LATENCY_PERIODS} periods"
             ),
+            ConfigError::Horizon(e) => e.fmt(f),
             ConfigError::UnknownFrame => f.write_str("the end-effector frame is not in the model"),
             ConfigError::SolverSettings => f.write_str("inconsistent solver settings"),
             ConfigError::Problem(e) => write!(f, "optimal-control problem: {e}"),

@@ -35,6 +35,7 @@
 //!     },
 //!     gains: PdGains::new(Vector6::repeat(100.0), Vector6::repeat(20.0)).unwrap(),
 //!     torque_limits: Config::<10, 6>::effort_limits(model),
+//!     horizon: 10,
 //!     node_dt: 0.02,
 //!     period: 1.0 / 150.0,
 //!     max_iterations: 1,
@@ -44,7 +45,7 @@
 //!     columns: ErrorColumns::new([0, 1, 2, 15, 16, 17]).unwrap(),
 //!     latency: 0.0,
 //! };
-//! // About 0.5 MB at H = 10: a Box on a host.
+//! // A capacity of 10 nodes (about 0.5 MB: a Box on a host), running the configured 10.
 //! let mut controller =
 //!     Box::new(Controller::<_, 10, 20, 6, 10>::new(model, ee, config, Standard).unwrap());
 //! let q = SVector::from_column_slice(&[0.0, 0.0, 0.0, 0.0, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0]);

@@ -13,6 +13,7 @@ use crate::adapt::{Params, Standard};
 use crate::algorithms::{ReferenceFrame, frame_jacobian, generalized_gravity};
 use crate::contact::PdGains;
 use crate::multibody::Data;
+use crate::ocp::InvalidHorizon;
 use crate::robots::MOBILE_IIWA14;
 use crate::solver::Settings;
 
@@ -36,6 +37,7 @@ fn config() -> Config<NV, EX> {
         weights: Weights::default(),
         gains: PdGains::new(Vector6::repeat(100.0), Vector6::repeat(20.0)).unwrap(),
         torque_limits: Config::<NV, EX>::effort_limits(&MOBILE_IIWA14),
+        horizon: H,
         node_dt: 0.02,
         period: 1.0 / 150.0,
         max_iterations: 1,
@@ -207,6 +209,15 @@ fn bad_configurations_are_refused() {
     let mut bad = config();
     bad.gains.kd[2] = -1.0;
     assert_eq!(build(bad), Some(ConfigError::Gains));
+    for horizon in [0, H + 1] {
+        let mut bad = config();
+        bad.horizon = horizon;
+        let capacity = H;
+        assert_eq!(
+            build(bad),
+            Some(ConfigError::Horizon(InvalidHorizon { horizon, capacity }))
+        );
+    }
     let c = Controller::<_, NV, NX, EX, H>::new(&MOBILE_IIWA14, 999, config(), Standard);
     assert_eq!(c.map(|_| ()).err(), Some(ConfigError::UnknownFrame));
 }
@@ -245,7 +256,7 @@ fn a_blank_controller_is_configured_in_place() {
         assert_eq!(a.status.fault, None);
         assert_eq!(a.tau, b.tau);
         assert_eq!(blank.solver().trajectory(), built.solver().trajectory());
-        q = blank.solver().trajectory().xs[1]
+        q = blank.solver().trajectory().xs()[1]
             .fixed_rows::<NV>(0)
             .into_owned();
     }
@@ -256,6 +267,40 @@ fn a_blank_controller_is_configured_in_place() {
     );
     let out = blank.step(&at_rest(q, 0.1), &reference);
     assert_eq!(out.status.fault, Some(Fault::Unconfigured));
+}
+
+/// The horizon is the configuration's, up to the capacity: a controller of capacity 12 run at
+/// `H` nodes ticks bit for bit as one of capacity `H`, and reconfigured to 12 nodes it plans
+/// over 12.
+#[test]
+fn the_horizon_runs_up_to_the_capacity() {
+    let reference = hold(&q_home());
+    let mut roomy = Box::new(
+        Controller::<_, NV, NX, EX, 12>::new(&MOBILE_IIWA14, ee(), config(), Standard).unwrap(),
+    );
+    let mut exact = controller(config(), Standard);
+    let mut q = q_home();
+    for k in 0..3 {
+        let m = at_rest(q, k as f64 / 150.0);
+        let (a, b) = (roomy.step(&m, &reference), exact.step(&m, &reference));
+        assert_eq!(a.status.fault, None);
+        assert_eq!((a.tau, a.status.solver), (b.tau, b.status.solver));
+        let (a, b) = (roomy.solver().trajectory(), exact.solver().trajectory());
+        assert_eq!(
+            (a.xs(), a.us(), a.x_terminal),
+            (b.xs(), b.us(), b.x_terminal)
+        );
+        q = a.xs()[1].fixed_rows::<NV>(0).into_owned();
+    }
+    let long = Config {
+        horizon: 12,
+        ..config()
+    };
+    roomy.configure(ee(), long, Standard).unwrap();
+    let out = roomy.step(&at_rest(q_home(), 0.0), &reference);
+    assert_eq!(out.status.fault, None);
+    assert_eq!(roomy.problem().running().len(), 12);
+    assert_eq!(roomy.solver().trajectory().horizon(), 12);
 }
 
 /// The end-effector Jacobian at `q` in the local world-aligned frame (the frame of λ).
@@ -415,6 +460,7 @@ fn stalled_ticks_after_a_reference_step<const LONG: usize>(ticks: usize, at: f64
         let estimate = Fixed::new(payload, Vector3::zeros(), &Bounds::DEFAULT).unwrap();
         let mut cfg = config();
         (cfg.node_dt, cfg.period, cfg.cold_iterations) = (0.01, 0.01, 20);
+        cfg.horizon = LONG;
         cfg.jump = JumpLimits::NONE;
         let mut c = Box::new(
             Controller::<_, NV, NX, EX, LONG>::new(&MOBILE_IIWA14, ee(), cfg, estimate).unwrap(),
@@ -439,7 +485,7 @@ fn stalled_ticks_after_a_reference_step<const LONG: usize>(ticks: usize, at: f64
             let out = c.step(&m, &reference);
             assert_eq!(out.status.fault, None, "tick {tick}");
             stalled += usize::from(out.status.solver.is_some_and(|s| s.accepted == 0));
-            x = c.solver().trajectory().xs[1];
+            x = c.solver().trajectory().xs()[1];
         }
         stalled
     };

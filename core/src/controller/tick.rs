@@ -16,8 +16,8 @@ use crate::contact::{
 };
 use crate::multibody::{Data, Model};
 use crate::ocp::{
-    ControlRegularisation, FramePlacement, FreeFwdData, FreeFwdEuler, Integrator, NodeContact,
-    Problem, StateRegularisation, TerminalCosts,
+    ControlRegularisation, FramePlacement, FreeFwdData, FreeFwdEuler, Integrator, InvalidHorizon,
+    NodeContact, Problem, ProblemError, StateRegularisation, TerminalCosts,
 };
 use crate::solver::{BoxFddp, Clock, NoClock, Settings, SolverError, Trajectory};
 use crate::spatial::Se3;
@@ -43,7 +43,7 @@ pub type RunningNode<'m, const NV: usize, const NX: usize> =
 pub type TerminalNode<'m, const NV: usize, const NX: usize> =
     TerminalCosts<'m, TerminalTrackingCosts<NX>, NV, NX>;
 
-/// The controller's optimal-control problem over `H` nodes.
+/// The controller's optimal-control problem over up to `H` nodes.
 pub type TrackingProblem<'m, const NV: usize, const NX: usize, const H: usize> =
     Problem<RunningNode<'m, NV, NX>, TerminalNode<'m, NV, NX>, NX, NV, H>;
 
@@ -57,8 +57,9 @@ pub struct Command<const NV: usize> {
 }
 
 /// The gmL-MPC controller (or any of its baselines, by the estimator `E`) on robot `model`
-/// with `NV` joints, `NX = 2·NV` states, `EX` observed task errors and a horizon of `H`
-/// nodes.
+/// with `NV` joints, `NX = 2·NV` states, `EX` observed task errors and a horizon of
+/// [`Config::horizon`] nodes up to the capacity `H` (the workspaces are sized for `H`, the
+/// problem and every loop of a tick run over the configured horizon).
 ///
 /// One [`step`](Self::step) per control period: checks the measurement, forms the task errors
 /// `e_x` and the end-effector motion, updates the estimator, puts the estimated environment's
@@ -72,7 +73,7 @@ pub struct Command<const NV: usize> {
 /// [`Fault`], and the next tick starts cold.
 ///
 /// Every array is inside (about 1.9 MB at `NV = 10`, `H = 50`; 19 kB of multibody data and
-/// 17 kB of solver workspace per node), so keep it in a `Box` on a host ([`new`](Self::new))
+/// 17 kB of solver workspace per node of capacity), so keep it in a `Box` on a host ([`new`](Self::new))
 /// and in a `static` on a microcontroller: [`blank`](Self::blank) is `const`, and
 /// [`configure`](Self::configure) fills it in place (`new` is the two together).
 pub struct Controller<'m, E, const NV: usize, const NX: usize, const EX: usize, const H: usize> {
@@ -133,7 +134,8 @@ where
     }
 
     /// Configures the controller in place for the end-effector frame `frame_id` of its model,
-    /// with `config` and `estimator`: checks them, writes the nodes of the problem and starts
+    /// with `config` and `estimator`: checks them (the horizon against the capacity `H`:
+    /// [`ConfigError::Horizon`]), writes the nodes of the problem and starts
     /// over as [`reset`](Self::reset) does (the next tick starts cold; the counters keep
     /// counting). On an error the controller is left unconfigured.
     pub fn configure(
@@ -151,6 +153,10 @@ where
         if !self.solver.settings.is_valid() {
             return Err(ConfigError::SolverSettings);
         }
+        let horizon = InvalidHorizon::check(config.horizon, H).map_err(ConfigError::Horizon)?;
+        self.problem
+            .set_horizon(horizon)
+            .map_err(ConfigError::Problem)?;
         let (running, terminal) = Self::nodes(self.model, frame_id, &config);
         for node in self.problem.running_mut() {
             *node = running;
@@ -394,7 +400,8 @@ where
             node.costs.2.reference = r.ee.placement;
             node.contact = contact(&r);
         }
-        let r = reference.at(m.t + H as f64 * dt);
+        let h = self.problem.horizon();
+        let r = reference.at(m.t + h as f64 * dt);
         if !r.is_finite() {
             return Err(Fault::NonFiniteReference);
         }
@@ -412,13 +419,15 @@ where
             // gap there: `H_env K_P e` of eq. 4 pushes hard where the plan's end is far from
             // a reference that has just moved).
             let x_last = self.solver.trajectory().x_terminal;
-            let (u_last, x_terminal) = self.problem.running()[H - 1]
+            let (u_last, x_terminal) = self.problem.running()[h - 1]
                 .zero_acceleration_step(&mut self.data, &x_last)
                 .map_err(|e| Fault::Solver(SolverError::Model(e)))?;
             self.solver.shift_with(u_last, x_terminal);
             (self.config.max_iterations, self.config.line_search_steps)
         } else {
-            self.solver.set_trajectory(&Trajectory::constant(x, u_ref));
+            let guess = Trajectory::constant_over(h, x, u_ref)
+                .map_err(|e| Fault::Solver(SolverError::Problem(ProblemError::Horizon(e))))?;
+            self.solver.set_trajectory(&guess);
             let cold = Settings::box_fddp().line_search_steps;
             (self.config.cold_iterations, cold)
         };
@@ -430,7 +439,7 @@ where
             .map_err(Fault::Solver)?;
         *stats = Some(solved);
         time.solver_ns = clock.now_ns().saturating_sub(t2);
-        let u0 = self.solver.trajectory().us[0];
+        let u0 = self.solver.trajectory().us()[0];
         if !u0.iter().all(|u| u.is_finite()) {
             return Err(Fault::NonFiniteCommand);
         }

@@ -9,10 +9,16 @@
 //! [`EX_DIM`] and [`A_DIM`] are the sizes every baked mixture shares (24 and 7 when none is
 //! baked); each static keeps its own number of components, so the bank holds trait objects.
 //!
-//! The top-level bank is the mobile iiwa14's (the paper's simulations); [`mobile_panda`] is
-//! the mobile Panda's, baked the same way from `models/gmm/mobile_panda/`.
+//! Each robot's bank is a folder `models/gmm/<robot>/` baked into the module of that name:
+//! [`mobile_iiwa14`] (the paper's simulations) and [`mobile_panda`]. Beside its mixtures a
+//! folder holds `bank.toml`, the bank's description: its training recipe (read by
+//! `models-gen train-bank`) and the run-time profile its mixtures were trained for, baked as
+//! the module's [`PROFILE`](mobile_iiwa14::PROFILE) ([`BankProfile`]). Every bank shares
+//! [`EX_DIM`] and [`A_DIM`].
 
 use super::{Mixture, Regression};
+use crate::adapt::{GmlMpcConfig, MonitorConfig, Update};
+use crate::controller::ErrorColumns;
 
 /// A task's known environment, used by eq. (7).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -47,12 +53,54 @@ pub struct SingleModel<const EX: usize = EX_DIM, const DA: usize = A_DIM> {
     pub regression: &'static dyn Regression<EX, DA>,
 }
 
-include!(concat!(env!("OUT_DIR"), "/gmm_baked.rs"));
+/// How a bank must be run: the settings its mixtures were trained for, the `[profile]` of its
+/// `bank.toml`, whose tables map field by field onto the core structs held here (`[profile.gml]`
+/// onto [`GmlMpcConfig`], `[profile.monitor]` onto [`MonitorConfig`], …), so that a field
+/// added to one of them is one key more in the file.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BankProfile<const EX: usize = EX_DIM, const DA: usize = A_DIM> {
+    /// gmL-MPC's settings: the map, bounds, eq. (8) update, eq. (6) selection rule,
+    /// prediction and static offset.
+    pub gml: GmlMpcConfig<DA>,
+    /// Length of the eq. (6) window (ticks).
+    pub window: usize,
+    /// Control rate (Hz).
+    pub rate_hz: f64,
+    /// Running nodes of the MPC's horizon.
+    pub horizon: usize,
+    /// Time step of the MPC's nodes (s).
+    pub node_dt: f64,
+    /// The e_x columns the mixtures are over, in their order.
+    pub columns: ErrorColumns<EX>,
+    /// The monitor gmL-MPC runs under. Its `trained` range is the file's when it has one;
+    /// a bank trained on Table I leaves it out and the simulator computes it from the table's
+    /// variations (`gmlmpc_sim::experiment::training::trained_range`).
+    pub monitor: MonitorConfig,
+    /// lgmmMPC's eq. (8) update.
+    pub single_update: Update,
+}
 
-/// The mobile Panda's bank, from the model files in `models/gmm/mobile_panda/` (or
-/// `$GMLMPC_MODELS_DIR/gmm/mobile_panda/`; empty when there are none): the same items as the
-/// top-level bank ([`TASKS`](mobile_panda::TASKS), [`SINGLE`](mobile_panda::SINGLE) and
-/// their sizes), trained on the Panda's tasks at its hardware-in-the-loop settings.
+impl<const EX: usize, const DA: usize> BankProfile<EX, DA> {
+    /// The control period (s), `1 / rate_hz`.
+    pub const fn period(&self) -> f64 {
+        1.0 / self.rate_hz
+    }
+}
+
+pub use mobile_iiwa14::{A_DIM, EX_DIM};
+
+/// The mobile iiwa14's bank, from `models/gmm/mobile_iiwa14/` (or
+/// `$GMLMPC_MODELS_DIR/gmm/mobile_iiwa14/`): its tasks' models ([`TASKS`](mobile_iiwa14::TASKS)),
+/// the single mixtures of lgmmMPC ([`SINGLES`](mobile_iiwa14::SINGLES),
+/// [`SINGLE`](mobile_iiwa14::SINGLE)) and the profile of its `bank.toml`
+/// ([`PROFILE`](mobile_iiwa14::PROFILE)), trained on Table I's simulation rows.
+pub mod mobile_iiwa14 {
+    include!(concat!(env!("OUT_DIR"), "/gmm_baked_mobile_iiwa14.rs"));
+}
+
+/// The mobile Panda's bank, from `models/gmm/mobile_panda/` (or
+/// `$GMLMPC_MODELS_DIR/gmm/mobile_panda/`): the same items as [`mobile_iiwa14`], trained on the
+/// Panda's tasks.
 pub mod mobile_panda {
     include!(concat!(env!("OUT_DIR"), "/gmm_baked_mobile_panda.rs"));
 }

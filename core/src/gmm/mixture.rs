@@ -151,16 +151,16 @@ impl<const D: usize, const K: usize> Gmm<D, K> {
     /// The slice view every evaluation runs on.
     pub fn as_mixture_ref(&self) -> MixtureRef<'_> {
         let p = &self.parts;
-        MixtureRef::from_checked(
-            D,
-            &p.log_weights,
-            &p.log_norms,
-            p.means.as_flattened(),
-            p.chol_columns.as_flattened().as_flattened(),
-            p.inv_diag.as_flattened(),
-            &p.offset,
-            &p.inv_scale,
-        )
+        MixtureRef {
+            dim: D,
+            log_weights: &p.log_weights,
+            log_norms: &p.log_norms,
+            means: p.means.as_flattened(),
+            chol: p.chol_columns.as_flattened().as_flattened(),
+            inv_diag: p.inv_diag.as_flattened(),
+            offset: &p.offset,
+            inv_scale: &p.inv_scale,
+        }
     }
 
     /// ln p(x) by log-sum-exp over the components (eq. 5).

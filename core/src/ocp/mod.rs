@@ -20,7 +20,7 @@ pub use cost::{
 pub use frame_costs::{FramePlacement, FrameVelocity};
 pub use free_fwd::{FreeFwdData, FreeFwdEuler, Integrator, NodeContact, TerminalCosts};
 pub use lq::{ActionModelLq, TerminalCostLq};
-pub use problem::{Problem, ProblemError};
+pub use problem::{InvalidHorizon, Problem, ProblemError};
 pub use reaching::{Reaching, ReachingCosts, ReachingTerminalCosts};
 
 #[cfg(test)]

@@ -1,5 +1,6 @@
-//! `Problem`: a shooting problem of fixed horizon `H` — `H` running nodes, a terminal node and
-//! the initial state `x0` (Crocoddyl's `ShootingProblem`), with the models' scratch beside them.
+//! `Problem`: a shooting problem of horizon `T` up to a capacity `H` — the first `T` of `H`
+//! running nodes, a terminal node and the initial state `x0` (Crocoddyl's `ShootingProblem`),
+//! with the models' scratch beside them.
 
 use nalgebra::SVector;
 
@@ -15,6 +16,38 @@ pub enum ProblemError {
         /// The offending node.
         node: usize,
     },
+    /// The horizon is 0 or more than the capacity.
+    Horizon(InvalidHorizon),
+}
+
+/// A horizon of 0 nodes or of more than the capacity `H` the workspaces are sized for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct InvalidHorizon {
+    /// The horizon asked for (running nodes).
+    pub horizon: usize,
+    /// The capacity (the const generic `H`).
+    pub capacity: usize,
+}
+
+impl InvalidHorizon {
+    /// `Ok(horizon)` if `1 ≤ horizon ≤ capacity`.
+    pub const fn check(horizon: usize, capacity: usize) -> Result<usize, Self> {
+        if horizon == 0 || horizon > capacity {
+            Err(InvalidHorizon { horizon, capacity })
+        } else {
+            Ok(horizon)
+        }
+    }
+}
+
+impl core::fmt::Display for InvalidHorizon {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "horizon {} is not in 1..={} (the capacity)",
+            self.horizon, self.capacity
+        )
+    }
 }
 
 impl core::fmt::Display for ProblemError {
@@ -29,14 +62,19 @@ impl core::fmt::Display for ProblemError {
                     "control bounds of node {node} have lower > upper or a NaN"
                 )
             }
+            ProblemError::Horizon(e) => e.fmt(f),
         }
     }
 }
 
-/// A shooting problem: `x0`, running nodes `0 … H−1` and a terminal node `H`.
+/// A shooting problem: `x0`, running nodes `0 … T−1` and a terminal node `T`, for a horizon
+/// `T` chosen at run time, `1 ≤ T ≤ H` ([`set_horizon`](Self::set_horizon)).
 ///
-/// Each node carries its own model, so references may vary along the horizon; the scratch
-/// of every model is created once here and reused by every solve.
+/// The capacity `H` sizes the arrays (the `heapless` pattern: capacity in the type, length at
+/// run time); the problem holds `H` running nodes, of which the first `T` are the problem and
+/// the rest wait unused ([`running`](Self::running) shows the first `T`). Each node carries
+/// its own model, so references may vary along the horizon; the scratch of every model is
+/// created once here and reused by every solve.
 pub struct Problem<M, T, const NX: usize, const NU: usize, const H: usize>
 where
     M: ActionModel<NX, NU>,
@@ -47,6 +85,7 @@ where
     pub(crate) terminal: T,
     pub(crate) running_data: [M::Data; H],
     pub(crate) terminal_data: T::Data,
+    horizon: usize,
 }
 
 impl<M, T, const NX: usize, const NU: usize, const H: usize> Problem<M, T, NX, NU, H>
@@ -56,7 +95,8 @@ where
 {
     const NONEMPTY: () = assert!(H > 0, "a shooting problem needs at least one running node");
 
-    /// A problem from its initial state and nodes; checks `x0` and the control bounds.
+    /// A problem from its initial state and nodes, over the whole capacity (`T = H`); checks
+    /// `x0` and the control bounds.
     pub fn new(x0: SVector<f64, NX>, running: [M; H], terminal: T) -> Result<Self, ProblemError> {
         let running_data = core::array::from_fn(|t| running[t].create_data());
         let terminal_data = terminal.create_data();
@@ -66,7 +106,8 @@ where
     }
 
     /// A problem from its initial state, nodes and the nodes' scratch (as
-    /// [`create_data`](ActionModel::create_data) makes it), unchecked: `const`, so that a
+    /// [`create_data`](ActionModel::create_data) makes it), over the whole capacity
+    /// (`T = H`), unchecked: `const`, so that a
     /// problem can be built at compile time (a `static` on a microcontroller). Every solve
     /// [`validate`](Self::validate)s the problem first.
     pub const fn from_parts(
@@ -83,15 +124,30 @@ where
             terminal,
             running_data,
             terminal_data,
+            horizon: H,
         }
     }
 
-    /// Checks that `x0` is finite and that every node's control bounds are ordered.
+    /// The horizon `T` (running nodes).
+    pub fn horizon(&self) -> usize {
+        self.horizon
+    }
+
+    /// Sets the horizon to `T = horizon` running nodes; `Err` (the problem unchanged) unless
+    /// `1 ≤ T ≤ H`. The nodes `T … H−1` are kept as they are and join the problem again when
+    /// the horizon grows.
+    pub fn set_horizon(&mut self, horizon: usize) -> Result<(), ProblemError> {
+        self.horizon = InvalidHorizon::check(horizon, H).map_err(ProblemError::Horizon)?;
+        Ok(())
+    }
+
+    /// Checks that `x0` is finite and that the control bounds of the horizon's nodes are
+    /// ordered.
     pub fn validate(&self) -> Result<(), ProblemError> {
         if !self.x0.iter().all(|v| v.is_finite()) {
             return Err(ProblemError::NonFiniteInitialState);
         }
-        for (node, m) in self.running.iter().enumerate() {
+        for (node, m) in self.running().iter().enumerate() {
             if let Some(b) = m.control_bounds()
                 && !b.is_valid()
             {
@@ -115,14 +171,15 @@ where
         Ok(())
     }
 
-    /// The running nodes.
-    pub fn running(&self) -> &[M; H] {
-        &self.running
+    /// The running nodes of the horizon, `0 … T−1`.
+    pub fn running(&self) -> &[M] {
+        &self.running[..self.horizon]
     }
 
-    /// The running nodes, to update references (e.g. a moving target) between solves.
-    pub fn running_mut(&mut self) -> &mut [M; H] {
-        &mut self.running
+    /// The running nodes of the horizon, to update references (e.g. a moving target) between
+    /// solves.
+    pub fn running_mut(&mut self) -> &mut [M] {
+        &mut self.running[..self.horizon]
     }
 
     /// The terminal node.

@@ -21,7 +21,8 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
     /// Riccati recursion from the terminal node, with `preg` on the diagonals of `Quu` and
     /// `Vxx`:
     ///
-    /// `Vxx_H = Lxx_H + preg·I`, `Vx_H = Lx_H (+ Vxx_H f_H if infeasible)`; for t = H−1 … 0:
+    /// `Vxx_T = Lxx_T + preg·I`, `Vx_T = Lx_T (+ Vxx_T f_T if infeasible)`; for t = T−1 … 0
+    /// (`T` the problem's horizon):
     /// `Qx = Lx + Fxᵀ Vx'`, `Qxx = Lxx + Fxᵀ Vxx' Fx`, `Qu = Lu + Fuᵀ Vx'`,
     /// `Quu = Luu + Fuᵀ Vxx' Fu + preg·I`, `Qxu = Lxu + Fxᵀ Vxx' Fu`; gains;
     /// `Vx = Qx − Kᵀ Qu`, `Vxx = sym(Qxx − Qxu K) + preg·I`, and `Vx += Vxx f_t` while
@@ -46,8 +47,9 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
         // Workspace of one node, overwritten at every node.
         let mut q = QFunction::<NX, NU>::new();
         let mut vxx = SMatrix::<f64, NX, NX>::zeros();
-        for t in (0..H).rev() {
-            let (vx_next, vxx_next) = if t + 1 < H {
+        let h = problem.horizon();
+        for t in (0..h).rev() {
+            let (vx_next, vxx_next) = if t + 1 < h {
                 (&self.vx[t + 1], &self.vxx[t + 1])
             } else {
                 (&self.vx_terminal, &self.vxx_terminal)

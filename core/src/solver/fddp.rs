@@ -38,7 +38,8 @@ impl Variant for FddpVariant {
 /// The FDDP solver.
 pub type Fddp<const NX: usize, const NU: usize, const H: usize> = Solver<FddpVariant, NX, NU, H>;
 
-/// A feasibility-driven DDP solver with its whole workspace.
+/// A feasibility-driven DDP solver with its whole workspace, sized for up to `H` nodes; it
+/// solves a problem of any horizon `T ≤ H` over those `T` nodes.
 ///
 /// Conventions (Crocoddyl's): gains `k = Quu⁻¹ Qu`, `K = Quu⁻¹ Qux`, control update
 /// `u = ū − α k − K (x ⊖ x̄)`, gaps `f₀ = x0 ⊖ x₀`, `f_{t+1} = f(x_t, u_t) ⊖ x_{t+1}`.
@@ -52,7 +53,7 @@ pub struct Solver<V, const NX: usize, const NU: usize, const H: usize> {
     pub(super) xnext_try: [SVector<f64, NX>; H],
     pub(super) deriv: [ActionDerivatives<NX, NU>; H],
     pub(super) deriv_terminal: TerminalDerivatives<NX>,
-    /// Gaps of the current trajectory at nodes `0 … H−1` and at the terminal node.
+    /// Gaps of the current trajectory at nodes `0 … T−1` and at the terminal node.
     pub(super) fs: [SVector<f64, NX>; H],
     pub(super) f_terminal: SVector<f64, NX>,
     pub(super) vx: [SVector<f64, NX>; H],
@@ -125,9 +126,9 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
         &self.traj
     }
 
-    /// Sets the initial guess of the next solve.
+    /// Sets the initial guess of the next solve; its horizon must be the problem's.
     pub fn set_trajectory(&mut self, guess: &Trajectory<NX, NU, H>) {
-        self.traj = *guess;
+        self.traj.copy_from(guess);
     }
 
     /// Warm start for the next control tick: shifts the trajectory by one node (repeating
@@ -153,24 +154,27 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
     }
 
     fn shift_gains(&mut self) {
-        if H > 1 {
-            self.k.copy_within(1.., 0);
-            self.gain.copy_within(1.., 0);
-        }
+        let t = self.traj.horizon;
+        self.k.copy_within(1..t, 0);
+        self.gain.copy_within(1..t, 0);
     }
 
-    /// Feed-forward terms `k_t` of the last backward pass (`u = ū − k − K δx` at α = 1).
-    pub fn feedforward(&self) -> &[SVector<f64, NU>; H] {
-        &self.k
+    /// Feed-forward terms `k_t` of the last backward pass (`u = ū − k − K δx` at α = 1), one
+    /// per node of the trajectory's horizon.
+    pub fn feedforward(&self) -> &[SVector<f64, NU>] {
+        &self.k[..self.traj.horizon]
     }
 
-    /// Feedback gains `K_t` of the last backward pass.
-    pub fn feedback_gains(&self) -> &[SMatrix<f64, NU, NX>; H] {
-        &self.gain
+    /// Feedback gains `K_t` of the last backward pass, one per node of the trajectory's
+    /// horizon.
+    pub fn feedback_gains(&self) -> &[SMatrix<f64, NU, NX>] {
+        &self.gain[..self.traj.horizon]
     }
 
     /// Solves from the current trajectory; `is_feasible` marks it as a rollout from `x0`
-    /// (Crocoddyl's flag: gaps are then ignored until a step is accepted).
+    /// (Crocoddyl's flag: gaps are then ignored until a step is accepted). The trajectory's
+    /// horizon must be the problem's ([`SolverError::Horizon`] otherwise); every loop runs
+    /// over that horizon, not over the capacity `H`.
     pub fn solve<M, T>(
         &mut self,
         problem: &mut Problem<M, T, NX, NU, H>,
@@ -203,13 +207,20 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
             return Err(SolverError::InvalidSettings);
         }
         problem.validate()?;
+        if self.traj.horizon != problem.horizon() {
+            return Err(SolverError::Horizon {
+                problem: problem.horizon(),
+                guess: self.traj.horizon,
+            });
+        }
         if !self.traj.is_finite() {
             return Err(SolverError::NonFiniteGuess);
         }
+        self.trial.horizon = self.traj.horizon;
         let start = clock.now_ns();
         let mut time = PhaseTimes::default();
         if V::BOXED {
-            for (u, m) in self.traj.us.iter_mut().zip(problem.running.iter()) {
+            for (u, m) in self.traj.us_mut().iter_mut().zip(problem.running()) {
                 if let Some(b) = m.control_bounds() {
                     *u = b.clamp(u);
                 }
@@ -343,8 +354,9 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
         M: ActionModel<NX, NU>,
         T: TerminalModel<NX>,
     {
+        let h = problem.horizon();
         let mut cost = 0.0;
-        for t in 0..H {
+        for t in 0..h {
             let (x_next, c) = problem.running[t].calc(
                 &mut problem.running_data[t],
                 &self.traj.xs[t],
@@ -357,8 +369,7 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
             .terminal
             .calc(&mut problem.terminal_data, &self.traj.x_terminal)?;
         if !cost.is_finite()
-            || !self
-                .xnext
+            || !self.xnext[..h]
                 .iter()
                 .all(|x| x.as_slice().iter().all(|v| v.is_finite()))
         {
@@ -373,7 +384,7 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
         M: ActionModel<NX, NU>,
         T: TerminalModel<NX>,
     {
-        for t in 0..H {
+        for t in 0..problem.horizon() {
             problem.running[t].calc_diff(
                 &mut problem.running_data[t],
                 &self.traj.xs[t],
@@ -395,13 +406,13 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
         M: ActionModel<NX, NU>,
         T: TerminalModel<NX>,
     {
-        let m = &problem.running;
+        let (m, h) = (&problem.running, problem.horizon());
         self.fs[0] = m[0].diff(&self.traj.xs[0], problem.x0());
-        for t in 1..H {
+        for t in 1..h {
             self.fs[t] = m[t].diff(&self.traj.xs[t], &self.xnext[t - 1]);
         }
-        self.f_terminal = m[H - 1].diff(&self.traj.x_terminal, &self.xnext[H - 1]);
-        self.fs
+        self.f_terminal = m[h - 1].diff(&self.traj.x_terminal, &self.xnext[h - 1]);
+        self.fs[..h]
             .iter()
             .chain(core::iter::once(&self.f_terminal))
             .fold(0.0, |acc, f| acc.max(f.amax()))
@@ -413,14 +424,14 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
         M: ActionModel<NX, NU>,
         T: TerminalModel<NX>,
     {
-        let m = &problem.running;
+        let (m, h) = (&problem.running, problem.horizon());
         let mut norm = m[0].diff(&self.traj.xs[0], problem.x0()).amax();
-        for t in 1..H {
+        for t in 1..h {
             norm = norm.max(m[t].diff(&self.traj.xs[t], &self.xnext[t - 1]).amax());
         }
         norm.max(
-            m[H - 1]
-                .diff(&self.traj.x_terminal, &self.xnext[H - 1])
+            m[h - 1]
+                .diff(&self.traj.x_terminal, &self.xnext[h - 1])
                 .amax(),
         )
     }
@@ -436,9 +447,10 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
         T: TerminalModel<NX>,
     {
         let full = self.is_feasible || alpha == 1.0;
+        let h = problem.horizon();
         let mut x_next = *problem.x0();
         let mut cost = 0.0;
-        for t in 0..H {
+        for t in 0..h {
             let m = &problem.running[t];
             let x = if full {
                 x_next
@@ -467,7 +479,7 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
         let x = if full {
             x_next
         } else {
-            problem.running[H - 1].integrate(&x_next, &(self.f_terminal * (alpha - 1.0)))
+            problem.running[h - 1].integrate(&x_next, &(self.f_terminal * (alpha - 1.0)))
         };
         cost += problem
             .terminal
@@ -480,10 +492,11 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
         Ok(cost)
     }
 
-    /// The trial trajectory becomes the current one.
+    /// The trial trajectory becomes the current one (the horizon's entries are copied).
     fn accept(&mut self, cost: f64, feasible: bool) {
-        self.traj = self.trial;
-        self.xnext = self.xnext_try;
+        let h = self.traj.horizon;
+        self.traj.copy_from(&self.trial);
+        self.xnext[..h].copy_from_slice(&self.xnext_try[..h]);
         self.cost = cost;
         self.is_feasible = feasible;
     }
@@ -495,7 +508,7 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
             dg -= self.vx_terminal.dot(&self.f_terminal);
             dq += self.f_terminal.dot(&(self.vxx_terminal * self.f_terminal));
         }
-        for t in 0..H {
+        for t in 0..self.traj.horizon {
             dg += self.qu[t].dot(&self.k[t]);
             dq -= self.k[t].dot(&self.quuk[t]);
             if !self.is_feasible {
@@ -516,10 +529,10 @@ impl<V: Variant, const NX: usize, const NU: usize, const H: usize> Solver<V, NX,
     {
         let mut dv = 0.0;
         if !self.is_feasible {
-            let m = &problem.running;
-            let dx = m[H - 1].diff(&self.trial.x_terminal, &self.traj.x_terminal);
+            let (m, h) = (&problem.running, problem.horizon());
+            let dx = m[h - 1].diff(&self.trial.x_terminal, &self.traj.x_terminal);
             dv -= self.f_terminal.dot(&(self.vxx_terminal * dx));
-            for t in 0..H {
+            for t in 0..h {
                 let dx = m[t].diff(&self.trial.xs[t], &self.traj.xs[t]);
                 dv -= self.fs[t].dot(&(self.vxx[t] * dx));
             }

@@ -6,7 +6,10 @@
 //!
 //! One [`Solver`] owns every array it needs, sized by const generics, so it is built once and
 //! reused every control tick (box it on a host: at `NX = 20`, `NU = 10`, `H = 50` it is about
-//! a megabyte). A solve performs at most `max_iter` iterations, each with at most one
+//! a megabyte). `H` is a capacity: the solver solves a [`Problem`](crate::ocp::Problem) of any
+//! horizon `1 ≤ T ≤ H` (the problem's [`horizon`](crate::ocp::Problem::horizon)), from a
+//! guess of the same horizon ([`Trajectory::constant_over`]), and every loop of a solve runs
+//! over the `T` nodes, so a solve at `T` costs the same whatever the capacity. A solve performs at most `max_iter` iterations, each with at most one
 //! derivative evaluation, a bounded number of backward passes (regularisation retries) and
 //! at most ten forward passes.
 //!
@@ -58,6 +61,13 @@ pub enum SolverError {
     Problem(ProblemError),
     /// The initial guess has a NaN or infinite entry.
     NonFiniteGuess,
+    /// The initial guess's horizon is not the problem's.
+    Horizon {
+        /// The problem's horizon.
+        problem: usize,
+        /// The guess's.
+        guess: usize,
+    },
     /// The settings are inconsistent (see [`Settings::is_valid`]).
     InvalidSettings,
     /// An action model failed at the initial guess or while computing derivatives.
@@ -84,6 +94,10 @@ impl core::fmt::Display for SolverError {
         match self {
             SolverError::Problem(e) => write!(f, "ill-posed problem: {e}"),
             SolverError::NonFiniteGuess => f.write_str("the initial guess has a non-finite entry"),
+            SolverError::Horizon { problem, guess } => write!(
+                f,
+                "the initial guess has {guess} nodes, the problem {problem}"
+            ),
             SolverError::InvalidSettings => f.write_str("inconsistent solver settings"),
             SolverError::Model(e) => write!(f, "action model failed: {e}"),
             SolverError::NotPositiveDefinite => {

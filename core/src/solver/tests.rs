@@ -10,8 +10,8 @@ use proptest::prelude::*;
 
 use super::*;
 use crate::ocp::{
-    ActionDerivatives, ActionModel, ActionModelLq, ControlBounds, ModelError, Problem,
-    ProblemError, TerminalCostLq, TerminalDerivatives, TerminalModel,
+    ActionDerivatives, ActionModel, ActionModelLq, ControlBounds, InvalidHorizon, ModelError,
+    Problem, ProblemError, TerminalCostLq, TerminalDerivatives, TerminalModel,
 };
 
 /// SplitMix64: a small deterministic generator for the random problems.
@@ -69,6 +69,7 @@ fn random_trajectory<const NX: usize, const NU: usize, const H: usize>(
         xs: core::array::from_fn(|_| rng.matrix()),
         x_terminal: rng.matrix(),
         us: core::array::from_fn(|_| rng.matrix()),
+        horizon: H,
     }
 }
 
@@ -190,17 +191,18 @@ fn assert_matches<const NX: usize, const NU: usize, const H: usize>(
     z: &DVector<f64>,
     tol: f64,
 ) {
-    let nx_all = (H + 1) * NX;
-    for t in 0..=H {
+    let h = traj.horizon();
+    let nx_all = (h + 1) * NX;
+    for t in 0..=h {
         let x = traj.state(t).unwrap();
         for i in 0..NX {
             let e = (x[i] - z[t * NX + i]).abs();
             assert!(e < tol, "x[{t}][{i}] off by {e:e}");
         }
     }
-    for t in 0..H {
+    for t in 0..h {
         for i in 0..NU {
-            let e = (traj.us[t][i] - z[nx_all + t * NU + i]).abs();
+            let e = (traj.us()[t][i] - z[nx_all + t * NU + i]).abs();
             assert!(e < tol, "u[{t}][{i}] off by {e:e}");
         }
     }
@@ -289,7 +291,7 @@ fn check_active_bounds(qp_th_grad: f64, tol: f64) {
         let mut worst: f64 = 0.0;
         for t in 0..H {
             for i in 0..NU {
-                worst = worst.max((traj.us[t][i] - u[t * NU + i]).abs());
+                worst = worst.max((traj.us()[t][i] - u[t * NU + i]).abs());
             }
         }
         assert!(
@@ -353,7 +355,7 @@ fn non_finite_or_ill_posed_input_is_an_error() {
     );
     let mut solver = Box::new(BoxFddp::<NX, NU, H>::new());
     let mut bad = guess;
-    bad.us[3][0] = f64::INFINITY;
+    bad.us_mut()[3][0] = f64::INFINITY;
     solver.set_trajectory(&bad);
     assert_eq!(
         solver.solve(&mut problem, false),
@@ -446,12 +448,12 @@ fn shifted_warm_start_repeats_the_last_node() {
     solver.shift();
     let after = solver.trajectory();
     for t in 0..H - 1 {
-        assert_eq!(after.xs[t], before.xs[t + 1]);
-        assert_eq!(after.us[t], before.us[t + 1]);
+        assert_eq!(after.xs()[t], before.xs()[t + 1]);
+        assert_eq!(after.us()[t], before.us()[t + 1]);
     }
-    assert_eq!(after.xs[H - 1], before.x_terminal);
+    assert_eq!(after.xs()[H - 1], before.x_terminal);
     assert_eq!(after.x_terminal, before.x_terminal);
-    assert_eq!(after.us[H - 1], before.us[H - 1]);
+    assert_eq!(after.us()[H - 1], before.us()[H - 1]);
 }
 
 #[test]
@@ -461,17 +463,17 @@ fn a_warm_start_shifted_with_a_new_last_node_takes_it() {
     solver.set_trajectory(&guess);
     solver.solve(&mut problem, false).unwrap();
     let before = *solver.trajectory();
-    let gains = *solver.feedback_gains();
+    let gains: [_; H] = solver.feedback_gains().try_into().unwrap();
     let (u_last, x_terminal) = (SVector::repeat(0.25), SVector::repeat(-0.5));
     solver.shift_with(u_last, x_terminal);
     let after = solver.trajectory();
     for t in 0..H - 1 {
-        assert_eq!(after.xs[t], before.xs[t + 1]);
-        assert_eq!(after.us[t], before.us[t + 1]);
+        assert_eq!(after.xs()[t], before.xs()[t + 1]);
+        assert_eq!(after.us()[t], before.us()[t + 1]);
         assert_eq!(solver.feedback_gains()[t], gains[t + 1]);
     }
-    assert_eq!(after.xs[H - 1], before.x_terminal);
-    assert_eq!((after.us[H - 1], after.x_terminal), (u_last, x_terminal));
+    assert_eq!(after.xs()[H - 1], before.x_terminal);
+    assert_eq!((after.us()[H - 1], after.x_terminal), (u_last, x_terminal));
 }
 
 // ---------------------------------------------------------------------------------------
@@ -579,9 +581,9 @@ fn box_fddp_swings_the_pendulum_up_within_its_torque_limit() {
     assert!(stats.converged(), "{stats:?}");
     assert!(stats.cost < stats.initial_cost);
     let traj = solver.trajectory();
-    let saturated = traj.us.iter().filter(|u| u[0].abs() == 4.0).count();
+    let saturated = traj.us().iter().filter(|u| u[0].abs() == 4.0).count();
     assert!(saturated > 0, "the limit should be active");
-    assert!(traj.us.iter().all(|u| u[0].abs() <= 4.0));
+    assert!(traj.us().iter().all(|u| u[0].abs() <= 4.0));
 }
 
 proptest! {
@@ -601,7 +603,7 @@ proptest! {
         let mut solver = Box::new(BoxFddp::<2, 1, HP>::new());
         solver.settings.max_iter = 60;
         let mut guess = Trajectory::constant(x0, SVector::repeat(u_guess));
-        for (t, x) in guess.xs.iter_mut().enumerate() {
+        for (t, x) in guess.xs_mut().iter_mut().enumerate() {
             x[0] += x_noise * t as f64 / HP as f64;
         }
         solver.set_trajectory(&guess);
@@ -612,7 +614,7 @@ proptest! {
             })
             .unwrap();
         let traj = solver.trajectory();
-        for u in &traj.us {
+        for u in traj.us() {
             prop_assert!(u[0] >= -limit && u[0] <= limit, "u = {} outside ±{limit}", u[0]);
         }
         // Once an accepted step started from a feasible iterate, the cost is monotone.
@@ -642,4 +644,71 @@ fn pendulum_problem_new(
     x0: SVector<f64, 2>,
 ) -> Result<Problem<Pendulum, PendulumTerminal, 2, 1, HP>, ProblemError> {
     Problem::new(x0, [Pendulum { bounds: None }; HP], PendulumTerminal)
+}
+
+/// The horizon `T = 5` of an LQ problem of capacity `H = 8`: the solve matches the dense KKT
+/// solve of 5 nodes, and it is the solve of the same problem built with capacity 5, bit for
+/// bit (every loop runs over `T`, none over the capacity).
+#[test]
+fn a_horizon_shorter_than_the_capacity_solves_its_own_nodes() {
+    const T: usize = 5;
+    for seed in 0..5 {
+        let mut rng = Rng(seed);
+        let (node, term) = random_lq::<NX, NU, { NX + NU }>(&mut rng);
+        let x0: SVector<f64, NX> = rng.matrix();
+        let u0: SVector<f64, NU> = rng.matrix();
+        let z = kkt_solve(&dense(&node, &term, &x0, T));
+        let mut long = Problem::<_, _, NX, NU, H>::new(x0, [node; H], term).unwrap();
+        long.set_horizon(T).unwrap();
+        assert_eq!(long.running().len(), T);
+        let mut short = Problem::<_, _, NX, NU, T>::new(x0, [node; T], term).unwrap();
+        let mut in_long = Box::new(Fddp::<NX, NU, H>::new());
+        in_long.set_trajectory(&Trajectory::constant_over(T, x0, u0).unwrap());
+        let stats = in_long.solve(&mut long, false).unwrap();
+        assert!(stats.converged(), "seed {seed}: {stats:?}");
+        assert_matches(in_long.trajectory(), &z, 1e-9);
+        let mut in_short = Box::new(Fddp::<NX, NU, T>::new());
+        in_short.set_trajectory(&Trajectory::constant(x0, u0));
+        assert_eq!(in_short.solve(&mut short, false).unwrap(), stats);
+        assert_eq!(in_long.trajectory().xs(), in_short.trajectory().xs());
+        assert_eq!(in_long.trajectory().us(), in_short.trajectory().us());
+        assert_eq!(in_long.feedback_gains(), in_short.feedback_gains());
+        // The warm start shifts within the horizon.
+        in_long.shift();
+        in_short.shift();
+        assert_eq!(in_long.trajectory().us(), in_short.trajectory().us());
+        assert_eq!(
+            in_long.trajectory().state(T),
+            in_short.trajectory().state(T)
+        );
+    }
+}
+
+/// A horizon of 0 or beyond the capacity is an `Err`, never a panic, and a guess of another
+/// horizon than the problem's is refused.
+#[test]
+fn horizons_outside_the_capacity_and_mismatched_guesses_are_errors() {
+    let (mut problem, _, guess) = lq_problem(3);
+    for horizon in [0, H + 1, usize::MAX] {
+        let e = InvalidHorizon {
+            horizon,
+            capacity: H,
+        };
+        assert_eq!(problem.set_horizon(horizon), Err(ProblemError::Horizon(e)));
+        assert_eq!(
+            Trajectory::<NX, NU, H>::constant_over(horizon, SVector::zeros(), SVector::zeros()),
+            Err(e)
+        );
+    }
+    assert_eq!(problem.horizon(), H);
+    problem.set_horizon(3).unwrap();
+    let mut solver = Box::new(BoxFddp::<NX, NU, H>::new());
+    solver.set_trajectory(&guess);
+    assert_eq!(
+        solver.solve(&mut problem, false),
+        Err(SolverError::Horizon {
+            problem: 3,
+            guess: H
+        })
+    );
 }

@@ -1,13 +1,14 @@
-//! Baking: every mixture file under a models folder's `gmm/` becomes `static` data for
-//! `gmlmpc_core::gmm::baked` (the source written here is `include!`d there), and every file
-//! under `gmm/<robot>/` for each robot of [`ROBOT_BANKS`] the bank `baked::<robot>` (the
-//! mobile iiwa14's models are the top folder's, the other robots' in their own folders).
+//! Baking: every mixture file of a bank folder becomes `static` data (the source written here
+//! is `include!`d by `gmlmpc_core::gmm::baked`): each robot of [`ROBOT_BANKS`] has its folder
+//! `gmm/<robot>/`, baked into the module `baked::<robot>` together with the run-time profile
+//! of the folder's `bank.toml` ([`crate::bank_toml`]) as `PROFILE`.
 //!
 //! Each task needs one `gmm_a` and one `gmm_b` file (paired by `task`); `single` files (the
 //! lgmmMPC mixtures) are one per `task` (`all` for the all-task one, or a task's name for one
 //! trained on that task only). All files share the e_x dimension (`EX_DIM`) and the GMM_A output
 //! dimension (`A_DIM`); 24 and 7 when there are no files. Tasks are emitted in name order.
 
+use crate::bank_toml::{BANK_FILE, BankToml};
 use crate::gmm_factor::{FactorisedGmm, FactorisedGmr, FieldError};
 use crate::gmm_file::{Factorised, GmmFile, ModelError, Role};
 use std::collections::BTreeMap;
@@ -20,18 +21,18 @@ pub const MODELS_DIR_ENV: &str = "GMLMPC_MODELS_DIR";
 /// The name of the generated file in the output folder.
 pub const BAKED_FILE: &str = "gmm_baked.rs";
 
-/// The robots with a bank of their own in a subfolder of `gmm/` (and a module of
-/// `gmlmpc_core::gmm::baked`), each baked into `gmm_baked_<robot>.rs`.
-pub const ROBOT_BANKS: [&str; 1] = ["mobile_panda"];
+/// The robots with a bank (a folder of `gmm/` with its `bank.toml`, and a module of
+/// `gmlmpc_core::gmm::baked`), each baked into `gmm_baked_<robot>.rs`. The first bank's sizes
+/// are every bank's.
+pub const ROBOT_BANKS: [&str; 2] = ["mobile_iiwa14", "mobile_panda"];
 
 /// `EX_DIM` and `A_DIM` of a build without mixture files (the paper's 24 task errors and 7
 /// environment parameters).
 pub const DEFAULT_DIMS: (usize, usize) = (24, 7);
 
-/// Core's build script: bakes `$GMLMPC_MODELS_DIR/gmm` (default `<crate>/../models/gmm`) into
-/// `$OUT_DIR/gmm_baked.rs`, each `gmm/<robot>` of [`ROBOT_BANKS`] into
-/// `$OUT_DIR/gmm_baked_<robot>.rs` (an empty bank when the folder is absent), and tells cargo
-/// what to watch.
+/// Core's build script: bakes each `gmm/<robot>` of [`ROBOT_BANKS`] under
+/// `$GMLMPC_MODELS_DIR` (default `<crate>/../models`) into `$OUT_DIR/gmm_baked_<robot>.rs`
+/// ([`bake_robot_bank`]), and tells cargo what to watch.
 pub fn bake_for_cargo() -> Result<(), ModelError> {
     println!("cargo::rerun-if-env-changed={MODELS_DIR_ENV}");
     let models = match std::env::var_os(MODELS_DIR_ENV) {
@@ -40,23 +41,50 @@ pub fn bake_for_cargo() -> Result<(), ModelError> {
             .join("../models"),
     };
     let out = PathBuf::from(std::env::var_os("OUT_DIR").unwrap_or_default());
-    let gmm_dir = models.join("gmm");
-    let robots = ROBOT_BANKS.iter().map(|robot| {
-        (
-            gmm_dir.join(robot),
-            out.join(format!("gmm_baked_{robot}.rs")),
-        )
-    });
     let mut dims = None;
-    for (dir, file) in std::iter::once((gmm_dir.clone(), out.join(BAKED_FILE))).chain(robots) {
+    for robot in ROBOT_BANKS {
+        let dir = models.join("gmm").join(robot);
         println!("cargo::rerun-if-changed={}", dir.display());
-        let (models, bank_dims) = bake_bank(&dir, &file, dims)?;
+        let file = out.join(format!("gmm_baked_{robot}.rs"));
+        let (files, bank_dims) = bake_robot_bank(&dir, &file, dims)?;
         dims.get_or_insert(bank_dims);
-        for model in models {
+        for model in files {
             println!("cargo::rerun-if-changed={}", model.display());
         }
     }
     Ok(())
+}
+
+/// Bakes a robot's bank folder `dir` into the source file `out`: its mixtures
+/// ([`bake_bank`]) and the `PROFILE` of its `bank.toml`, which it must have. Returns the
+/// files read (the description last) and the bank's `(EX_DIM, A_DIM)`.
+pub fn bake_robot_bank(
+    dir: &Path,
+    out: &Path,
+    dims: Option<(usize, usize)>,
+) -> Result<(Vec<PathBuf>, (usize, usize)), ModelError> {
+    let toml = dir.join(BANK_FILE);
+    let bank = BankToml::load(&toml)?;
+    let files = model_files(dir)?;
+    let (mut source, dims) = bake_source(&files, dims)?;
+    let profile = bank
+        .profile_source(dims.0)
+        .map_err(|(key, message)| ModelError {
+            file: toml.display().to_string(),
+            error: FieldError::new(key, message),
+        })?;
+    source.push_str(&profile);
+    write(out, &source)?;
+    let mut read = files;
+    read.push(toml);
+    Ok((read, dims))
+}
+
+fn write(out: &Path, source: &str) -> Result<(), ModelError> {
+    std::fs::write(out, source).map_err(|e| ModelError {
+        file: out.display().to_string(),
+        error: FieldError::new("(file)", e.to_string()),
+    })
 }
 
 /// Bakes every `*.json` in `gmm_dir` (none when it does not exist) into `out_dir/gmm_baked.rs`;
@@ -76,10 +104,7 @@ pub fn bake_bank(
 ) -> Result<(Vec<PathBuf>, (usize, usize)), ModelError> {
     let files = model_files(gmm_dir)?;
     let (source, dims) = bake_source(&files, dims)?;
-    std::fs::write(out, source).map_err(|e| ModelError {
-        file: out.display().to_string(),
-        error: FieldError::new("(file)", e.to_string()),
-    })?;
+    write(out, &source)?;
     Ok((files, dims))
 }
 
@@ -278,7 +303,7 @@ pub fn bake_source(
 /// The shared (EX_DIM, A_DIM), checking every file against the first: the same inputs, and
 /// the same outputs among the `gmm_a` files and among the `single` files (a bank's GMM_A may
 /// predict the residuals `r_mass …` of a held estimate while the singles predict `mass …`,
-/// `scripts/train-models --residual`), all of one count.
+/// a residual recipe of `bank.toml`), all of one count.
 fn check_dims(loaded: &[Loaded]) -> Result<(usize, usize), ModelError> {
     let Some(first) = loaded.first() else {
         return Ok(DEFAULT_DIMS);
@@ -478,6 +503,41 @@ mod tests {
                 .contains("(2, 1) differ from the top-level bank's (18, 7)")
         );
         assert_eq!(bake_bank(&dir, &out, Some((2, 1))).unwrap().1, (2, 1));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_robot_bank_needs_its_description_and_bakes_its_profile() {
+        let dir = folder("profile", &[("b.json", json(&example(Role::GmmB)))]);
+        let out = dir.join("robot.rs");
+        let e = bake_robot_bank(&dir, &out, None).unwrap_err();
+        assert!(
+            e.file.ends_with(BANK_FILE) && !e.to_string().contains('\n'),
+            "{e}"
+        );
+        let panda = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../models/gmm/mobile_panda/bank.toml"
+        ))
+        .unwrap();
+        std::fs::write(dir.join(BANK_FILE), &panda).unwrap();
+        // The Panda's profile is over 18 columns, the example mixtures over 2.
+        std::fs::remove_file(dir.join("b.json")).unwrap();
+        std::fs::write(dir.join("a.json"), json(&example(Role::GmmA))).unwrap();
+        std::fs::write(dir.join("b.json"), json(&example(Role::GmmB))).unwrap();
+        let e = bake_robot_bank(&dir, &out, None).unwrap_err();
+        assert_eq!(e.error.field, "profile.columns");
+        let two = panda.replace(
+            "columns = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17]",
+            "columns = [0, 1]",
+        );
+        std::fs::write(dir.join(BANK_FILE), two).unwrap();
+        let (files, dims) = bake_robot_bank(&dir, &out, None).unwrap();
+        assert_eq!((files.len(), dims), (3, (2, 1)));
+        let src = std::fs::read_to_string(&out).unwrap();
+        assert!(
+            src.contains("pub const PROFILE: gmlmpc_core::gmm::baked::BankProfile<EX_DIM, A_DIM>")
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

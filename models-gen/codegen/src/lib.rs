@@ -9,6 +9,7 @@
 //! Every malformed description is a [`UrdfError`] that prints as one line naming the file, the
 //! element and the problem.
 
+pub mod bank_toml;
 mod emit;
 mod error;
 pub mod geometry;

@@ -17,6 +17,7 @@ use gmlmpc_sim::closed_loop::PlantProfile;
 use gmlmpc_sim::experiment::runs::{ExperimentSettings, Outcome, execute, runs};
 use gmlmpc_sim::experiment::{Experiment, output};
 use gmlmpc_sim::plant::Engine;
+use gmlmpc_sim::tasks::TaskKind;
 
 /// Which experiments to run.
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -40,7 +41,8 @@ pub struct ExperimentCmd {
     out: PathBuf,
     /// The eq. (8) law of gmL-MPC: `integral:GAIN` (the literal â̇ = g·E[a | e_x]) or
     /// `filter:TAU` (a first-order filter toward E[a | e_x]); default: the baked bank's
-    /// (`integral:2`, `closed_loop::gml_config`: the iiwa14's GMM_A predict residuals).
+    /// (`profile.gml.update` of `models/gmm/mobile_iiwa14/bank.toml`: the iiwa14's GMM_A
+    /// predict residuals).
     #[arg(long, value_parser = parse_update)]
     update: Option<Update>,
     /// The eq. (8) law of lgmmMPC, as `--update`; default: the configured one (`filter:0.3`).
@@ -73,6 +75,10 @@ pub struct ExperimentCmd {
     /// The plant's physics engine: `builtin` or `mujoco` (needs the cargo feature `mujoco`).
     #[arg(long, default_value = "builtin")]
     engine: Engine,
+    /// A task (`carry`, `push`, `door`) whose models gmL-MPC's banks leave out: its runs ask
+    /// gmL-MPC for a task it has no model of (lgmmMPC's single mixture is kept).
+    #[arg(long)]
+    without: Option<TaskKind>,
 }
 
 /// Where eq. (8) reads E[a | e_x].
@@ -146,6 +152,7 @@ impl ExperimentCmd {
             profile,
             monitor: self.monitor,
             engine: self.engine,
+            without: self.without,
             ..ExperimentSettings::default()
         };
         let result = execute(&specs, &settings, &bar).and_then(|outcomes| {

@@ -1,5 +1,6 @@
 //! The subcommands of `gmlmpc-sim`.
 
+pub mod calibrate;
 pub mod collect;
 pub mod experiment;
 pub mod ocp;

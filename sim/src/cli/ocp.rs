@@ -13,8 +13,9 @@ use gmlmpc_sim::ocp::solve::COLD_MAX_ITER;
 use gmlmpc_sim::ocp::{Options, ProblemFile, Report, RunError, SolverKind, run};
 use gmlmpc_urdf_loader::{LoadError, load_urdf_with_frames};
 
-/// Stack of the thread that builds and solves (the problem and solver workspace of the
-/// longest compiled horizon pass through the stack before they are boxed).
+/// Stack of the thread that builds and solves (the problem and solver workspace of
+/// [`HORIZON_CAPACITY`](gmlmpc_sim::ocp::HORIZON_CAPACITY) nodes pass through the stack
+/// before they are boxed).
 const STACK_BYTES: usize = 1 << 30;
 
 /// Solve the reaching problem of a file for a robot loaded from its URDF.
@@ -29,7 +30,8 @@ pub struct Ocp {
     /// `fddp` or `box-fddp`.
     #[arg(long, default_value = "fddp")]
     solver: String,
-    /// Running nodes: one of 10, 25, 50, 100, 200 (default: the file's `main_horizon`).
+    /// Running nodes: any from 1 to the build's capacity, 200 (default: the file's
+    /// `main_horizon`).
     #[arg(long)]
     horizon: Option<usize>,
     /// A control-bounds variant of the file (`tight`).

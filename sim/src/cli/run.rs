@@ -7,7 +7,8 @@
 //! μ = 0.5, a 5 kg door with b = 2.5, κ = 12, no friction; on the Panda those of its
 //! hardware-in-the-loop run: a 1.23 kg payload, a 15 kg cart on μ = 0.05 (pulled: `push`).
 //! The settings are the robot's ([`RunConfig::for_robot`]); gmL-MPC and lgmmMPC use the
-//! robot's baked bank. Exit code 0 after a run in which the plant stayed finite and every tick
+//! robot's baked bank, on the iiwa14 the task models the experiments give the task (experiment
+//! 2's for a door with floor friction, else experiment 1's). Exit code 0 after a run in which the plant stayed finite and every tick
 //! gave the MPC's command (whatever its error), [`EXIT_DIVERGED`] when the plant diverged,
 //! [`EXIT_FAULTED`] when the controller gave its safe command on some tick, 2 on bad input (one
 //! line on stderr), 1 when the run could not be done.
@@ -21,6 +22,9 @@ use clap::Args;
 use gmlmpc_sim::closed_loop::{
     ControllerKind, MixtureBank, PlantProfile, RunConfig, RunError, run,
 };
+use gmlmpc_sim::experiment::Experiment;
+use gmlmpc_sim::experiment::runs::baked_models;
+use gmlmpc_sim::experiment::training::bank;
 use gmlmpc_sim::plant::{Engine, Environment, PlantConfig};
 use gmlmpc_sim::tasks::{Robot, Task, TaskKind};
 
@@ -57,7 +61,8 @@ pub struct Run {
     /// The robot: `mobile_iiwa14` or `mobile_panda`.
     #[arg(long, default_value = "mobile_iiwa14")]
     robot: String,
-    /// MPC running nodes: 10, 25 or 50 (default: the robot's, 25 on the iiwa14).
+    /// MPC running nodes: any from 1 to the controller's capacity, 200 (default: the robot's,
+    /// 25 on the iiwa14).
     #[arg(long)]
     horizon: Option<usize>,
     /// Control rate (Hz; default: the robot's, 150 on the iiwa14; on the Panda the nodes'
@@ -157,7 +162,23 @@ impl Run {
                 config.node_dt = config.period;
             }
         }
-        let mut mixtures = MixtureBank::baked_full_layout_for(robot);
+        // On the iiwa14, the bank the experiments give this task (its selection rule is
+        // calibrated on experiment 1's): experiment 2's doors with floor friction, else
+        // experiment 1's.
+        let experiment = match (kind, self.mu) {
+            (TaskKind::Door, Some(mu)) if mu > 0.0 => Experiment::Exp2,
+            _ => Experiment::Exp1,
+        };
+        let models = match robot {
+            Robot::MobileIiwa14 => {
+                Some(baked_models(&bank(experiment, kind)).map_err(|e| (1, e.to_string()))?)
+            }
+            Robot::MobilePanda => None,
+        };
+        let mut mixtures = MixtureBank::baked_full_layout_for(robot).map(|m| match &models {
+            Some(models) => MixtureBank { tasks: models, ..m },
+            None => m,
+        });
         if !self.monitor
             && let Some(m) = mixtures.as_mut()
         {

@@ -11,26 +11,22 @@ use super::profile::PlantProfile;
 use crate::plant::{Engine, InertialMismatch, JointFriction, SensorNoise};
 use crate::tasks::{BASE_JOINTS, NV, Robot, TaskKind};
 
-/// The mobile Panda's control rate (Hz): what the emulated vcan VM of the hardware-in-the-loop
-/// run sustains with gmL-MPC at [`PANDA_HORIZON`].
-pub const PANDA_RATE_HZ: f64 = 20.0;
-
-/// The mobile Panda's horizon (running nodes, one control period each: 0.25 s).
-pub const PANDA_HORIZON: usize = 5;
-
-/// The horizons (running nodes) this build compiles; another is refused.
-pub const HORIZONS: [usize; 4] = [5, 10, 25, 50];
+/// The longest horizon (running nodes) of a run: the capacity the controller is built with;
+/// any horizon from 1 to it runs.
+pub const HORIZON_CAPACITY: usize = 200;
 
 /// Settings of a run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RunConfig {
     /// Largest integration step of the plant (s). Default 1 ms (1 kHz).
     pub plant_dt: f64,
-    /// Controller period (s), the zero-order hold of each command. Default 1/150 s.
+    /// Controller period (s), the zero-order hold of each command. Default: the mobile
+    /// iiwa14 bank's profile's (`rate_hz` of its `bank.toml`).
     pub period: f64,
-    /// Running nodes of the MPC, one of [`HORIZONS`]. Default 25.
+    /// Running nodes of the MPC, `1 ..= HORIZON_CAPACITY`. Default: the mobile iiwa14 bank's
+    /// profile's.
     pub horizon: usize,
-    /// Time step of the MPC's nodes (s). Default 0.02 (a 0.5 s horizon at 25 nodes).
+    /// Time step of the MPC's nodes (s). Default: the mobile iiwa14 bank's profile's.
     pub node_dt: f64,
     /// Cost weights.
     pub weights: Weights<NV>,
@@ -66,11 +62,12 @@ impl Default for RunConfig {
         let base_arm = |base: f64, arm: f64| {
             SVector::<f64, NV>::from_fn(|i, _| if i < 3 { base } else { arm })
         };
+        let profile = Robot::MobileIiwa14.profile();
         RunConfig {
             plant_dt: 1.0e-3,
-            period: 1.0 / 150.0,
-            horizon: 25,
-            node_dt: 0.02,
+            period: profile.period(),
+            horizon: profile.horizon,
+            node_dt: profile.node_dt,
             weights: Weights {
                 state: 1.0,
                 state_q: base_arm(1000.0, 1000.0),
@@ -120,28 +117,30 @@ impl RunConfig {
         config
     }
 
-    /// The settings of a task on `robot`: [`RunConfig::for_task`] on the iiwa14; on the Panda
-    /// those of its hardware-in-the-loop run, which its models are trained with
-    /// ([`PANDA_RATE_HZ`], [`PANDA_HORIZON`] nodes of one period, [`Weights::default`] with
-    /// state activations 1 on `q` and 0.1 on `v`, 10 cold iterations).
+    /// The settings of a task on `robot`: the rate, horizon and node step of its bank's
+    /// profile ([`Robot::profile`], which its models are trained with) over
+    /// [`RunConfig::for_task`] on the iiwa14; on the Panda those of its hardware-in-the-loop
+    /// run, [`Weights::default`] with state activations 1 on `q` and 0.1 on `v`, 10 cold
+    /// iterations.
     pub fn for_robot(robot: Robot, kind: TaskKind) -> Self {
+        let profile = robot.profile();
+        let timing = RunConfig {
+            period: profile.period(),
+            horizon: profile.horizon,
+            node_dt: profile.node_dt,
+            ..Self::for_task(kind)
+        };
         match robot {
-            Robot::MobileIiwa14 => Self::for_task(kind),
-            Robot::MobilePanda => {
-                let period = 1.0 / PANDA_RATE_HZ;
-                RunConfig {
-                    period,
-                    horizon: PANDA_HORIZON,
-                    node_dt: period,
-                    weights: Weights {
-                        state_q: SVector::repeat(1.0),
-                        state_v: SVector::repeat(0.1),
-                        ..Weights::default()
-                    },
-                    cold_iterations: 10,
-                    ..RunConfig::default()
-                }
-            }
+            Robot::MobileIiwa14 => timing,
+            Robot::MobilePanda => RunConfig {
+                weights: Weights {
+                    state_q: SVector::repeat(1.0),
+                    state_v: SVector::repeat(0.1),
+                    ..Weights::default()
+                },
+                cold_iterations: 10,
+                ..timing
+            },
         }
     }
 
@@ -156,6 +155,7 @@ impl RunConfig {
             weights: self.weights,
             gains: self.gains,
             torque_limits: Config::<NV, EX>::effort_limits(model),
+            horizon: self.horizon,
             node_dt: self.node_dt,
             period: self.period,
             max_iterations: self.max_iterations,
@@ -210,7 +210,7 @@ impl RunConfig {
         if let Some(what) = self.link.invalid() {
             return Err(RunError::InvalidConfig(what));
         }
-        if !HORIZONS.contains(&self.horizon) {
+        if !(1..=HORIZON_CAPACITY).contains(&self.horizon) {
             return Err(RunError::Horizon(self.horizon));
         }
         Ok(())

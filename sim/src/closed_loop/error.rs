@@ -2,7 +2,7 @@
 
 use gmlmpc_core::{adapt, controller};
 
-use super::HORIZONS;
+use super::HORIZON_CAPACITY;
 use crate::plant::PlantError;
 use crate::tasks::TaskError;
 
@@ -13,8 +13,8 @@ pub enum RunError {
     /// A run setting is out of range (the message names it).
     #[error("invalid run setting: {0}")]
     InvalidConfig(&'static str),
-    /// The horizon is not one this build compiles.
-    #[error("horizon {0} is not compiled (choose one of {HORIZONS:?})")]
+    /// The horizon is 0 or longer than the controller's capacity.
+    #[error("horizon {0} is not in 1..={HORIZON_CAPACITY} (the controller's capacity)")]
     Horizon(usize),
     /// The controller refused its configuration.
     #[error("controller configuration: {0}")]
@@ -25,7 +25,7 @@ pub enum RunError {
     /// lgmmMPC or gmL-MPC was asked for with no trained mixtures.
     #[error(
         "the {0} controller needs trained mixtures, and none are baked into this build \
-         (train them with issue 6's `scripts/train-models`, then rebuild)"
+         (train them with `scripts/train-models`, then rebuild)"
     )]
     NoMixtures(&'static str),
     /// The task could not be set up or scored.

@@ -1,17 +1,22 @@
-//! The trained mixtures lgmmMPC and gmL-MPC run with, and the settings of the gmL-MPC
-//! estimator.
+//! The trained mixtures lgmmMPC and gmL-MPC run with, and the settings they run with: each
+//! baked bank's profile (`gmm::baked::<robot>::PROFILE`, from its `bank.toml`).
 
-use gmlmpc_core::adapt::{GmlMpcConfig, MonitorConfig, RateLimits, TaskModel, Update};
+use gmlmpc_core::adapt::{GmlMpcConfig, MonitorConfig, TaskModel, Update};
 use gmlmpc_core::controller::{E_X_LEN, ErrorColumns};
 use gmlmpc_core::gmm::Regression;
-use gmlmpc_core::gmm::baked::{self, A_DIM, EX_DIM, TaskModels};
+use gmlmpc_core::gmm::baked::{self, A_DIM, BankProfile, EX_DIM, TaskModels};
 use nalgebra::Vector3;
 
 use crate::plant::PAYLOAD_EDGE;
 use crate::tasks::Robot;
 
-/// Length of gmL-MPC's eq. (6) window (ticks): 0.2 s at 150 Hz.
-pub const GML_WINDOW: usize = 30;
+/// Length of gmL-MPC's eq. (6) window (ticks) in the closed loop: the banks' profile's
+/// (`window` of their `bank.toml`), one for every baked bank (checked when this compiles).
+pub const GML_WINDOW: usize = baked::mobile_iiwa14::PROFILE.window;
+const _: () = assert!(
+    baked::mobile_panda::PROFILE.window == GML_WINDOW,
+    "the closed loop runs one eq. (6) window: every bank.toml's profile.window must agree"
+);
 
 /// A bank of trained mixtures over `EX` task-error columns: every task's GMM_A and GMM_B
 /// (gmL-MPC), the single all-task mixture (lgmmMPC), and which columns they are over. `M` is
@@ -33,88 +38,42 @@ pub struct MixtureBank<'a, M = TaskModels, const EX: usize = EX_DIM> {
     pub monitor: Option<MonitorConfig>,
 }
 
-/// Where the estimators apply the static force `f_s` (end-effector axes): the centre of a
-/// 0.1 m object on the flange, 5 cm out along the flange normal (the angular part of `λ_s`
-/// from the kinematics, section II-B). For the push and door tasks `f_s` is nearly along the
-/// flange normal, so the lever hardly matters there.
+/// Where the adaptive-control baseline applies the static force `f_s` (end-effector axes):
+/// the centre of a 0.1 m object on the flange, 5 cm out along the flange normal (the angular
+/// part of `λ_s` from the kinematics, section II-B), as the banks' profiles
+/// (`static_offset` of their `bank.toml`) for gmL-MPC and lgmmMPC. For the push and door
+/// tasks `f_s` is nearly along the flange normal, so the lever hardly matters there.
 pub const STATIC_OFFSET: Vector3<f64> = Vector3::new(0.0, 0.0, PAYLOAD_EDGE / 2.0);
 
-/// gmL-MPC's default settings: core's [`GmlMpcConfig::DEFAULT`] (eq. (8) as a filter, for a
-/// bank whose GMM_A predict the environment `a`, as the mobile Panda's), with `f_s` at
-/// [`STATIC_OFFSET`].
-pub const GML_CONFIG: GmlMpcConfig<A_DIM> = GmlMpcConfig {
-    static_offset: STATIC_OFFSET,
-    ..GmlMpcConfig::DEFAULT
-};
-
-/// gmL-MPC's settings with `robot`'s baked bank: [`GML_CONFIG`], with the integral, the held
-/// task selection and the task-averaged eq. (8) of [`GmlMpcConfig::RESIDUAL`] on the mobile
-/// iiwa14 (its GMM_A are trained on residuals); the mobile Panda's bank predicts `a` and keeps
-/// the filter, the selection of models and GMM_A*.
-pub fn gml_config(robot: Robot) -> GmlMpcConfig<A_DIM> {
-    match robot {
-        Robot::MobileIiwa14 => GmlMpcConfig {
-            update: GmlMpcConfig::RESIDUAL.update,
-            selection: GmlMpcConfig::RESIDUAL.selection,
-            prediction: GmlMpcConfig::RESIDUAL.prediction,
-            ..GML_CONFIG
-        },
-        Robot::MobilePanda => GML_CONFIG,
-    }
-}
-
-/// The evidence (best eq. (6) score, nats of mean log-likelihood over the window) below which
-/// the mobile iiwa14's bank explains none of the errors ([`monitor_config`]): 100 nats below
-/// the least evidence any gmL-MPC run of experiments 1 and 2 reaches under the bank's own
-/// profile, `ideal` (the 12 kg carry before adaptation, twice the training's heaviest
-/// payload); read off the `evidence` column of `gmlmpc-sim experiment all`'s run files.
-pub const IIWA14_MIN_EVIDENCE: f64 = -500.0;
-
-/// The monitor gmL-MPC runs under with `robot`'s baked bank ([`Monitored`](gmlmpc_core::adapt::Monitored)): out of
-/// distribution below the bank's evidence threshold for one eq. (6) window, the trained range
-/// of [`trained_range`](crate::experiment::training::trained_range), no tracking check (before
-/// adaptation the robot of these tasks is at rest on its reference, so the errors before are
-/// no measure of what standard MPC would do during the motion: with three times the RMS twist
-/// error before and a 5 cm/s floor it tripped on the pushes and doors that adaptation helps),
-/// the estimate moving
-/// at most 50 kg/s, 5 kg·m²/s and 200 N/s (far above what eq. (8)'s integral asks on the
-/// trained tasks: it only bounds a runaway).
+/// The monitor gmL-MPC runs under with `robot`'s baked bank ([`Monitored`](gmlmpc_core::adapt::Monitored)):
+/// the profile's ([`Robot::profile`]), with the trained range of
+/// [`trained_range`](crate::experiment::training::trained_range) (computed from the Table I
+/// variations of the bank's recipe) when the profile has none.
 pub fn monitor_config(robot: Robot) -> MonitorConfig {
+    let monitor = robot.profile().monitor;
     MonitorConfig {
-        min_evidence: match robot {
-            Robot::MobileIiwa14 => IIWA14_MIN_EVIDENCE,
-            Robot::MobilePanda => f64::NEG_INFINITY,
-        },
-        persist: GML_WINDOW as u32,
-        trained: Some(crate::experiment::training::trained_range(robot)),
-        ratio: f64::INFINITY,
-        floor: 0.0,
-        rate: RateLimits {
-            mass: 50.0,
-            inertia: 5.0,
-            static_force: 200.0,
-        },
-        static_offset: STATIC_OFFSET,
+        trained: monitor
+            .trained
+            .or_else(|| Some(crate::experiment::training::trained_range(robot))),
+        ..monitor
     }
 }
-
-/// lgmmMPC's default eq. (8) update: τ = 0.3 s, as gmL-MPC's.
-pub const SINGLE_UPDATE: Update = Update::Filter { tau: 0.3 };
 
 impl<'a, M: TaskModel<EX, A_DIM>, const EX: usize> MixtureBank<'a, M, EX> {
-    /// A bank of `tasks` and `single` over `columns` with the default settings
-    /// ([`GML_CONFIG`], [`SINGLE_UPDATE`]).
+    /// A bank of `tasks` and `single` over `columns`, run with the settings of `profile`
+    /// (gmL-MPC's and lgmmMPC's; no monitor).
     pub fn new(
         tasks: &'a [M],
         single: Option<&'a dyn Regression<EX, A_DIM>>,
         columns: ErrorColumns<EX>,
+        profile: &BankProfile,
     ) -> Self {
         MixtureBank {
             tasks,
             single,
             columns,
-            gml: GML_CONFIG,
-            single_update: SINGLE_UPDATE,
+            gml: profile.gml,
+            single_update: profile.single_update,
             monitor: None,
         }
     }
@@ -127,18 +86,16 @@ impl MixtureBank<'static> {
         Self::baked_for(Robot::MobileIiwa14, columns)
     }
 
-    /// `robot`'s baked bank (`gmm::baked` for the iiwa14, `gmm::baked::mobile_panda` for the
-    /// Panda) over `columns`, with gmL-MPC's settings of [`gml_config`]; `None` when it is
-    /// empty.
+    /// `robot`'s baked bank (`gmm::baked::<robot>`) over `columns`, with the settings of its
+    /// profile and its monitor ([`monitor_config`]); `None` when it is empty.
     pub fn baked_for(robot: Robot, columns: ErrorColumns<EX_DIM>) -> Option<Self> {
         let (tasks, single) = match robot {
-            Robot::MobileIiwa14 => (baked::TASKS, baked::SINGLE),
+            Robot::MobileIiwa14 => (baked::mobile_iiwa14::TASKS, baked::mobile_iiwa14::SINGLE),
             Robot::MobilePanda => (baked::mobile_panda::TASKS, baked::mobile_panda::SINGLE),
         };
         (!tasks.is_empty()).then(|| MixtureBank {
-            gml: gml_config(robot),
             monitor: Some(monitor_config(robot)),
-            ..MixtureBank::new(tasks, single, columns)
+            ..MixtureBank::new(tasks, single, columns, robot.profile())
         })
     }
 
@@ -150,12 +107,11 @@ impl MixtureBank<'static> {
         Self::baked_full_layout_for(Robot::MobileIiwa14)
     }
 
-    /// [`baked_full_layout`](Self::baked_full_layout) of `robot`'s bank.
+    /// [`baked_full_layout`](Self::baked_full_layout) of `robot`'s bank: over its profile's
+    /// columns when they are the full layout.
     pub fn baked_full_layout_for(robot: Robot) -> Option<Self> {
-        let columns = core::array::from_fn(|i| i);
-        ErrorColumns::<EX_DIM>::new(columns)
-            .ok()
-            .filter(|_| EX_DIM == E_X_LEN)
-            .and_then(|c| Self::baked_for(robot, c))
+        let columns = robot.profile().columns;
+        let full = EX_DIM == E_X_LEN && columns.indices().iter().enumerate().all(|(i, &c)| i == c);
+        full.then(|| Self::baked_for(robot, columns)).flatten()
     }
 }

@@ -13,17 +13,17 @@ use nalgebra::SVector;
 use super::link::Link;
 use super::mixtures::{GML_WINDOW, STATIC_OFFSET};
 use super::{
-    ACMPC_GAINS, ControllerKind, EnvironmentParams, MixtureBank, RunConfig, RunError, RunRecord,
-    Sample, Summary,
+    ACMPC_GAINS, ControllerKind, EnvironmentParams, HORIZON_CAPACITY, MixtureBank, RunConfig,
+    RunError, RunRecord, Sample, Summary,
 };
 use crate::plant::{PlantConfig, PlantEngine, PlantError};
 use crate::tasks::{NV, Task, TaskReference, TrueEnvironment};
 
 /// States of the robot.
 const NX: usize = 2 * NV;
-/// Stack of the run's thread: the controller (about 2 MB at 50 nodes) is built on it before
-/// it is boxed.
-const STACK_BYTES: usize = 64 << 20;
+/// Stack of the run's thread: the controller (about 36 kB a node of its capacity,
+/// [`HORIZON_CAPACITY`]) is built on it before it is boxed.
+const STACK_BYTES: usize = 256 << 20;
 
 /// The task's reference as the controller samples it; a reference that cannot be formed is
 /// NaN, which the tick turns into the safe command.
@@ -92,8 +92,8 @@ pub fn run_known(
     )
 }
 
-/// The run on a thread with a large stack, at the configured horizon; `known` replaces the
-/// oracle's truth.
+/// The run on a thread with a large stack (the controller of [`HORIZON_CAPACITY`] nodes is
+/// built on it before it is boxed); `known` replaces the oracle's truth.
 fn run_inner<M: TaskModel<EX, A_DIM> + Sync, const EX: usize>(
     task: &Task,
     kind: ControllerKind,
@@ -105,13 +105,7 @@ fn run_inner<M: TaskModel<EX, A_DIM> + Sync, const EX: usize>(
     std::thread::scope(|s| {
         std::thread::Builder::new()
             .stack_size(STACK_BYTES)
-            .spawn_scoped(s, || match config.horizon {
-                5 => with_horizon::<M, EX, 5>(task, kind, config, mixtures, known),
-                10 => with_horizon::<M, EX, 10>(task, kind, config, mixtures, known),
-                25 => with_horizon::<M, EX, 25>(task, kind, config, mixtures, known),
-                50 => with_horizon::<M, EX, 50>(task, kind, config, mixtures, known),
-                h => Err(RunError::Horizon(h)),
-            })
+            .spawn_scoped(s, || with_estimator(task, kind, config, mixtures, known))
             .map_err(|e| RunError::Thread(e.to_string()))?
             .join()
             .map_err(|_| RunError::Thread("the run panicked".into()))?
@@ -120,7 +114,7 @@ fn run_inner<M: TaskModel<EX, A_DIM> + Sync, const EX: usize>(
 
 /// The estimator of `kind` (the oracle holding `known` when given, else the truth) and the
 /// run with it.
-fn with_horizon<M: TaskModel<EX, A_DIM>, const EX: usize, const H: usize>(
+fn with_estimator<M: TaskModel<EX, A_DIM>, const EX: usize>(
     task: &Task,
     kind: ControllerKind,
     config: &RunConfig,
@@ -131,18 +125,18 @@ fn with_horizon<M: TaskModel<EX, A_DIM>, const EX: usize, const H: usize>(
     let bounds = Bounds::DEFAULT;
     let bank = || mixtures.ok_or(RunError::NoMixtures(kind.name()));
     match kind {
-        ControllerKind::Standard => simulate::<_, E_X_LEN, H>(task, kind, config, all, Standard, 0),
+        ControllerKind::Standard => simulate::<_, E_X_LEN>(task, kind, config, all, Standard, 0),
         ControllerKind::Acmpc => {
             let e = AdaptiveControl::new(ACMPC_GAINS, bounds, STATIC_OFFSET)
                 .map_err(RunError::Estimator)?;
-            simulate::<_, E_X_LEN, H>(task, kind, config, all, e, 0)
+            simulate::<_, E_X_LEN>(task, kind, config, all, e, 0)
         }
         ControllerKind::Oracle => {
             let e = known
                 .unwrap_or(task.truth())
                 .estimator()
                 .map_err(RunError::Estimator)?;
-            simulate::<_, E_X_LEN, H>(task, kind, config, all, e, 0)
+            simulate::<_, E_X_LEN>(task, kind, config, all, e, 0)
         }
         ControllerKind::Lgmm => {
             let b = bank()?;
@@ -150,7 +144,7 @@ fn with_horizon<M: TaskModel<EX, A_DIM>, const EX: usize, const H: usize>(
             let g = &b.gml;
             let e = SingleGmm::new(single, g.map, g.bounds, b.single_update, g.static_offset)
                 .map_err(RunError::Estimator)?;
-            simulate::<_, EX, H>(task, kind, config, b.columns, e, 0)
+            simulate::<_, EX>(task, kind, config, b.columns, e, 0)
         }
         ControllerKind::Gml => {
             let b = bank()?;
@@ -160,9 +154,9 @@ fn with_horizon<M: TaskModel<EX, A_DIM>, const EX: usize, const H: usize>(
             match b.monitor {
                 Some(m) => {
                     let e = Monitored::new(e, m).map_err(RunError::Estimator)?;
-                    simulate::<_, EX, H>(task, kind, config, b.columns, e, n)
+                    simulate::<_, EX>(task, kind, config, b.columns, e, n)
                 }
-                None => simulate::<_, EX, H>(task, kind, config, b.columns, e, n),
+                None => simulate::<_, EX>(task, kind, config, b.columns, e, n),
             }
         }
     }
@@ -170,7 +164,7 @@ fn with_horizon<M: TaskModel<EX, A_DIM>, const EX: usize, const H: usize>(
 
 /// The closed loop with estimator `estimator` observing `columns`; `bank` is the number of
 /// task weights to record.
-fn simulate<E: Estimator<EX>, const EX: usize, const H: usize>(
+fn simulate<E: Estimator<EX>, const EX: usize>(
     task: &Task,
     kind: ControllerKind,
     config: &RunConfig,
@@ -185,7 +179,7 @@ fn simulate<E: Estimator<EX>, const EX: usize, const H: usize>(
     let limits = Config::<NV, EX>::effort_limits(model);
     let controller_config = config.controller_config(model, columns);
     let mut controller = Box::new(
-        Controller::<E, NV, NX, EX, H>::new(model, ee, controller_config, estimator)
+        Controller::<E, NV, NX, EX, HORIZON_CAPACITY>::new(model, ee, controller_config, estimator)
             .map_err(RunError::Controller)?,
     );
     let plant_config = PlantConfig {

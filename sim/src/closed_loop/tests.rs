@@ -28,8 +28,8 @@ const FREE_DOOR: Environment = Environment::Door {
     mu: 0.0,
 };
 
-/// Measured on the fast settings (last third): carry 1.1e-6 rad, push 3.8e-3 m/s (the base
-/// still settling from its 1.5 s move), door 3.1e-4 rad.
+/// On the fast settings (last third). The push's bound is the loosest: its base is still
+/// settling from its 1.5 s move.
 #[test]
 fn standard_mpc_tracks_every_task_with_no_environment() {
     let carry = run_fast(
@@ -59,30 +59,24 @@ fn steady_state_error(record: &RunRecord, window: f64) -> f64 {
 }
 
 /// Below this steady-state joint error (rad) two carry runs are equally at rest. Standard
-/// MPC's steady error is linear in the unmodelled payload, 4.7e-3 rad per kg here (measured:
-/// 5.6e-2 rad for 12 kg; at 25 nodes 4.1e-3 rad per kg for 0.1, 1 and 3 kg), so 1e-6 rad is
-/// the sag under 0.2 g, a wrench error of 2e-3 N against the payload's 118 N. A mis-entered
-/// wrench stays far above it (measured, 8 s at 25 nodes, oracle with 12 kg: the static
-/// moment `(R r_s) × f_s` left out 3.1e-3 rad, its sign flipped 5.2e-3 rad).
+/// MPC's steady error is linear in the unmodelled payload, so the floor stands for a payload
+/// of a fraction of a gram: a wrench error of millinewtons against the 12 kg payload's 118 N.
+/// A mis-entered wrench (the static moment `(R r_s) × f_s` left out, or its sign flipped)
+/// stays orders of magnitude above it.
 const AT_REST_FLOOR: f64 = 1e-6;
 
 /// Issue 5's check: with the true SMD parameters (the oracle) the steady-state error with a
 /// 12 kg payload is as small as with none. The reference rests for 3.3 s after its 1.5 s move;
 /// the steady-state error is the mean `|error|` over the final second.
 ///
-/// Measured (final second): none 3.0e-12 rad, oracle 2.3e-8 rad, standard MPC 5.6e-2 rad.
-/// Both controllers are at rest on the reference; the oracle's transient is the larger and
+/// Both controllers end at rest on the reference; the oracle's transient is the larger and
 /// decays the later. During the move eq. (3) with eq. (4)'s PD surrogate for the end-effector
-/// acceleration stands for the payload's inertia exactly only on the reference (largest
-/// error 1.3e-2 rad against 5.2e-4 with none): off it, the model's payload follows the PD law
-/// instead of resisting the torque. Handing the controller the plant's own model with the
-/// payload instead tracks as well as the unloaded run (8 s at 25 nodes: largest error
-/// 7.0e-5 against 7.4e-5 rad; moving the payload's centre of mass to the flange changed
-/// nothing, 5.30e-3 against 5.27e-3 for the oracle with the control reference it had before
-/// `holding_torque` left eq. (4) out), so the move's residual is eq. (4)'s, not a
-/// mis-entered wrench. The ratio of two decayed tails is not a model error: even that exact
-/// model ends its 8 s run 9 times above the unloaded one (1.2e-9 against 1.4e-10 rad), hence
-/// the floor.
+/// acceleration stands for the payload's inertia exactly only on the reference: off it, the
+/// model's payload follows the PD law instead of resisting the torque, so the move's residual
+/// is eq. (4)'s, not a mis-entered wrench (the plant's own model with the payload, handed to
+/// the controller, tracks as well as the unloaded run). The ratio of two decayed tails is not
+/// a model error: even that exact model ends above the unloaded one, hence the floor
+/// ([`AT_REST_FLOOR`]).
 #[test]
 fn oracle_carries_a_heavy_payload_as_well_as_none() {
     let timing = Timing::FAST.with_duration(5.0).unwrap();
@@ -194,19 +188,42 @@ fn mixture_controllers_without_mixtures_and_bad_settings_are_refused() {
             Err(RunError::NoMixtures(_))
         ));
     }
-    let bad = RunConfig {
-        horizon: 7,
-        ..RunConfig::default().fast()
-    };
-    assert!(matches!(
-        run(&task, ControllerKind::Standard, &bad, None),
-        Err(RunError::Horizon(7))
-    ));
+    for horizon in [0, HORIZON_CAPACITY + 1] {
+        let bad = RunConfig {
+            horizon,
+            ..RunConfig::default().fast()
+        };
+        assert!(matches!(
+            run(&task, ControllerKind::Standard, &bad, None),
+            Err(RunError::Horizon(h)) if h == horizon
+        ));
+    }
     let bad = RunConfig {
         plant_dt: 0.1,
         ..RunConfig::default().fast()
     };
     assert!(run(&task, ControllerKind::Standard, &bad, None).is_err());
+}
+
+/// A horizon the closed loop never compiled before (any from 1 to the capacity runs): 7 nodes
+/// carry the payload-free task without a fault and settle as the 10 of the fast settings do.
+#[test]
+fn any_horizon_up_to_the_capacity_runs() {
+    let task = Task::new(
+        TaskKind::Carry,
+        Environment::Payload { mass: 0.0 },
+        Timing::FAST,
+    )
+    .unwrap();
+    let config = RunConfig {
+        horizon: 7,
+        ..RunConfig::for_task(TaskKind::Carry).fast()
+    };
+    let s = run(&task, ControllerKind::Standard, &config, None)
+        .unwrap()
+        .summary;
+    assert!(!s.diverged && s.faults == 0, "{s:?}");
+    assert!(s.rmse_last_third < 1e-4, "{s:?}");
 }
 
 /// The selection summary: time of the final streak's start, and changes after the first
@@ -289,8 +306,7 @@ fn constant_gmr<const D: usize>(
 /// a broad "carry" model around zero error whose GMM_A predicts the true payload, and a
 /// narrow model 0.3 m away predicting nothing. gmL-MPC selects the carry model early, never
 /// flips, weights it ~1, and its estimate brings the error down to the oracle's level; lgmmMPC
-/// with the carry GMM_A as its single mixture does too. Measured (last third): gmL-MPC
-/// 2.3e-4 rad (selected at 0.29 s), lgmmMPC 2.0e-4 rad, oracle 1.8e-4, standard 5.6e-2.
+/// with the carry GMM_A as its single mixture does too.
 #[test]
 fn gml_and_lgmm_run_on_a_bank_of_mixtures() {
     use gmlmpc_core::adapt::Task as Model;
@@ -336,8 +352,13 @@ fn gml_and_lgmm_run_on_a_bank_of_mixtures() {
     ];
     let columns = gmlmpc_core::controller::ErrorColumns::new([0, 1, 2]).unwrap();
     // f_s at STATIC_OFFSET, the payload's centre (at the flange instead, the missing 5 cm lever
-    // of its weight left 3.2e-3 rad in the last third).
-    let bank = MixtureBank::new(&models, Some(&carry_a), columns);
+    // of its weight would leave an error of its own in the last third).
+    let bank = MixtureBank::new(
+        &models,
+        Some(&carry_a),
+        columns,
+        &gmlmpc_core::gmm::baked::mobile_panda::PROFILE,
+    );
     let config = RunConfig::default().fast();
     let gml = run_with_mixtures(&task, ControllerKind::Gml, &config, Some(&bank)).unwrap();
     let s = &gml.summary;

@@ -19,7 +19,7 @@
 //! `mass … fs_z` at α = 0), then the e_x columns of [`E_X_NAMES`]. GMM_A is trained over the
 //! e_x columns and `mass … fs_z` (the paper's `a`, in [`ParamMap::A`]'s order) or, on a
 //! residual collection, `r_mass … r_fs_z`; GMM_B over the e_x columns (see
-//! `scripts/train-models`).
+//! `models-gen train-bank`).
 //!
 //! [`ParamMap::A`]: gmlmpc_core::adapt::ParamMap::A
 //! [`Update::Integral`]: gmlmpc_core::adapt::Update::Integral
@@ -449,7 +449,7 @@ mod tests {
             let z = table.column("ee_pz").unwrap();
             z[run * 45..(run + 1) * 45].iter().map(|e| e.abs()).sum()
         };
-        // Measured 0.83 of it: the short run is mostly the start's transient.
+        // Only below 0.9 of it: the short run is mostly the start's transient.
         assert!(
             sag(1) < 0.9 * sag(0),
             "held {} against none {}",

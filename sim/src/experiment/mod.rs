@@ -1,6 +1,7 @@
 //! The paper's experiments (section III): the environment tables, the compared controllers and
 //! the two simulated experiments.
 
+pub mod calibrate;
 pub mod collect;
 mod error;
 pub mod output;

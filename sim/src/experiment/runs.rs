@@ -3,18 +3,18 @@
 //! and task: gmL-MPC the task models, lgmmMPC the all-task mixture in experiment 1 and the one
 //! trained on the respective task only in experiment 2.
 
-use gmlmpc_core::adapt::{Prediction, Update, task_of};
+use gmlmpc_core::adapt::{Prediction, Switch, Update, task_of};
 use gmlmpc_core::gmm::baked::{self, TaskModels};
 use indicatif::ProgressBar;
 use rayon::prelude::*;
 
 use super::tables::{EXP1, TABLE_II_DOOR, TABLE_II_PUSH, TestEnvironment};
-use super::training::{bank, single};
+use super::training::{bank, models, single};
 use super::{Experiment, ExperimentError};
 use crate::closed_loop::{ControllerKind, MixtureBank, PlantProfile, RunConfig, RunRecord, run};
 use crate::plant::Engine;
 use crate::report::summary::RunSummary;
-use crate::tasks::{Task, Timing};
+use crate::tasks::{Task, TaskKind, Timing};
 
 /// The four controllers the paper compares, in its order.
 pub const CONTROLLERS: [ControllerKind; 4] = [
@@ -88,23 +88,23 @@ pub struct ExperimentSettings {
     /// The MPC's horizon; `None` (the default): [`RunConfig::for_task`]'s. Measurements are
     /// exact (the paper's simulation).
     pub horizon: Option<usize>,
-    /// The eq. (8) law of gmL-MPC; `None` (the default): the baked bank's
-    /// ([`gml_config`](crate::closed_loop::gml_config): the integral of
-    /// [`GmlMpcConfig::RESIDUAL`](gmlmpc_core::adapt::GmlMpcConfig::RESIDUAL)).
+    /// The eq. (8) law of gmL-MPC; `None` (the default): the baked bank's profile's
+    /// (`profile.gml.update` of `models/gmm/mobile_iiwa14/bank.toml`: the integral, its GMM_A
+    /// predict residuals).
     pub update: Option<Update>,
-    /// The eq. (8) law of lgmmMPC; `None` (the default):
-    /// [`SINGLE_UPDATE`](crate::closed_loop::SINGLE_UPDATE).
+    /// The eq. (8) law of lgmmMPC; `None` (the default): the profile's `single_update`.
     pub single_update: Option<Update>,
     /// Whether gmL-MPC selects tasks or models ([`Selection::by_task`]); `None` (the
-    /// default): [`gml_config`](crate::closed_loop::gml_config)'s (tasks on the mobile
-    /// iiwa14).
+    /// default): the profile's (tasks on the mobile iiwa14).
     ///
     /// [`Selection::by_task`]: gmlmpc_core::adapt::Selection::by_task
     pub select_by_task: Option<bool>,
-    /// Whether gmL-MPC holds a selected task ([`Selection::hold`]); `None` (the default): the
-    /// configured one.
+    /// Whether gmL-MPC holds a selected task ([`Switch::NEVER`]) or lets another task that
+    /// passes the commit test take over ([`Selection::switch_as_commit`]); `None` (the
+    /// default): the configured switch.
     ///
-    /// [`Selection::hold`]: gmlmpc_core::adapt::Selection::hold
+    /// [`Switch::NEVER`]: gmlmpc_core::adapt::Switch::NEVER
+    /// [`Selection::switch_as_commit`]: gmlmpc_core::adapt::Selection::switch_as_commit
     pub hold_selection: Option<bool>,
     /// Where gmL-MPC's eq. (8) reads `E[a | e_x]` ([`Prediction`]); `None` (the default): the
     /// configured one.
@@ -117,6 +117,10 @@ pub struct ExperimentSettings {
     pub monitor: Option<bool>,
     /// The plant's physics engine (default: the built-in plant).
     pub engine: Engine,
+    /// A task whose models gmL-MPC's banks leave out (`None`, the default: the banks of
+    /// [`bank`]): its runs ask gmL-MPC for a task it has no model of (lgmmMPC's single
+    /// mixture is kept).
+    pub without: Option<TaskKind>,
 }
 
 impl Default for ExperimentSettings {
@@ -132,6 +136,7 @@ impl Default for ExperimentSettings {
             profile: PlantProfile::Ideal,
             monitor: None,
             engine: Engine::Builtin,
+            without: None,
         }
     }
 }
@@ -184,11 +189,11 @@ impl Outcome {
 }
 
 /// The baked task models named `names`, in that order; an error names a missing one.
-fn baked_models(names: &[String]) -> Result<Vec<TaskModels>, ExperimentError> {
+pub fn baked_models(names: &[String]) -> Result<Vec<TaskModels>, ExperimentError> {
     names
         .iter()
         .map(|name| {
-            baked::TASKS
+            baked::mobile_iiwa14::TASKS
                 .iter()
                 .find(|m| m.task == name)
                 .copied()
@@ -228,7 +233,16 @@ fn execute_one(spec: &RunSpec, settings: &ExperimentSettings) -> Result<Outcome,
         config.horizon = h;
     }
     let task = Task::new(kind, spec.env.params.environment(kind), timing)?;
-    let names = bank(spec.experiment, spec.env.task);
+    let mut names = bank(spec.experiment, spec.env.task);
+    if let Some(without) = settings.without {
+        let specs = models();
+        names.retain(|n| specs.iter().any(|m| &m.name == n && m.task != without));
+        if names.is_empty() {
+            return Err(ExperimentError::InvalidSettings(
+                "the bank without that task has no model left",
+            ));
+        }
+    }
     let (record, names) = if spec.controller.needs_mixtures() {
         let base = MixtureBank::baked_full_layout().ok_or_else(|| {
             ExperimentError::Models(
@@ -239,7 +253,7 @@ fn execute_one(spec: &RunSpec, settings: &ExperimentSettings) -> Result<Outcome,
         })?;
         let models = baked_models(&names)?;
         let single_name = single(spec.experiment, spec.env.task);
-        let single = baked::SINGLES
+        let single = baked::mobile_iiwa14::SINGLES
             .iter()
             .find(|s| s.task == single_name)
             .ok_or_else(|| {
@@ -263,7 +277,11 @@ fn execute_one(spec: &RunSpec, settings: &ExperimentSettings) -> Result<Outcome,
             mixtures.gml.selection.by_task = by_task;
         }
         if let Some(hold) = settings.hold_selection {
-            mixtures.gml.selection.hold = hold;
+            let selection = mixtures.gml.selection;
+            mixtures.gml.selection.switch = match hold {
+                true => Switch::NEVER,
+                false => selection.switch_as_commit(),
+            };
         }
         if let Some(prediction) = settings.prediction {
             mixtures.gml.prediction = prediction;

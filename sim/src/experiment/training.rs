@@ -24,6 +24,9 @@
 //! assert!(bank(Experiment::Exp2, TaskKind::Door).iter().all(|m| m.starts_with("doorf_")));
 //! ```
 
+use std::sync::OnceLock;
+
+use gmlmpc_codegen::bank_toml::{BankToml, Recipe, TaskSource};
 use gmlmpc_core::adapt::Bounds;
 
 use super::Experiment;
@@ -31,17 +34,6 @@ use super::collect::RESIDUAL_ALPHAS;
 use super::tables::{EnvParams, TABLE_I};
 use crate::plant::PlantConfig;
 use crate::tasks::{Robot, Task, TaskKind};
-
-/// The mobile Panda's carried masses (kg): Table I's carry row, the zero-mass reference
-/// included, and 4.5 kg (its hardware-in-the-loop payload, 1.23 kg, is not one of them). Five
-/// runs of the 4 s task at 20 Hz are 400 rows, over the 350 that GMM_A's 25 columns need.
-pub const PANDA_CARRY_MASSES: [f64; 5] = [0.0, 1.0, 3.0, 4.5, 6.0];
-/// The mobile Panda's cart masses (kg), pulled on each of [`PANDA_PULL_MU`] (its
-/// hardware-in-the-loop cart, 15 kg on μ = 0.05, is an unseen mass on a known floor); five,
-/// as for [`PANDA_CARRY_MASSES`].
-pub const PANDA_PULL_MASSES: [f64; 5] = [5.0, 10.0, 20.0, 25.0, 30.0];
-/// The mobile Panda's cart floors: one model `pull_mu<μ>` each.
-pub const PANDA_PULL_MU: [f64; 2] = [0.05, 0.1];
 
 /// One task model: its name (the `task` of its mixture files), its task, and the Table I
 /// variations it is trained on.
@@ -97,31 +89,50 @@ pub fn single(experiment: Experiment, task: TaskKind) -> &'static str {
     }
 }
 
-/// The task models of `robot`: [`models`] on the iiwa14; on the Panda `carry` over
-/// [`PANDA_CARRY_MASSES`] and `pull_mu<μ>` (the push task, backwards) over
-/// [`PANDA_PULL_MASSES`] per floor of [`PANDA_PULL_MU`].
+/// The recipe of `robot`'s bank: the `[recipe]` of its `models/gmm/<robot>/bank.toml` (the
+/// file committed with this source, which core's build has checked).
+pub fn recipe(robot: Robot) -> &'static Recipe {
+    static IIWA14: OnceLock<BankToml> = OnceLock::new();
+    static PANDA: OnceLock<BankToml> = OnceLock::new();
+    let (cell, text) = match robot {
+        Robot::MobileIiwa14 => (
+            &IIWA14,
+            include_str!("../../../models/gmm/mobile_iiwa14/bank.toml"),
+        ),
+        Robot::MobilePanda => (
+            &PANDA,
+            include_str!("../../../models/gmm/mobile_panda/bank.toml"),
+        ),
+    };
+    let bank = cell.get_or_init(|| {
+        BankToml::parse(text, robot.name()).unwrap_or_else(|e| panic!("the baked bank.toml: {e}"))
+    });
+    &bank.recipe
+}
+
+/// The task models of `robot`, from its bank's [`recipe`]: [`models`] (Table I's rows) on
+/// the iiwa14; on the Panda its `[[recipe.task]]` list, `carry` and `pull_mu<μ>` (the push
+/// task, backwards), each over its masses on its floor.
 pub fn models_for(robot: Robot) -> Vec<ModelSpec> {
-    match robot {
-        Robot::MobileIiwa14 => models(),
-        Robot::MobilePanda => {
-            let carry = ModelSpec {
-                name: "carry".into(),
-                task: TaskKind::Carry,
-                variations: PANDA_CARRY_MASSES
+    let recipe = recipe(robot);
+    match recipe.tasks {
+        TaskSource::TableI => models(),
+        TaskSource::Listed => recipe
+            .task
+            .iter()
+            .map(|t| ModelSpec {
+                name: t.name.clone(),
+                task: t
+                    .task
+                    .parse()
+                    .unwrap_or_else(|e| panic!("bank.toml: recipe.task: {e}")),
+                variations: t
+                    .masses
                     .iter()
-                    .map(|&m| EnvParams::mass_mu(m, 0.0))
+                    .map(|&m| EnvParams::mass_mu(m, t.mu))
                     .collect(),
-            };
-            let pulls = PANDA_PULL_MU.iter().map(|&mu| ModelSpec {
-                name: format!("pull_mu{mu}"),
-                task: TaskKind::Push,
-                variations: PANDA_PULL_MASSES
-                    .iter()
-                    .map(|&m| EnvParams::mass_mu(m, mu))
-                    .collect(),
-            });
-            std::iter::once(carry).chain(pulls).collect()
-        }
+            })
+            .collect(),
     }
 }
 
@@ -148,8 +159,8 @@ pub fn bank(experiment: Experiment, task: TaskKind) -> Vec<String> {
 /// the residual collection ([`RESIDUAL_ALPHAS`]: its runs visit estimates up to that multiple
 /// of the truth), and a quarter more as margin. Computed once per robot.
 pub fn trained_range(robot: Robot) -> Bounds {
-    static IIWA14: std::sync::OnceLock<Bounds> = std::sync::OnceLock::new();
-    static PANDA: std::sync::OnceLock<Bounds> = std::sync::OnceLock::new();
+    static IIWA14: OnceLock<Bounds> = OnceLock::new();
+    static PANDA: OnceLock<Bounds> = OnceLock::new();
     let cell = match robot {
         Robot::MobileIiwa14 => &IIWA14,
         Robot::MobilePanda => &PANDA,

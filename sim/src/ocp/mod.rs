@@ -9,4 +9,6 @@ pub use problem_file::{
     InstantClock, MovingTarget, ProblemFile, ProblemFileError, ReachingProblem, ReachingRunning,
     ReachingTerminal, reference_problem,
 };
-pub use solve::{HORIZONS, MpcReport, MpcRun, Options, Report, RunError, SolverKind, run};
+pub use solve::{
+    HORIZON_CAPACITY, MpcReport, MpcRun, Options, Report, RunError, SolverKind, run, run_in,
+};

@@ -120,7 +120,7 @@ pub struct ProblemFile {
 pub type ReachingRunning<'m> = FreeFwdEuler<'m, ReachingCosts<NX, NU>, NV, NX, NU>;
 /// The terminal node of the reaching problem.
 pub type ReachingTerminal<'m> = TerminalCosts<'m, ReachingTerminalCosts<NX>, NV, NX>;
-/// The reaching problem at horizon `H`.
+/// The reaching problem of capacity `H` (any horizon `1 ≤ T ≤ H`).
 pub type ReachingProblem<'m, const H: usize> =
     Problem<ReachingRunning<'m>, ReachingTerminal<'m>, NX, NU, H>;
 
@@ -171,9 +171,10 @@ impl ProblemFile {
             })
     }
 
-    /// The problem at horizon `H` for `model` (end-effector frame `frame_id`) with control
+    /// The problem of capacity `H` for `model` (end-effector frame `frame_id`) with control
     /// `bounds` (e.g. from [`ProblemFile::bounds`]), boxed: H identical running nodes and the
-    /// terminal node, from `x0`.
+    /// terminal node, from `x0`, at the horizon `T = H` (shorten it with
+    /// [`Problem::set_horizon`]).
     pub fn problem<'m, const H: usize>(
         &self,
         model: &'m Model<NV>,
@@ -191,8 +192,8 @@ impl ProblemFile {
         Ok(Box::new(Problem::new(self.x0, [running; H], terminal)?))
     }
 
-    /// The problem at horizon `H` on `model` as the file states it: its `ee_frame` and its
-    /// default control bounds. `Err` names what is wrong: no such frame on `model`, or an
+    /// The problem of capacity and horizon `H` on `model` as the file states it: its
+    /// `ee_frame` and its default control bounds. `Err` names what is wrong: no such frame on `model`, or an
     /// invalid problem.
     pub fn problem_on<'m, const H: usize>(
         &self,

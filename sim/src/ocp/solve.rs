@@ -4,14 +4,15 @@
 //! for Crocoddyl: apply `u_0` through the running model, move every node's target, shift,
 //! re-solve with 1 or 3 iterations, time the solve only).
 //!
-//! Horizons are const generics in the core, so the run-time horizon is dispatched to the
-//! compiled set [`HORIZONS`].
+//! The core's problem and solver hold a capacity of nodes in their type and take the horizon at
+//! run time: [`run`] solves any horizon from 1 to [`HORIZON_CAPACITY`] ([`run_in`] at another
+//! capacity), and a solve at `T` nodes does the same arithmetic whatever the capacity.
 
 use std::str::FromStr;
 use std::time::Instant;
 
 use gmlmpc_core::multibody::Model;
-use gmlmpc_core::ocp::{ActionModel, ControlBounds, TerminalModel};
+use gmlmpc_core::ocp::{ActionModel, ControlBounds, ProblemError, TerminalModel};
 use gmlmpc_core::solver::{
     BoxFddpVariant, FddpVariant, Solver, SolverError, Stats, Termination, Trajectory, Variant,
 };
@@ -22,8 +23,9 @@ use super::problem_file::{
     InstantClock, NU, NV, NX, ProblemFile, ReachingProblem, ReachingTerminal as Terminal,
 };
 
-/// The horizons this build solves (running nodes); another `--horizon` is refused.
-pub const HORIZONS: [usize; 5] = [10, 25, 50, 100, 200];
+/// The longest horizon this build solves (running nodes): the capacity of [`run`]'s problem
+/// and solver; a longer `--horizon` is refused.
+pub const HORIZON_CAPACITY: usize = 200;
 
 /// Iterations per warm-started solve of the MPC procedure (the reference's).
 pub const MPC_ITERATIONS: [usize; 2] = [1, 3];
@@ -69,7 +71,7 @@ impl FromStr for SolverKind {
 pub struct Options {
     /// The solver.
     pub solver: SolverKind,
-    /// Running nodes, one of [`HORIZONS`].
+    /// Running nodes, `1 ..= HORIZON_CAPACITY`.
     pub horizon: usize,
     /// Control bounds (the default ones or a variant's).
     pub bounds: ControlBounds<NU>,
@@ -182,11 +184,22 @@ pub struct Report {
     pub mpc: Option<MpcReport>,
 }
 
-/// Builds and solves the problem for `model` (with end-effector frame `frame_id`).
+/// Builds and solves the problem for `model` (with end-effector frame `frame_id`), at any
+/// horizon up to [`HORIZON_CAPACITY`].
 ///
 /// The problem and the solver workspace are boxed, but they are built on the stack first:
-/// at `H = 200` call this on a thread with a stack of a few hundred MiB.
+/// call this on a thread with a stack of a few hundred MiB.
 pub fn run(
+    model: &Model<NV>,
+    frame_id: usize,
+    file: &ProblemFile,
+    options: &Options,
+) -> Result<Report, RunError> {
+    run_in::<HORIZON_CAPACITY>(model, frame_id, file, options)
+}
+
+/// [`run`] with a problem and a solver of capacity `H`: any horizon from 1 to `H`.
+pub fn run_in<const H: usize>(
     model: &Model<NV>,
     frame_id: usize,
     file: &ProblemFile,
@@ -202,51 +215,54 @@ pub fn run(
     if options.horizon == 0 {
         return Err(RunError::Option("--horizon: is 0, expected ≥ 1".into()));
     }
+    if options.horizon > H {
+        return Err(RunError::Option(format!(
+            "--horizon: is {}, this build solves at most {H} nodes",
+            options.horizon
+        )));
+    }
     if options.max_iter == 0 {
         return Err(RunError::Option("--max-iter: is 0, expected ≥ 1".into()));
     }
     if options.mpc_steps == Some(0) {
         return Err(RunError::Option("--mpc: is 0, expected ≥ 1".into()));
     }
-    macro_rules! dispatch {
-        ($($h:literal),*) => {
-            match (options.horizon, options.solver) {
-                $(
-                    ($h, SolverKind::Fddp) => solve::<FddpVariant, $h>(model, frame_id, file, options),
-                    ($h, SolverKind::BoxFddp) => solve::<BoxFddpVariant, $h>(model, frame_id, file, options),
-                )*
-                (h, _) => Err(RunError::Option(format!(
-                    "--horizon: {h} is not a compiled horizon (compiled: {})",
-                    HORIZONS.map(|h| h.to_string()).join(", ")
-                ))),
-            }
-        };
+    match options.solver {
+        SolverKind::Fddp => solve::<FddpVariant, H>(model, frame_id, file, options),
+        SolverKind::BoxFddp => solve::<BoxFddpVariant, H>(model, frame_id, file, options),
     }
-    dispatch!(10, 25, 50, 100, 200)
 }
 
+/// Not inlined: the problem and the solver of `H` nodes pass through its frame before they are
+/// boxed, and [`run_in`]'s checks must not need that stack.
+#[inline(never)]
 fn solve<V: Variant, const H: usize>(
     model: &Model<NV>,
     frame_id: usize,
     file: &ProblemFile,
     options: &Options,
 ) -> Result<Report, RunError> {
+    let problem_error = |e| RunError::Solver(SolverError::Problem(e));
     let mut problem = file
         .problem::<H>(model, frame_id, options.bounds)
-        .map_err(|e| RunError::Solver(SolverError::Problem(e)))?;
+        .map_err(problem_error)?;
+    problem
+        .set_horizon(options.horizon)
+        .map_err(problem_error)?;
     let mut solver: Box<Solver<V, NX, NU, H>> = Box::default();
     if let Some(t) = options.th_stop {
         solver.settings.th_stop = t;
     }
-    let guess = Trajectory::constant(file.x0, file.task.u_ref);
+    let guess = Trajectory::constant_over(options.horizon, file.x0, file.task.u_ref)
+        .map_err(|e| problem_error(ProblemError::Horizon(e)))?;
     let clock = InstantClock(Instant::now());
     solver.settings.max_iter = options.max_iter;
     solver.set_trajectory(&guess);
     let stats = solver.solve_with(&mut problem, false, &clock, &mut |_| {})?;
     let traj = solver.trajectory();
     let ee_error_m = (ee_position(problem.terminal(), &traj.x_terminal)? - file.task.target).norm();
-    let limits_hold = traj.us.iter().all(|u| options.bounds.contains(u));
-    let max_abs_u_over_limit = max_abs_u_over_limit(&traj.us, &options.bounds);
+    let limits_hold = traj.us().iter().all(|u| options.bounds.contains(u));
+    let max_abs_u_over_limit = max_abs_u_over_limit(traj.us(), &options.bounds);
     let ms = |ns: u64| ns as f64 * 1e-6;
     let t = stats.time;
     let mpc = match options.mpc_steps {
@@ -271,7 +287,7 @@ fn solve<V: Variant, const H: usize>(
     };
     Ok(Report {
         solver: options.solver.name(),
-        horizon: H,
+        horizon: problem.horizon(),
         th_stop: solver.settings.th_stop,
         converged: stats.converged(),
         termination: match stats.termination {
@@ -315,7 +331,8 @@ fn mpc_run<V: Variant, const H: usize>(
         for (i, node) in problem.running_mut().iter_mut().enumerate() {
             node.costs.2.target = file.mpc.at(t + i as f64 * dt);
         }
-        problem.terminal_mut().costs.1.target = file.mpc.at(t + H as f64 * dt);
+        let horizon = problem.horizon();
+        problem.terminal_mut().costs.1.target = file.mpc.at(t + horizon as f64 * dt);
     };
     set_targets(problem, 0.0);
     problem
@@ -332,7 +349,7 @@ fn mpc_run<V: Variant, const H: usize>(
     solver.settings.max_iter = max_iter;
     for k in 0..steps {
         (x, _) = plant
-            .calc(&mut plant_data, &x, &solver.trajectory().us[0])
+            .calc(&mut plant_data, &x, &solver.trajectory().us()[0])
             .map_err(|e| RunError::Solver(SolverError::Model(e)))?;
         let t = (k + 1) as f64 * dt;
         set_targets(problem, t);
@@ -341,7 +358,7 @@ fn mpc_run<V: Variant, const H: usize>(
             .map_err(|e| RunError::Solver(SolverError::Problem(e)))?;
         solver.shift();
         let mut warm = *solver.trajectory();
-        warm.xs[0] = x;
+        warm.xs_mut()[0] = x;
         solver.set_trajectory(&warm);
         let stats: Stats = solver.solve_with(problem, false, clock, &mut |_| {})?;
         times.push(stats.time.total_ns as f64 * 1e-6);
@@ -371,10 +388,7 @@ fn ee_position(terminal: &Terminal<'_>, x: &SVector<f64, NX>) -> Result<Vector3<
 /// `max_{t,j} |u_j| / b_j` with `b_j` the upper bound for `u_j ≥ 0`, `−lower` otherwise
 /// (Crocoddyl's `|u| / u_ub` for symmetric bounds); a zero bound counts as 0 for `u_j = 0`
 /// and as infinite otherwise.
-fn max_abs_u_over_limit<const H: usize>(
-    us: &[SVector<f64, NU>; H],
-    bounds: &ControlBounds<NU>,
-) -> f64 {
+fn max_abs_u_over_limit(us: &[SVector<f64, NU>], bounds: &ControlBounds<NU>) -> f64 {
     let mut worst: f64 = 0.0;
     for u in us {
         for j in 0..NU {
@@ -456,7 +470,7 @@ mod tests {
         let model = &gmlmpc_core::robots::MOBILE_IIWA14;
         let options = Options {
             solver: SolverKind::Fddp,
-            horizon: 30,
+            horizon: 201,
             bounds: file.task.bounds,
             th_stop: None,
             max_iter: 200,
@@ -464,7 +478,21 @@ mod tests {
         };
         assert_eq!(
             run(model, 0, &file, &options).unwrap_err().to_string(),
-            "--horizon: 30 is not a compiled horizon (compiled: 10, 25, 50, 100, 200)"
+            "--horizon: is 201, this build solves at most 200 nodes"
+        );
+        assert_eq!(
+            run_in::<30>(
+                model,
+                0,
+                &file,
+                &Options {
+                    horizon: 31,
+                    ..options
+                }
+            )
+            .unwrap_err()
+            .to_string(),
+            "--horizon: is 31, this build solves at most 30 nodes"
         );
         let options = Options {
             th_stop: Some(f64::NAN),

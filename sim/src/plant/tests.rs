@@ -56,8 +56,8 @@ fn relative_energy_drift(mut plant: Iiwa, seconds: f64) -> f64 {
 /// Semi-implicit Euler is first order: with zero torque and no damping or contact, the
 /// relative energy error is `O(h ω)` (ω the fastest joint rate of the motion), so it must
 /// halve with the step — the real check that it is truncation, not a modelling leak — and
-/// stay below a bound of about twice the value measured at 1 kHz (robot alone 1.7·10⁻³ and
-/// 3.5·10⁻², with a 12 kg payload 2.2·10⁻² and 6.7·10⁻²). Two motions:
+/// stay below a bound per motion and payload, with a margin of about two over the error at
+/// 1 kHz (the test prints the errors). Two motions:
 /// 3 s of free flight in zero gravity from a moderate velocity (energy all kinetic, the
 /// Coriolis terms at work), and 0.5 s of free fall under gravity from rest. Longer falls are
 /// chaotic (the wrist whips at ~100 rad/s with no joint limits), where the error no longer

@@ -34,17 +34,16 @@
 
 mod error;
 pub(crate) mod ik;
-mod min_jerk;
 mod reference;
 mod robot;
 mod trajectory;
 pub mod truth;
 
 pub use error::TaskError;
-pub use min_jerk::MinJerk;
+pub use gmlmpc_core::reference::{JointSample, MinJerk};
 pub use reference::{ReferenceSample, TaskReference};
 pub use robot::{PANDA_PULL_DISTANCE, PANDA_READY, PANDA_TIMING, Robot};
-pub use trajectory::{JointSample, JointTrajectory};
+pub use trajectory::JointTrajectory;
 pub use truth::{TrueEnvironment, true_environment};
 
 use std::fmt;

@@ -2,13 +2,14 @@
 //! the mobile Panda of its real experiment (section III-C), and each robot's postures.
 //!
 //! On the Panda the tasks are those of the hardware-in-the-loop run over CAN (`gmlmpc run`
-//! against `gmlmpc vdrive`): carrying is holding the "ready" posture [`PANDA_READY`] with the
+//! against `gmlmpc-vdrives`): carrying is holding the "ready" posture [`PANDA_READY`] with the
 //! payload on the flange, and the cart is pulled by the base, [`PANDA_PULL_DISTANCE`] backwards,
 //! the arm holding [`PANDA_READY`]. The Panda has no door task.
 
 use std::fmt;
 use std::str::FromStr;
 
+use gmlmpc_core::gmm::baked::{self, BankProfile};
 use gmlmpc_core::multibody::Model;
 use gmlmpc_core::robots::{MOBILE_IIWA14, MOBILE_PANDA};
 
@@ -57,6 +58,15 @@ impl Robot {
         match self {
             Robot::MobileIiwa14 => "mobile_iiwa14",
             Robot::MobilePanda => "mobile_panda",
+        }
+    }
+
+    /// How the robot's baked bank must be run: the profile of its `bank.toml`
+    /// (`gmm::baked::<robot>::PROFILE`).
+    pub fn profile(self) -> &'static BankProfile {
+        match self {
+            Robot::MobileIiwa14 => &baked::mobile_iiwa14::PROFILE,
+            Robot::MobilePanda => &baked::mobile_panda::PROFILE,
         }
     }
 

@@ -1,20 +1,8 @@
 //! Joint-space reference trajectories: a minimum-jerk move between two configurations, or a
 //! table sampled at a fixed step (what the inverse kinematics of a Cartesian path gives).
 
+use gmlmpc_core::reference::{JointSample, MinJerk};
 use nalgebra::SVector;
-
-use super::MinJerk;
-
-/// Desired joint positions, velocities and accelerations at one instant.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct JointSample<const NV: usize> {
-    /// `q_d`.
-    pub q: SVector<f64, NV>,
-    /// `q̇_d`.
-    pub v: SVector<f64, NV>,
-    /// `q̈_d`.
-    pub a: SVector<f64, NV>,
-}
 
 /// A joint trajectory, held at its last sample after its end.
 #[derive(Clone, Debug, PartialEq)]
@@ -42,13 +30,7 @@ impl<const NV: usize> JointTrajectory<NV> {
     pub fn sample(&self, t: f64) -> JointSample<NV> {
         match self {
             JointTrajectory::MinJerk { from, to, profile } => {
-                let (s, ds, dds) = profile.sample(t);
-                let d = to - from;
-                JointSample {
-                    q: from + d * s,
-                    v: d * ds,
-                    a: d * dds,
-                }
+                JointSample::between(from, to, profile.sample(t))
             }
             JointTrajectory::Sampled { step, samples } => {
                 let last = samples.len().saturating_sub(1);
@@ -57,13 +39,7 @@ impl<const NV: usize> JointTrajectory<NV> {
                 let (a, b) = match (samples.get(i), samples.get(i + 1)) {
                     (Some(a), Some(b)) => (a, b),
                     (Some(a), None) => return *a,
-                    _ => {
-                        return JointSample {
-                            q: SVector::zeros(),
-                            v: SVector::zeros(),
-                            a: SVector::zeros(),
-                        };
-                    }
+                    _ => return JointSample::at_rest(SVector::zeros()),
                 };
                 let w = x - i as f64;
                 JointSample {

@@ -24,14 +24,14 @@ pub const LN_2PI: f64 = 1.837_877_066_409_345_5;
 /// A borrowed mixture of any size; see the [module](self) for the layout.
 #[derive(Clone, Copy, Debug)]
 pub struct MixtureRef<'a> {
-    dim: usize,
-    log_weights: &'a [f64],
-    log_norms: &'a [f64],
-    means: &'a [f64],
-    chol: &'a [f64],
-    inv_diag: &'a [f64],
-    offset: &'a [f64],
-    inv_scale: &'a [f64],
+    pub(crate) dim: usize,
+    pub(crate) log_weights: &'a [f64],
+    pub(crate) log_norms: &'a [f64],
+    pub(crate) means: &'a [f64],
+    pub(crate) chol: &'a [f64],
+    pub(crate) inv_diag: &'a [f64],
+    pub(crate) offset: &'a [f64],
+    pub(crate) inv_scale: &'a [f64],
 }
 
 /// One component's terms at a point, handed to [`MixtureRef::for_each_component`]'s callback.
@@ -72,7 +72,7 @@ impl<'a> MixtureRef<'a> {
             && offset.len() == dim
             && inv_scale.len() == dim;
         if fits {
-            Ok(Self::from_checked(
+            Ok(Self {
                 dim,
                 log_weights,
                 log_norms,
@@ -81,32 +81,9 @@ impl<'a> MixtureRef<'a> {
                 inv_diag,
                 offset,
                 inv_scale,
-            ))
+            })
         } else {
             Err(GmmError::Shape)
-        }
-    }
-
-    /// The constructor for callers whose lengths hold by their types.
-    pub(crate) const fn from_checked(
-        dim: usize,
-        log_weights: &'a [f64],
-        log_norms: &'a [f64],
-        means: &'a [f64],
-        chol: &'a [f64],
-        inv_diag: &'a [f64],
-        offset: &'a [f64],
-        inv_scale: &'a [f64],
-    ) -> Self {
-        Self {
-            dim,
-            log_weights,
-            log_norms,
-            means,
-            chol,
-            inv_diag,
-            offset,
-            inv_scale,
         }
     }
 
@@ -143,9 +120,8 @@ impl<'a> MixtureRef<'a> {
     }
 
     /// Scales the raw point `x` and calls `f` with every component's terms in turn: one forward
-    /// triangular solve L_k w_k = z − μ_k per component, ‖w_k‖² its squared Mahalanobis
-    /// distance. The K solves run interleaved, column by column, so that their dependency
-    /// chains (each column needs the previous one's result) overlap.
+    /// triangular solve L_k w_k = z − μ_k per component ([`whiten`](Self::whiten)), ‖w_k‖² its
+    /// squared Mahalanobis distance.
     ///
     /// `point` holds d values and `whitened` K·d (the w_k, left there). `Err(NonFinite)` when
     /// `x` has a NaN or infinity (`f` is not called then), `Err(Overflow)` when a distance
@@ -162,6 +138,16 @@ impl<'a> MixtureRef<'a> {
     where
         F: FnMut(Component<'_>),
     {
+        self.whiten(x, point, whitened)?;
+        emit_components(self.dim, self.log_weights, self.log_norms, whitened, f)
+    }
+
+    /// The K whitened residuals w_k = L_k⁻¹ (z − μ_k) of the raw point `x` into `whitened`
+    /// (K·d; the scaled z into `point`, d), by forward substitution: the K solves run
+    /// interleaved, column by column, so that their dependency chains (each column needs the
+    /// previous one's result) overlap. `Err(NonFinite)` when `x` has a NaN or infinity.
+    #[inline(always)]
+    fn whiten(&self, x: &[f64], point: &mut [f64], whitened: &mut [f64]) -> Result<(), GmmError> {
         let d = self.dim;
         if x.len() != d || point.len() != d || whitened.len() != self.components() * d {
             return Err(GmmError::Shape);
@@ -181,7 +167,7 @@ impl<'a> MixtureRef<'a> {
                 forward_solve_column(j, chol, inv_diag, r);
             }
         }
-        emit_components(d, self.log_weights, self.log_norms, whitened, f)
+        Ok(())
     }
 
     /// Writes ln π_k + ln N(x; μ_k, Σ_k) into `log_terms` (length K; `point` and `whitened` as
@@ -198,11 +184,14 @@ impl<'a> MixtureRef<'a> {
         if log_terms.len() != self.components() {
             return Err(GmmError::Shape);
         }
-        self.for_each_component(x, point, whitened, |c| {
-            if let Some(t) = log_terms.get_mut(c.index) {
-                *t = c.log_weight + c.log_density;
-            }
-        })?;
+        self.whiten(x, point, whitened)?;
+        write_log_terms(
+            self.dim,
+            self.log_weights,
+            self.log_norms,
+            whitened,
+            log_terms,
+        )?;
         Ok(log_sum_exp(log_terms))
     }
 
@@ -274,6 +263,23 @@ where
     Ok(())
 }
 
+/// Writes every component's ln π_k + ln N_k (raw units) into `log_terms` (K) from its whitened
+/// residual (as [`emit_components`]); `Err(Overflow)` at the first distance that overflows.
+#[inline(always)]
+fn write_log_terms(
+    d: usize,
+    log_weights: &[f64],
+    log_norms: &[f64],
+    whitened: &[f64],
+    log_terms: &mut [f64],
+) -> Result<(), GmmError> {
+    emit_components(d, log_weights, log_norms, whitened, |c| {
+        if let Some(t) = log_terms.get_mut(c.index) {
+            *t = c.log_weight + c.log_density;
+        }
+    })
+}
+
 /// Copies `src` into `dst` (equal lengths by construction).
 pub(crate) fn copy(src: &[f64], dst: &mut [f64]) {
     dst.iter_mut().zip(src).for_each(|(d, &s)| *d = s);
@@ -314,6 +320,13 @@ fn norm_sq(w: &[f64]) -> f64 {
 #[inline(always)]
 pub fn log_sum_exp(values: &[f64]) -> f64 {
     let (max, rest) = exp_terms(values, |_, _| ());
+    log_total(max, rest)
+}
+
+/// ln(e^m (1 + rest)) = m + ln(1 + rest) from [`exp_terms`]' largest value m and its sum of the
+/// other terms; m itself when it is not finite.
+#[inline(always)]
+fn log_total(max: f64, rest: f64) -> f64 {
     if max.is_finite() {
         max + libm::log1p(rest)
     } else {

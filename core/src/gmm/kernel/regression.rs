@@ -2,7 +2,7 @@
 //! x_in is computed once, when the mixture is built, so that conditioning costs matrix–vector
 //! products without a dependency chain instead of K triangular solves.
 
-use super::{Component, GmmError, copy, emit_components, exp_terms, scale_point};
+use super::{GmmError, copy, exp_terms, log_total, scale_point, write_log_terms};
 
 /// Writes one component's inverse form from its Cholesky form (`q` inputs, `p` outputs, layouts
 /// as in [`RegressionRef`] and [`MixtureRef`](super::MixtureRef)): from the columns of the
@@ -249,17 +249,7 @@ impl<'a> RegressionRef<'a> {
             columns(third..two_thirds);
             columns(two_thirds..q);
         }
-        emit_components(
-            q,
-            self.log_weights,
-            self.log_norms,
-            whitened,
-            |c: Component<'_>| {
-                if let Some(t) = log_weights.get_mut(c.index) {
-                    *t = c.log_weight + c.log_density;
-                }
-            },
-        )?;
+        write_log_terms(q, self.log_weights, self.log_norms, whitened, log_weights)?;
         // The weights, the scaled m_k and their mixture Σ_k h_k m_k.
         let log_p = mix_means(log_weights, weights, comp_means, mean);
         if let Some(cov) = cov {
@@ -297,11 +287,7 @@ fn mix_means(
             *h = e;
         }
     });
-    let log_p = if max.is_finite() {
-        max + libm::log1p(rest)
-    } else {
-        max
-    };
+    let log_p = log_total(max, rest);
     log_weights.iter_mut().for_each(|l| *l -= log_p);
     let inv_total = 1.0 / (1.0 + rest);
     weights.iter_mut().for_each(|h| *h *= inv_total);

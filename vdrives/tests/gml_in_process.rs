@@ -1,0 +1,142 @@
+//! gmL-MPC over the in-process bus (`configs/mobile_panda_gml.toml`): the mobile Panda
+//! carrying 1.23 kg and pulling the 15 kg cart, neither of them a training environment. Each
+//! run selects its task and ends with the
+//! task's error within a factor of the same case in `gmlmpc-sim` at the same settings.
+
+mod common;
+
+use std::sync::atomic::AtomicBool;
+
+use common::{Rig, serial};
+use gmlmpc_adapter_linux::config::{Config, ControllerConfig};
+use gmlmpc_adapter_linux::mpc::Mpc;
+use gmlmpc_adapter_linux::run::run;
+use gmlmpc_sim::closed_loop::{self, ControllerKind, MixtureBank, RunConfig};
+use gmlmpc_sim::plant::{Environment, PlantConfig};
+use gmlmpc_sim::tasks::{PANDA_TIMING, Robot, Task, TaskKind};
+
+const GML: &str = include_str!("../../configs/mobile_panda_gml.toml");
+
+/// The final error over the bus may exceed the simulation's by this factor: the bus adds the
+/// drives' quantisation.
+const FACTOR: f64 = 3.0;
+
+/// The gml configuration following `task`, with a heartbeat timeout for a loaded test machine.
+fn gml_config(task: &str) -> Config {
+    let text = GML
+        .replacen("task = \"carry\"", &format!("task = \"{task}\""), 1)
+        .replacen(
+            "heartbeat_timeout_ms = 100 ",
+            "heartbeat_timeout_ms = 200 ",
+            1,
+        )
+        .replacen("feedback_periods = 2 ", "feedback_periods = 10 ", 1);
+    Config::from_toml(&text).unwrap()
+}
+
+/// Stack of a case's thread: the controller is built on it before it is boxed.
+const STACK_BYTES: usize = 64 << 20;
+
+/// Runs the case over the bus and in the simulation (in a thread with room for the
+/// controller); returns the selected task models and the final errors (bus, simulation).
+fn case(task: &str, kind: TaskKind, environment: Environment) -> (String, String, f64, f64) {
+    let task = task.to_string();
+    std::thread::Builder::new()
+        .stack_size(STACK_BYTES)
+        .spawn(move || case_on_this_thread(&task, kind, environment))
+        .unwrap()
+        .join()
+        .unwrap()
+}
+
+fn case_on_this_thread(
+    task: &str,
+    kind: TaskKind,
+    environment: Environment,
+) -> (String, String, f64, f64) {
+    let c = gml_config(task);
+    let ControllerConfig::Gml(g) = &c.controller else {
+        panic!("the gml configuration");
+    };
+    let mpc = Mpc::gml(&c.robot, c.rate_hz, g).unwrap();
+    let ticks = (PANDA_TIMING.duration() * c.rate_hz).round() as u64;
+    let report = {
+        let _s = serial();
+        let mut rig = Rig::new(&c, environment, &[]);
+        let report = run(
+            rig.endpoint(),
+            &c,
+            mpc,
+            Some(ticks),
+            &AtomicBool::new(false),
+        )
+        .unwrap();
+        rig.finish();
+        report
+    };
+    assert_eq!(report.exit_code(), 0, "{report}");
+    let estimate = report.controller.clone().expect("gml reports its estimate");
+    let (_, bus) = estimate.final_error.expect("a final error");
+
+    let robot = Robot::MobilePanda;
+    let sim_task = Task::on_robot(
+        robot,
+        kind,
+        environment,
+        PANDA_TIMING,
+        PlantConfig::default(),
+    )
+    .unwrap();
+    let bank = MixtureBank::baked_full_layout_for(robot).unwrap();
+    let record = closed_loop::run(
+        &sim_task,
+        ControllerKind::Gml,
+        &RunConfig::for_robot(robot, kind),
+        Some(&bank),
+    )
+    .unwrap();
+    let sim_selected = record
+        .summary
+        .selected_task
+        .map_or("none", |j| bank.tasks[j].task);
+    println!(
+        "{task}: over the bus {estimate}\n{task}: simulated {:?}",
+        record.summary
+    );
+    (
+        estimate.selected.unwrap_or("none").to_string(),
+        sim_selected.to_string(),
+        bus,
+        record.summary.final_error,
+    )
+}
+
+#[test]
+fn gml_carries_1_23_kg_over_the_bus_as_in_simulation() {
+    let (selected, sim_selected, bus, sim) = case(
+        "carry",
+        TaskKind::Carry,
+        Environment::Payload { mass: 1.23 },
+    );
+    assert_eq!(selected, "carry");
+    assert_eq!(sim_selected, "carry");
+    assert!(
+        bus <= FACTOR * sim,
+        "final error {bus} over the bus, {sim} simulated"
+    );
+}
+
+#[test]
+fn gml_pulls_the_15_kg_cart_over_the_bus_as_in_simulation() {
+    let cart = Environment::Cube {
+        mass: 15.0,
+        mu: 0.05,
+    };
+    let (selected, sim_selected, bus, sim) = case("pull", TaskKind::Push, cart);
+    assert!(selected.starts_with("pull_"), "{selected}");
+    assert!(sim_selected.starts_with("pull_"), "{sim_selected}");
+    assert!(
+        bus <= FACTOR * sim,
+        "final error {bus} over the bus, {sim} simulated"
+    );
+}

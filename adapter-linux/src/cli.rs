@@ -1,7 +1,7 @@
 //! The `gmlmpc` command line.
 //!
 //! ```text
-//! gmlmpc run     --config robot.toml [--set KEY=VALUE]... [--duration S] [--cycles N] [--interface IF]
+//! gmlmpc run     --config robot.toml [--set KEY=VALUE]... [--reference FILE] [--duration S] [--cycles N] [--interface IF]
 //! gmlmpc monitor --config robot.toml [--set KEY=VALUE]... [--duration S] [--interface IF]
 //! gmlmpc noise   --interface IF --kind malformed|unexpected|flood [--rate HZ] [--duration S]
 //! ```
@@ -92,6 +92,10 @@ pub enum Command {
         /// when the cycles overrun their period, as in an emulated VM).
         #[arg(long)]
         cycles: Option<u64>,
+        /// Follow this reference (CSV of timed joint waypoints, `docs/gmlmpc-cli.md`) instead
+        /// of the configured `controller.reference`.
+        #[arg(long)]
+        reference: Option<PathBuf>,
     },
     /// Print the bus decoded in joint units.
     Monitor {
@@ -192,8 +196,18 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
             robot,
             duration,
             cycles,
+            reference,
         } => {
-            let config = robot.load().map_err(usage)?;
+            let mut config = robot.load().map_err(usage)?;
+            if let Some(r) = &reference {
+                config.set_reference(r).map_err(|e| usage(e.to_string()))?;
+            }
+            let model = config.model().map_err(|e| usage(e.to_string()))?;
+            let path = config
+                .reference()
+                .map(|r| crate::reference::load(std::path::Path::new(r), model))
+                .transpose()
+                .map_err(|e| usage(e.to_string()))?;
             let stop = stop_flag(duration).map_err(usage)?;
             let mut transport =
                 SocketCan::open(&config.interface).map_err(|e| (3, e.to_string()))?;
@@ -206,7 +220,6 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
                     Err(e) => log::warn!("no real-time scheduling ({e}); running best effort"),
                 }
             }
-            let model = config.model().map_err(|e| usage(e.to_string()))?;
             let period = 1.0 / config.rate_hz;
             match &config.controller {
                 ControllerConfig::Hold { kp, kd } => {
@@ -222,16 +235,20 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
                     run_and_report(transport, &config, hold, cycles, &stop)
                 }
                 ControllerConfig::Mpc(m) => {
-                    let mpc = Mpc::standard(model, m, period).map_err(|e| usage(e.to_string()))?;
+                    let mpc =
+                        Mpc::standard(model, m, period, path).map_err(|e| usage(e.to_string()))?;
                     log::info!("controller: standard MPC, horizon {} nodes", mpc.horizon());
                     run_and_report(transport, &config, mpc, cycles, &stop)
                 }
                 ControllerConfig::Gml(g) => {
-                    let mpc = Mpc::gml(&config.robot, config.rate_hz, g)
+                    let bank = config.bank().map_err(|e| usage(e.to_string()))?;
+                    let path = path.ok_or_else(|| usage("gml: no reference".into()))?;
+                    let mpc = Mpc::gml(model, &bank, g, config.rate_hz, path)
                         .map_err(|e| usage(e.to_string()))?;
                     log::info!(
-                        "controller: gmL-MPC following the {} task, horizon {} nodes",
-                        g.task,
+                        "controller: gmL-MPC on the {} bank following {}, horizon {} nodes",
+                        bank.robot,
+                        config.reference().unwrap_or("?"),
                         mpc.horizon()
                     );
                     run_and_report(transport, &config, mpc, cycles, &stop)

@@ -46,9 +46,7 @@ pub trait CycleController<const NV: usize> {
 /// and the task's error metric at the last tick.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EstimateReport {
-    /// The task followed (`carry`, `push`).
-    pub task: &'static str,
-    /// The metric's description, with its unit.
+    /// The metric of the reference's tracking (`arm_position`, `base_velocity`).
     pub metric: &'static str,
     /// The selected task model's name, if one is selected.
     pub selected: Option<&'static str>,
@@ -56,7 +54,7 @@ pub struct EstimateReport {
     pub mass: f64,
     /// The estimated static force (N, world axes).
     pub static_force: [f64; 3],
-    /// The loop time (s) of the last tick and the task's error metric then.
+    /// The loop time (s) of the last tick and the tracking metric then.
     pub final_error: Option<(f64, f64)>,
 }
 
@@ -65,8 +63,7 @@ impl fmt::Display for EstimateReport {
         let [x, y, z] = self.static_force;
         write!(
             f,
-            "estimator: {} task, selected task {}; estimate mass {:.3} kg, f_s ({x:.2}, {y:.2}, {z:.2}) N",
-            self.task,
+            "estimator: selected task {}; estimate mass {:.3} kg, f_s ({x:.2}, {y:.2}, {z:.2}) N",
             self.selected.unwrap_or("none"),
             self.mass,
         )?;

@@ -15,6 +15,7 @@
 //! | [`supervision`] | faults, their detection and reactions, exit statuses |
 //! | [`controller`] | the controller seam and a posture hold |
 //! | [`mpc`] | `core::controller`'s MPC as the loop's controller |
+//! | [`reference`] | the user's reference: timed joint waypoints from a CSV file |
 //! | [`admittance`] | base torques → base velocities |
 //! | [`clock`] | the absolute-deadline clock |
 //! | [`timing`] | cycle-latency statistics |
@@ -32,6 +33,7 @@ pub mod cyclic;
 pub mod master;
 pub mod monitor;
 pub mod mpc;
+pub mod reference;
 pub mod rt;
 pub mod run;
 pub mod supervision;

@@ -1,43 +1,43 @@
 //! The MPC of `core::controller` as the loop's [`CycleController`], over a horizon of any
-//! length up to the capacity `H` ([`HORIZON_CAPACITY`] by default), with any [`Estimator`]:
+//! length up to the capacity `H` ([`HORIZON_CAPACITY`] by default), with any [`Estimator`],
+//! following the user's reference (timed joint waypoints, [`crate::reference`]) or holding the
+//! posture of the first measurement:
 //!
 //! - standard MPC ([`Mpc::standard`], `kind = "mpc"`, [`MpcConfig`]): no environment model,
-//!   holding the posture of the first measurement, over `controller.horizon` nodes
-//!   ([`HORIZON`] by default);
-//! - gmL-MPC ([`Mpc::gml`], `kind = "gml"`, [`GmlConfig`]): the robot's baked bank
+//!   over `controller.horizon` nodes ([`HORIZON`] by default);
+//! - gmL-MPC ([`Mpc::gml`], `kind = "gml"`): the robot's baked bank
 //!   (`gmm::baked::mobile_panda` for the Panda) selects the task and estimates its environment,
-//!   and the MPC follows the reference of the same task in `gmlmpc_sim` (the one the models
-//!   were trained on) at the settings they were trained with
-//!   ([`RunConfig::for_robot`](gmlmpc_sim::closed_loop::RunConfig::for_robot), its horizon
-//!   included), so that a run over CAN is
-//!   comparable with `gmlmpc-sim run`.
-//!   Its [`report`](CycleController::report) names the selected task, the estimate and the
-//!   task's error metric at the last tick ([`EstimateReport`]).
+//!   run at its profile's rate, horizon, node step and e_x columns. Its
+//!   [`report`](CycleController::report) names the selected task, the estimate and the
+//!   reference's tracking metric at the last tick ([`EstimateReport`]).
 
 use gmlmpc_core::adapt::{Estimator, GmlMpc, Standard};
 use gmlmpc_core::controller::{
     Config, Controller, Fault, Measurement, NodeReference, safe_command,
 };
-use gmlmpc_core::gmm::baked::{A_DIM, EX_DIM, TaskModels};
+use gmlmpc_core::gmm::baked::{A_DIM, Bank, EX_DIM, TaskModels};
 use gmlmpc_core::multibody::{Data, Model};
-use gmlmpc_sim::closed_loop::MixtureBank;
-use gmlmpc_sim::plant::{Environment, PlantConfig, RobotState};
-use gmlmpc_sim::tasks::Task;
+use gmlmpc_core::reference::{JointPathReference, JointWaypoints, TrackingMetric};
 use nalgebra::SVector;
 
-use crate::config::{ConfigError, GmlConfig, MpcConfig, NV};
+use crate::config::{ConfigError, MpcConfig, NV};
 pub use crate::config::{EX, GML_WINDOW, HORIZON, HORIZON_CAPACITY};
 use crate::controller::{CycleController, EstimateReport, JointState};
+use crate::reference::Waypoints;
 
 const NX: usize = 2 * NV;
+
+/// The reference of a file's waypoints.
+type PathReference = JointPathReference<'static, Waypoints, NV>;
 
 /// What the MPC tracks.
 enum Target {
     /// The posture of the first finite measurement.
     Hold(Option<Box<NodeReference<NV>>>),
-    /// A task's reference, and its error metric at the last tick.
-    Task {
-        task: Box<Task>,
+    /// The user's reference, its tracking metric and the metric at the last tick.
+    Path {
+        reference: Box<PathReference>,
+        metric: TrackingMetric,
         last_error: Option<(f64, f64)>,
     },
 }
@@ -56,54 +56,38 @@ pub struct Mpc<E: Estimator<X>, const X: usize = EX, const H: usize = HORIZON_CA
 }
 
 impl Mpc<Standard> {
-    /// Standard MPC (no environment estimate) of `model`'s `ee` frame.
+    /// Standard MPC (no environment estimate) of `model`'s `ee` frame, following `path` or,
+    /// without one, holding the first measured posture.
     pub fn standard(
         model: &'static Model<NV>,
         config: &MpcConfig,
         period: f64,
+        path: Option<Waypoints>,
     ) -> Result<Self, ConfigError> {
-        Self::new(model, config, period, Standard)
-    }
-}
-
-impl Mpc<Gml, EX_DIM> {
-    /// gmL-MPC of `robot` (named as in the configuration) at `rate_hz` following `config`'s
-    /// task.
-    pub fn gml(robot: &str, rate_hz: f64, config: &GmlConfig) -> Result<Self, ConfigError> {
-        let (robot, kind, run) = config.settings(robot, rate_hz)?;
-        let invalid = |m: String| ConfigError::Invalid(format!("controller (gml): {m}"));
-        let bank = MixtureBank::baked_full_layout_for(robot)
-            .ok_or_else(|| invalid(format!("no {robot} mixtures baked")))?;
-        let estimator = Gml::new(bank.tasks, bank.gml).map_err(|e| invalid(e.to_string()))?;
-        let task = Task::on_robot(
-            robot,
-            kind,
-            Environment::None,
-            robot.timing(kind),
-            PlantConfig::default(),
-        )
-        .map_err(|e| invalid(e.to_string()))?;
-        let model = robot.model();
-        let core = run.controller_config(model, bank.columns);
-        let mut mpc = Self::with_core(model, core, estimator)?;
-        mpc.target = Target::Task {
-            task: Box::new(task),
-            last_error: None,
-        };
-        mpc.bank = bank.tasks;
+        let mut mpc = Self::with_core(model, config.core(model, period)?, Standard)?;
+        if let Some(path) = path {
+            mpc.follow(path, config.metric()?)?;
+        }
         Ok(mpc)
     }
 }
 
-impl<E: Estimator<EX>> Mpc<E> {
-    /// The MPC with `estimator`, holding the first measured posture.
-    pub fn new(
+impl Mpc<Gml, EX_DIM> {
+    /// gmL-MPC of `model` on `bank` at `rate_hz` (the bank's), following `path`.
+    pub fn gml(
         model: &'static Model<NV>,
+        bank: &Bank,
         config: &MpcConfig,
-        period: f64,
-        estimator: E,
+        rate_hz: f64,
+        path: Waypoints,
     ) -> Result<Self, ConfigError> {
-        Self::with_core(model, config.core(model, period)?, estimator)
+        let core = config.gml_core(model, rate_hz, bank)?;
+        let estimator = Gml::new(bank.tasks, bank.profile.gml)
+            .map_err(|e| ConfigError::Invalid(format!("controller (gml): {e}")))?;
+        let mut mpc = Self::with_core(model, core, estimator)?;
+        mpc.follow(path, config.metric()?)?;
+        mpc.bank = bank.tasks;
+        Ok(mpc)
     }
 }
 
@@ -134,6 +118,20 @@ impl<E: Estimator<X>, const X: usize, const H: usize> Mpc<E, X, H> {
             bank: &[],
         })
     }
+
+    /// Follows `path` from now on, reporting `metric`.
+    fn follow(&mut self, path: Waypoints, metric: TrackingMetric) -> Result<(), ConfigError> {
+        let invalid = |m: String| ConfigError::Invalid(format!("controller.reference: {m}"));
+        let path = JointWaypoints::new(path).map_err(|e| invalid(e.to_string()))?;
+        let reference = JointPathReference::new(self.model, self.ee, path)
+            .map_err(|e| invalid(e.to_string()))?;
+        self.target = Target::Path {
+            reference: Box::new(reference),
+            metric,
+            last_error: None,
+        };
+        Ok(())
+    }
 }
 
 impl<E: Estimator<X>, const X: usize, const H: usize> CycleController<NV> for Mpc<E, X, H> {
@@ -159,15 +157,17 @@ impl<E: Estimator<X>, const X: usize, const H: usize> CycleController<NV> for Mp
                 };
                 self.controller.step(&measurement, reference)
             }
-            Target::Task { task, last_error } => {
-                let state = RobotState {
-                    q,
-                    v: measurement.v,
-                };
-                if let Some(e) = task.joint_error(s.t, &state) {
+            Target::Path {
+                reference,
+                metric,
+                last_error,
+            } => {
+                let desired = reference.path().sample(s.t);
+                let e = metric.error(&desired, &q, &measurement.v);
+                if e.is_finite() {
                     *last_error = Some((s.t, e));
                 }
-                self.controller.step(&measurement, task.reference())
+                self.controller.step(&measurement, reference.as_ref())
             }
         };
         *tau = command.tau.into();
@@ -178,14 +178,16 @@ impl<E: Estimator<X>, const X: usize, const H: usize> CycleController<NV> for Mp
     }
 
     fn report(&self) -> Option<EstimateReport> {
-        let Target::Task { task, last_error } = &self.target else {
+        let Target::Path {
+            metric, last_error, ..
+        } = &self.target
+        else {
             return None;
         };
         let estimate = self.controller.estimator()?.estimate();
         let p = &estimate.params;
         Some(EstimateReport {
-            task: task.kind().name(),
-            metric: task.kind().metric(),
+            metric: metric.name(),
             selected: estimate
                 .status
                 .model

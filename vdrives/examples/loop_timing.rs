@@ -16,6 +16,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use gmlmpc_adapter_linux::config::{Config, ControllerConfig, NV};
 use gmlmpc_adapter_linux::controller::{CycleController, Hold};
 use gmlmpc_adapter_linux::mpc::Mpc;
+use gmlmpc_adapter_linux::reference::load;
 use gmlmpc_adapter_linux::run::{Report, run};
 use gmlmpc_adapter_linux::transport::in_process::{Endpoint, InProcessBus};
 use gmlmpc_sim::plant::Environment;
@@ -36,12 +37,27 @@ fn timing() -> Result<(), Error> {
     let mut args = std::env::args().skip(1);
     let rate: f64 = args.next().map_or(Ok(1000.0), |a| a.parse())?;
     let seconds: f64 = args.next().map_or(Ok(5.0), |a| a.parse())?;
-    let text = match args.next() {
-        Some(path) => std::fs::read_to_string(path)?,
-        None => include_str!("../../configs/mobile_panda.toml").to_string(),
+    let (text, dir) = match args.next() {
+        Some(path) => {
+            let dir = std::path::Path::new(&path)
+                .parent()
+                .map(|d| d.to_path_buf());
+            (std::fs::read_to_string(&path)?, dir.unwrap_or_default())
+        }
+        None => (
+            include_str!("../../configs/mobile_panda.toml").to_string(),
+            concat!(env!("CARGO_MANIFEST_DIR"), "/../configs").into(),
+        ),
     };
     let text = with_rate(&text, rate);
-    let config = Config::from_toml(&text)?;
+    let mut config = Config::from_toml(&text)?;
+    let path = match config.reference().map(|r| dir.join(r)) {
+        Some(file) => {
+            config.set_reference(&file)?;
+            Some(load(&file, config.model()?)?)
+        }
+        None => None,
+    };
     let bus = InProcessBus::new();
     let (master, drives) = (bus.endpoint(), bus.endpoint());
     let stop = Arc::new(AtomicBool::new(false));
@@ -63,11 +79,12 @@ fn timing() -> Result<(), Error> {
             )
         }
         ControllerConfig::Mpc(m) => {
-            let mpc = Mpc::standard(model, m, 1.0 / rate)?;
+            let mpc = Mpc::standard(model, m, 1.0 / rate, path)?;
             ("standard MPC, H = 10", go(master, &config, mpc, cycles)?)
         }
         ControllerConfig::Gml(g) => {
-            let mpc = Mpc::gml(&config.robot, config.rate_hz, g)?;
+            let path = path.ok_or("the gml controller needs a reference")?;
+            let mpc = Mpc::gml(model, &config.bank()?, g, config.rate_hz, path)?;
             ("gmL-MPC, H = 5", go(master, &config, mpc, cycles)?)
         }
     };

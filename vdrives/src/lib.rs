@@ -538,3 +538,31 @@ fn read(d: &VirtualDrive, object: Object) -> Option<Expedited> {
         _ => None,
     }
 }
+
+/// The waypoints of the mobile Panda's `kind` task in `gmlmpc-sim` (its minimum-jerk move,
+/// from the start of its motion to its end): what `configs/references/` holds for
+/// `gmlmpc run --reference`, so that a run over the bus follows what the simulation's does.
+/// `Err` for a task whose reference is not one minimum-jerk move (the door's).
+pub fn panda_task_waypoints(
+    kind: gmlmpc_sim::tasks::TaskKind,
+) -> Result<gmlmpc_adapter_linux::reference::Waypoints, String> {
+    use gmlmpc_sim::plant::{Environment, PlantConfig};
+    use gmlmpc_sim::tasks::{JointTrajectory, PANDA_TIMING, Robot, Task};
+    let task = Task::on_robot(
+        Robot::MobilePanda,
+        kind,
+        Environment::None,
+        PANDA_TIMING,
+        PlantConfig::default(),
+    )
+    .map_err(|e| e.to_string())?;
+    match task.reference().trajectory() {
+        JointTrajectory::MinJerk { from, to, profile } => {
+            Ok(vec![(profile.start, *from), (profile.end(), *to)])
+        }
+        JointTrajectory::Sampled { .. } => Err(format!(
+            "the {} reference is sampled, not waypoints",
+            kind.name()
+        )),
+    }
+}

@@ -19,3 +19,10 @@ fn the_documented_virtual_drives_need_their_interface() {
         "cargo run --release -p gmlmpc-vdrives -- --config configs/mobile_panda.toml --task carry --duration 12",
     );
 }
+
+#[test]
+fn the_documented_gml_virtual_drives_need_their_interface() {
+    fails_without_the_interface(
+        "cargo run --release -p gmlmpc-vdrives -- --config configs/mobile_panda_gml.toml --task pull --duration 12",
+    );
+}

@@ -1,7 +1,8 @@
-//! gmL-MPC over the in-process bus (`configs/mobile_panda_gml.toml`): the mobile Panda
-//! carrying 1.23 kg and pulling the 15 kg cart, neither of them a training environment. Each
-//! run selects its task and ends with the
-//! task's error within a factor of the same case in `gmlmpc-sim` at the same settings.
+//! gmL-MPC over the in-process bus (`configs/mobile_panda_gml.toml`, following the reference
+//! files of `configs/references/`): the mobile Panda carrying 1.23 kg and pulling the 15 kg
+//! cart, neither of them a training environment. Each run selects its task and ends with the
+//! task's error within a factor of the same case in `gmlmpc-sim` at the same settings; the
+//! configuration's controller is the simulation's.
 
 mod common;
 
@@ -10,6 +11,7 @@ use std::sync::atomic::AtomicBool;
 use common::{Rig, serial};
 use gmlmpc_adapter_linux::config::{Config, ControllerConfig};
 use gmlmpc_adapter_linux::mpc::Mpc;
+use gmlmpc_adapter_linux::reference::load;
 use gmlmpc_adapter_linux::run::run;
 use gmlmpc_sim::closed_loop::{self, ControllerKind, MixtureBank, RunConfig};
 use gmlmpc_sim::plant::{Environment, PlantConfig};
@@ -21,17 +23,48 @@ const GML: &str = include_str!("../../configs/mobile_panda_gml.toml");
 /// drives' quantisation.
 const FACTOR: f64 = 3.0;
 
-/// The gml configuration following `task`, with a heartbeat timeout for a loaded test machine.
+/// The gml configuration following `task`'s reference file, with a heartbeat timeout for a
+/// loaded test machine.
 fn gml_config(task: &str) -> Config {
     let text = GML
-        .replacen("task = \"carry\"", &format!("task = \"{task}\""), 1)
+        .replacen(
+            "mobile_panda_carry.csv",
+            &format!("mobile_panda_{task}.csv"),
+            1,
+        )
         .replacen(
             "heartbeat_timeout_ms = 100 ",
             "heartbeat_timeout_ms = 200 ",
             1,
         )
         .replacen("feedback_periods = 2 ", "feedback_periods = 10 ", 1);
-    Config::from_toml(&text).unwrap()
+    let text = match task {
+        "pull" => text.replacen("\"arm_position\"", "\"base_velocity\"", 1),
+        _ => text,
+    };
+    let mut c = Config::from_toml(&text).unwrap();
+    let file = c.reference().unwrap().to_owned();
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs");
+    c.set_reference(&dir.join(file)).unwrap();
+    c
+}
+
+/// The configuration's controller is the one the bank is trained with: `gmlmpc-sim`'s Panda
+/// settings for the task.
+#[test]
+fn the_gml_configuration_is_the_simulations_controller() {
+    for (task, kind) in [("carry", TaskKind::Carry), ("pull", TaskKind::Push)] {
+        let c = gml_config(task);
+        let ControllerConfig::Gml(g) = &c.controller else {
+            panic!("the gml configuration");
+        };
+        let bank = c.bank().unwrap();
+        let model = c.model().unwrap();
+        let ours = g.gml_core(model, c.rate_hz, &bank).unwrap();
+        let sim = RunConfig::for_robot(Robot::MobilePanda, kind)
+            .controller_config(model, bank.profile.columns);
+        assert_eq!(ours, sim, "{task}");
+    }
 }
 
 /// Stack of a case's thread: the controller is built on it before it is boxed.
@@ -58,7 +91,9 @@ fn case_on_this_thread(
     let ControllerConfig::Gml(g) = &c.controller else {
         panic!("the gml configuration");
     };
-    let mpc = Mpc::gml(&c.robot, c.rate_hz, g).unwrap();
+    let model = c.model().unwrap();
+    let path = load(std::path::Path::new(c.reference().unwrap()), model).unwrap();
+    let mpc = Mpc::gml(model, &c.bank().unwrap(), g, c.rate_hz, path).unwrap();
     let ticks = (PANDA_TIMING.duration() * c.rate_hz).round() as u64;
     let report = {
         let _s = serial();

@@ -410,7 +410,8 @@ fn mpc_hold() {
         panic!("the MPC configuration");
     };
     let mpc =
-        gmlmpc_adapter_linux::mpc::Mpc::standard(c.model().unwrap(), m, 1.0 / c.rate_hz).unwrap();
+        gmlmpc_adapter_linux::mpc::Mpc::standard(c.model().unwrap(), m, 1.0 / c.rate_hz, None)
+            .unwrap();
     let mut rig = Rig::new(&c, Environment::None, &[]);
     let report = run(rig.endpoint(), &c, mpc, Some(60), &no_stop()).unwrap();
     assert_eq!(report.ending, Ending::Stopped, "{report}");

@@ -1,13 +1,14 @@
 //! The `[controller]` tables of the configuration that run `core::controller`'s MPC
-//! ([`crate::mpc`]): standard MPC's weights, gains and solver settings ([`MpcConfig`]) and
-//! gmL-MPC's task ([`GmlConfig`]), checked into core's configuration.
+//! ([`crate::mpc`]): the weights, gains, solver settings and reference of [`MpcConfig`], checked
+//! into core's configuration, for standard MPC (`kind = "mpc"`) and for gmL-MPC on the robot's
+//! baked bank (`kind = "gml"`), which takes the rate, horizon, node step and e_x columns from
+//! the bank's profile (`gmm::baked::<robot>::PROFILE`).
 
 use gmlmpc_core::contact::PdGains;
 use gmlmpc_core::controller::{Config, ErrorColumns, JumpLimits, Weights};
-use gmlmpc_core::gmm::baked::mobile_panda;
+use gmlmpc_core::gmm::baked::{self, Bank, EX_DIM, mobile_panda};
 use gmlmpc_core::multibody::Model;
-use gmlmpc_sim::closed_loop::{MixtureBank, RunConfig};
-use gmlmpc_sim::tasks::{Robot, TaskKind};
+use gmlmpc_core::reference::TrackingMetric;
 use nalgebra::{SVector, Vector6};
 use serde::Deserialize;
 
@@ -15,15 +16,20 @@ use super::{ConfigError, NV};
 
 /// Length of gmL-MPC's eq. (6) window (ticks): the mobile Panda's bank's profile's.
 pub const GML_WINDOW: usize = mobile_panda::PROFILE.window;
-/// Task-error columns the estimator observes.
+const _: () = assert!(
+    baked::mobile_iiwa14::PROFILE.window == GML_WINDOW,
+    "the adapter runs one eq. (6) window: every bank.toml's profile.window must agree"
+);
+/// Task-error columns standard MPC's configuration names.
 pub const EX: usize = 6;
 /// The longest horizon (running nodes) the MPC's controller is built for; `horizon` may be
 /// anything from 1 to it.
 pub const HORIZON_CAPACITY: usize = 50;
 /// Standard MPC's default horizon (short: the vcan VM emulates its CPU).
 pub const HORIZON: usize = 10;
-/// `[controller]` with `kind = "mpc"`: the weights, gains and solver settings of
-/// [`gmlmpc_core::controller::Config`], flattened.
+
+/// `[controller]` with `kind = "mpc"` or `kind = "gml"`: the weights, gains and solver
+/// settings of [`gmlmpc_core::controller::Config`], flattened, and the reference to follow.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MpcConfig {
@@ -47,12 +53,13 @@ pub struct MpcConfig {
     pub kp: Vec<f64>,
     /// See `kp`.
     pub kd: Vec<f64>,
-    /// Running nodes of the horizon, 1 to [`HORIZON_CAPACITY`] (optional; default
-    /// [`HORIZON`], 10).
-    #[serde(default = "horizon")]
-    pub horizon: usize,
-    /// Time step of the nodes (s).
-    pub node_dt: f64,
+    /// Running nodes of the horizon, 1 to [`HORIZON_CAPACITY`]. Optional: standard MPC's
+    /// default is [`HORIZON`]; gmL-MPC's is its bank's, and another value is refused.
+    #[serde(default)]
+    pub horizon: Option<usize>,
+    /// Time step of the nodes (s). Required for standard MPC; gmL-MPC's is its bank's.
+    #[serde(default)]
+    pub node_dt: Option<f64>,
     /// Solver iterations per warm tick.
     pub max_iterations: usize,
     /// Solver iterations of a cold tick.
@@ -64,12 +71,20 @@ pub struct MpcConfig {
     pub jump_position: f64,
     /// Largest plausible velocity change between ticks.
     pub jump_velocity: f64,
-    /// The task-error columns of the estimator (6 of `E_X_NAMES`' indices).
-    pub columns: Vec<usize>,
-}
-
-fn horizon() -> usize {
-    HORIZON
+    /// The task-error columns of the estimator: standard MPC's 6 of `E_X_NAMES`' indices
+    /// (required); gmL-MPC's are its bank's, and another list is refused.
+    #[serde(default)]
+    pub columns: Option<Vec<usize>>,
+    /// The reference file (timed joint waypoints, [`crate::reference`]); a relative path is
+    /// relative to the configuration file. Optional for standard MPC (without it, the posture
+    /// of the first measurement is held); required for gmL-MPC. `gmlmpc run --reference`
+    /// overrides it.
+    #[serde(default)]
+    pub reference: Option<String>,
+    /// How the run's tracking is reported: `arm_position` (default) or `base_velocity`
+    /// ([`TrackingMetric`]).
+    #[serde(default)]
+    pub metric: Option<String>,
 }
 
 fn line_search_steps() -> usize {
@@ -81,16 +96,110 @@ fn array<const N: usize>(v: &[f64], key: &str) -> Result<[f64; N], ConfigError> 
         .map_err(|_| ConfigError::Invalid(format!("controller.{key} needs {N} entries")))
 }
 
+fn invalid(m: String) -> ConfigError {
+    ConfigError::Invalid(format!("controller: {m}"))
+}
+
 impl MpcConfig {
-    /// The core configuration for `model` at `period` seconds.
+    /// Standard MPC's core configuration for `model` at `period` seconds.
     pub fn core(&self, model: &Model<NV>, period: f64) -> Result<Config<NV, EX>, ConfigError> {
+        let node_dt = self
+            .node_dt
+            .ok_or_else(|| invalid("node_dt is required for kind = \"mpc\"".into()))?;
+        let columns = self
+            .columns
+            .as_deref()
+            .ok_or_else(|| invalid("columns is required for kind = \"mpc\"".into()))?;
+        let columns: [usize; EX] = columns
+            .try_into()
+            .map_err(|_| invalid(format!("columns needs {EX} entries")))?;
+        let columns = ErrorColumns::new(columns)
+            .map_err(|_| invalid("columns: index out of range".into()))?;
+        self.build(
+            model,
+            period,
+            self.horizon.unwrap_or(HORIZON),
+            node_dt,
+            columns,
+        )
+    }
+
+    /// gmL-MPC's core configuration for `model` at `rate_hz` on `bank`: the rate must be the
+    /// bank's, and the horizon, node step and columns, when given, its profile's.
+    pub fn gml_core(
+        &self,
+        model: &Model<NV>,
+        rate_hz: f64,
+        bank: &Bank,
+    ) -> Result<Config<NV, EX_DIM>, ConfigError> {
+        let p = bank.profile;
+        let robot = bank.robot;
+        if bank.tasks.is_empty() {
+            return Err(invalid(format!(
+                "no trained mixtures of the {robot} are baked into this build"
+            )));
+        }
+        if (rate_hz - p.rate_hz).abs() > 1e-9 * p.rate_hz {
+            return Err(invalid(format!(
+                "the {robot} bank is trained at {} Hz; rate_hz = {rate_hz}",
+                p.rate_hz
+            )));
+        }
+        let differs = |key: &str, given: String, trained: String| {
+            invalid(format!(
+                "{key} = {given}, but the {robot} bank is trained with {trained} (leave it out)"
+            ))
+        };
+        if let Some(h) = self.horizon.filter(|&h| h != p.horizon) {
+            return Err(differs("horizon", h.to_string(), p.horizon.to_string()));
+        }
+        if let Some(dt) = self.node_dt.filter(|&dt| dt != p.node_dt) {
+            return Err(differs("node_dt", dt.to_string(), p.node_dt.to_string()));
+        }
+        if let Some(c) = self
+            .columns
+            .as_ref()
+            .filter(|c| c[..] != p.columns.indices()[..])
+        {
+            return Err(differs(
+                "columns",
+                format!("{c:?}"),
+                format!("{:?}", p.columns.indices()),
+            ));
+        }
+        if self.reference.is_none() {
+            return Err(invalid("reference is required for kind = \"gml\"".into()));
+        }
+        self.build(model, p.period(), p.horizon, p.node_dt, p.columns)
+    }
+
+    /// The tracking metric of the report.
+    pub fn metric(&self) -> Result<TrackingMetric, ConfigError> {
+        self.metric
+            .as_deref()
+            .map_or(Ok(TrackingMetric::ArmPosition), |m| {
+                m.parse()
+                    .map_err(|e| invalid(format!("metric = {m:?}: {e}")))
+            })
+    }
+
+    fn build<const X: usize>(
+        &self,
+        model: &Model<NV>,
+        period: f64,
+        horizon: usize,
+        node_dt: f64,
+        columns: ErrorColumns<X>,
+    ) -> Result<Config<NV, X>, ConfigError> {
+        if !(1..=HORIZON_CAPACITY).contains(&horizon) {
+            return Err(invalid(format!(
+                "horizon = {horizon}: this build holds 1 to {HORIZON_CAPACITY} nodes"
+            )));
+        }
         let v6 = |v: &[f64], k| array::<6>(v, k).map(Vector6::from);
         let gains = PdGains::new(v6(&self.kp, "kp")?, v6(&self.kd, "kd")?)
-            .map_err(|e| ConfigError::Invalid(format!("controller.kp/kd: {e}")))?;
-        let columns: [usize; EX] =
-            self.columns.as_slice().try_into().map_err(|_| {
-                ConfigError::Invalid(format!("controller.columns needs {EX} entries"))
-            })?;
+            .map_err(|e| invalid(format!("kp/kd: {e}")))?;
+        self.metric()?;
         let config = Config {
             weights: Weights {
                 state: self.state,
@@ -103,9 +212,9 @@ impl MpcConfig {
                 terminal_ee_placement: self.terminal_ee_placement,
             },
             gains,
-            torque_limits: Config::<NV, EX>::effort_limits(model),
-            horizon: self.horizon,
-            node_dt: self.node_dt,
+            torque_limits: Config::<NV, X>::effort_limits(model),
+            horizon,
+            node_dt,
             period,
             max_iterations: self.max_iterations,
             cold_iterations: self.cold_iterations,
@@ -114,64 +223,10 @@ impl MpcConfig {
                 position: self.jump_position,
                 velocity: self.jump_velocity,
             },
-            columns: ErrorColumns::new(columns).map_err(|_| {
-                ConfigError::Invalid("controller.columns: index out of range".into())
-            })?,
+            columns,
             latency: 0.0,
         };
-        config
-            .validate()
-            .map_err(|e| ConfigError::Invalid(format!("controller: {e}")))?;
+        config.validate().map_err(|e| invalid(e.to_string()))?;
         Ok(config)
-    }
-}
-
-/// `[controller]` with `kind = "gml"`: gmL-MPC on the configured robot's baked bank,
-/// following `task`'s reference at the settings its models were trained with
-/// ([`RunConfig::for_robot`]; the configuration's `rate_hz` must be theirs).
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct GmlConfig {
-    /// The task whose reference the MPC follows: `carry` or `pull` (the push task,
-    /// backwards on the Panda), as in `gmlmpc-sim run`.
-    pub task: String,
-}
-
-impl GmlConfig {
-    /// The robot, the task and the training settings, checked against `rate_hz`.
-    pub fn settings(
-        &self,
-        robot: &str,
-        rate_hz: f64,
-    ) -> Result<(Robot, TaskKind, RunConfig), ConfigError> {
-        let invalid = |m: String| ConfigError::Invalid(format!("controller (gml): {m}"));
-        let robot: Robot = robot.parse().map_err(invalid)?;
-        let kind = match self.task.as_str() {
-            "carry" => TaskKind::Carry,
-            "pull" | "push" => TaskKind::Push,
-            other => {
-                return Err(invalid(format!("task `{other}` (expected carry or pull)")));
-            }
-        };
-        let run = RunConfig::for_robot(robot, kind);
-        let trained = robot.profile().rate_hz;
-        if (rate_hz - trained).abs() > 1e-9 * trained {
-            return Err(invalid(format!(
-                "the {robot} models are trained at {trained} Hz; rate_hz = {rate_hz}"
-            )));
-        }
-        if run.horizon > HORIZON_CAPACITY {
-            return Err(invalid(format!(
-                "the {robot} models are trained with {} nodes; this build holds at most \
-                 {HORIZON_CAPACITY}",
-                run.horizon
-            )));
-        }
-        if MixtureBank::baked_full_layout_for(robot).is_none() {
-            return Err(invalid(format!(
-                "no trained mixtures of the {robot} are baked into this build"
-            )));
-        }
-        Ok((robot, kind, run))
     }
 }

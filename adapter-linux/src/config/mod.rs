@@ -20,12 +20,13 @@ use std::time::Duration;
 use gmlmpc_canopen::NodeId;
 use gmlmpc_canopen::cia402::Mode;
 use gmlmpc_canopen::units::{Axis, JointScaling, ScalingParams, UnitsError};
+use gmlmpc_core::gmm::baked::{Bank, bank};
 use gmlmpc_core::multibody::Model;
 use gmlmpc_core::robots::{MOBILE_IIWA14, MOBILE_PANDA};
 use serde::Deserialize;
 
 mod controller;
-pub use controller::{EX, GML_WINDOW, GmlConfig, HORIZON, HORIZON_CAPACITY, MpcConfig};
+pub use controller::{EX, GML_WINDOW, HORIZON, HORIZON_CAPACITY, MpcConfig};
 
 /// Number of joints of the robots this adapter drives (base x, y, yaw and a 7-joint arm).
 pub const NV: usize = 10;
@@ -190,11 +191,12 @@ pub enum ControllerConfig {
         /// Derivative gain per joint (N·m·s/rad).
         kd: Vec<f64>,
     },
-    /// The MPC of `core::controller` (standard MPC), holding the first measured posture.
+    /// The MPC of `core::controller` (standard MPC), following its reference or holding the
+    /// first measured posture.
     Mpc(MpcConfig),
-    /// gmL-MPC with the robot's baked models, following a task of `gmlmpc_sim` at the
-    /// settings the models were trained with ([`GmlConfig`]).
-    Gml(GmlConfig),
+    /// gmL-MPC on the robot's baked bank, following its reference at the rate, horizon and
+    /// columns of the bank's profile.
+    Gml(MpcConfig),
 }
 
 /// The whole configuration.
@@ -236,7 +238,7 @@ pub struct Drive {
 
 /// The TOML `text` with `key=value` overrides applied in order (`gmlmpc … --set
 /// timeouts.sdo_ms=1000`): the key a dotted path of tables (created when missing), the value a
-/// TOML value, or a string when it is not one (`--set controller.task=pull`). Without overrides
+/// TOML value, or a string when it is not one (`--set controller.metric=base_velocity`). Without overrides
 /// the text is returned as it is, so that parse errors name its lines.
 ///
 /// ```
@@ -312,11 +314,21 @@ impl Config {
             [] => path.display().to_string(),
             _ => format!("{} with --set", path.display()),
         };
-        Self::from_toml(&text).map_err(|e| match e {
+        let mut config = Self::from_toml(&text).map_err(|e| match e {
             ConfigError::Parse(m) => ConfigError::Parse(format!("{name}: {m}")),
             ConfigError::Invalid(m) => ConfigError::Invalid(format!("{name}: {m}")),
             other => other,
-        })
+        })?;
+        // A relative reference is relative to the configuration file.
+        if let Some(r) = config
+            .reference()
+            .map(Path::new)
+            .filter(|r| r.is_relative())
+        {
+            let resolved = path.parent().unwrap_or(Path::new("")).join(r);
+            config.set_reference(&resolved)?;
+        }
+        Ok(config)
     }
 
     /// Parses and validates TOML text.
@@ -344,6 +356,34 @@ impl Config {
             other => Err(invalid(format!(
                 "robot `{other}` is not baked in (expected `mobile_panda` or `mobile_iiwa14`)"
             ))),
+        }
+    }
+
+    /// The baked bank of the robot named by `robot` (`gmm::baked::bank`).
+    pub fn bank(&self) -> Result<Bank, ConfigError> {
+        bank(&self.robot)
+            .ok_or_else(|| invalid(format!("no bank of robot `{}` in this build", self.robot)))
+    }
+
+    /// The controller's reference file, if any.
+    pub fn reference(&self) -> Option<&str> {
+        match &self.controller {
+            ControllerConfig::Mpc(m) | ControllerConfig::Gml(m) => m.reference.as_deref(),
+            ControllerConfig::Hold { .. } => None,
+        }
+    }
+
+    /// Sets the controller's reference file (`gmlmpc run --reference`); `Err` for a controller
+    /// that follows none.
+    pub fn set_reference(&mut self, path: &Path) -> Result<(), ConfigError> {
+        match &mut self.controller {
+            ControllerConfig::Mpc(m) | ControllerConfig::Gml(m) => {
+                m.reference = Some(path.display().to_string());
+                Ok(())
+            }
+            ControllerConfig::Hold { .. } => Err(invalid(
+                "--reference: the hold controller follows no reference",
+            )),
         }
     }
 
@@ -491,7 +531,7 @@ impl Config {
                 m.core(model, 1.0 / self.rate_hz)?;
             }
             ControllerConfig::Gml(g) => {
-                g.settings(&self.robot, self.rate_hz)?;
+                g.gml_core(model, self.rate_hz, &self.bank()?)?;
             }
         }
         Ok(())

@@ -104,3 +104,35 @@ pub mod mobile_iiwa14 {
 pub mod mobile_panda {
     include!(concat!(env!("OUT_DIR"), "/gmm_baked_mobile_panda.rs"));
 }
+
+/// A robot's baked bank, as [`bank`] finds it by the robot's name.
+#[derive(Clone, Copy)]
+pub struct Bank {
+    /// The robot's name, the bank's folder (`mobile_iiwa14`, `mobile_panda`).
+    pub robot: &'static str,
+    /// Its tasks' models (empty when no model files were baked).
+    pub tasks: &'static [TaskModels],
+    /// The all-task mixture of lgmmMPC, if any.
+    pub single: Option<&'static dyn Regression<EX_DIM, A_DIM>>,
+    /// How it must be run.
+    pub profile: &'static BankProfile,
+}
+
+/// The baked bank of the robot named `robot`; `None` for a robot this build has no bank for.
+pub fn bank(robot: &str) -> Option<Bank> {
+    match robot {
+        "mobile_iiwa14" => Some(Bank {
+            robot: "mobile_iiwa14",
+            tasks: mobile_iiwa14::TASKS,
+            single: mobile_iiwa14::SINGLE,
+            profile: &mobile_iiwa14::PROFILE,
+        }),
+        "mobile_panda" => Some(Bank {
+            robot: "mobile_panda",
+            tasks: mobile_panda::TASKS,
+            single: mobile_panda::SINGLE,
+            profile: &mobile_panda::PROFILE,
+        }),
+        _ => None,
+    }
+}

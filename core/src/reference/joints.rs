@@ -41,8 +41,10 @@ impl<const N: usize> JointSample<N> {
     }
 }
 
-/// Joint configurations at strictly increasing times (s), borrowed, joined by minimum-jerk
-/// segments at rest at every waypoint (see the [module](super)).
+/// Joint configurations at strictly increasing times (s), joined by minimum-jerk segments at
+/// rest at every waypoint (see the [module](super)). The waypoints live in `P`: a borrowed
+/// slice or a fixed-capacity vector on the target, a `Vec` on a host (capacity in the type,
+/// length at run time).
 ///
 /// ```
 /// use gmlmpc_core::reference::JointWaypoints;
@@ -54,29 +56,39 @@ impl<const N: usize> JointSample<N> {
 /// # Ok::<(), gmlmpc_core::reference::ReferenceError>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct JointWaypoints<'a, const N: usize> {
-    points: &'a [(f64, SVector<f64, N>)],
+pub struct JointWaypoints<P, const N: usize> {
+    points: P,
 }
 
-impl<'a, const N: usize> JointWaypoints<'a, N> {
+impl<P: AsRef<[(f64, SVector<f64, N>)]>, const N: usize> JointWaypoints<P, N> {
     /// The waypoints `(time, q)`; refused when empty, not finite or not strictly increasing in
     /// time.
-    pub fn new(points: &'a [(f64, SVector<f64, N>)]) -> Result<Self, ReferenceError> {
-        check(points, |p| p.0, |p| p.1.iter().all(|x| x.is_finite()))?;
+    pub fn new(points: P) -> Result<Self, ReferenceError> {
+        check(
+            points.as_ref(),
+            |p| p.0,
+            |p| p.1.iter().all(|x| x.is_finite()),
+        )?;
         Ok(JointWaypoints { points })
     }
 
     /// The waypoints.
-    pub fn points(&self) -> &'a [(f64, SVector<f64, N>)] {
-        self.points
+    pub fn points(&self) -> &[(f64, SVector<f64, N>)] {
+        self.points.as_ref()
+    }
+
+    /// The time of the last waypoint (s), from which the path is held.
+    pub fn end(&self) -> f64 {
+        self.points().last().map_or(0.0, |p| p.0)
     }
 
     /// The desired joint state at `t` (s).
     pub fn sample(&self, t: f64) -> JointSample<N> {
-        let times = |i: usize| self.points.get(i).map(|p| p.0);
-        let (i, profile) = segment(times, self.points.len(), t);
-        let here = self.points.get(i).map_or_else(SVector::zeros, |p| p.1);
-        match (profile, self.points.get(i + 1)) {
+        let points = self.points();
+        let times = |i: usize| points.get(i).map(|p| p.0);
+        let (i, profile) = segment(times, points.len(), t);
+        let here = points.get(i).map_or_else(SVector::zeros, |p| p.1);
+        match (profile, points.get(i + 1)) {
             (Some(profile), Some(next)) => JointSample::between(&here, &next.1, profile.sample(t)),
             _ => JointSample::at_rest(here),
         }

@@ -8,19 +8,25 @@
 //!   along the straight line and the orientation about the fixed axis of `log3(R_iᵀ R_{i+1})`
 //!   by the same progress, with twist and acceleration in world axes (LOCAL_WORLD_ALIGNED, as
 //!   [`FrameReference`](crate::contact::FrameReference) holds them).
+//! - [`JointPathReference`]: joint waypoints as the controller's
+//!   [`Reference`](crate::controller::Reference), the end-effector motion from forward
+//!   kinematics ([`ee_reference`]); [`TrackingMetric`] scores a run against it.
 //!
-//! Both borrow their waypoints (nothing allocates) and check them once, at construction:
-//! at least one waypoint, every entry finite, times strictly increasing
+//! Nothing allocates: [`JointWaypoints`] holds its waypoints in storage of the caller's choice
+//! (a slice, a fixed-capacity vector), [`PoseWaypoints`] borrows them. Both check them once, at
+//! construction: at least one waypoint, every entry finite, times strictly increasing
 //! ([`ReferenceError`]). Sampling cannot fail: before the first time the first waypoint is held,
 //! after the last time the last one, both at rest; a NaN time holds the first waypoint.
 
 mod joints;
+mod kinematic;
 mod min_jerk;
 mod pose;
 #[cfg(test)]
 mod tests;
 
 pub use joints::{JointSample, JointWaypoints};
+pub use kinematic::{BASE_JOINTS, JointPathReference, TrackingMetric, ee_reference};
 pub use min_jerk::MinJerk;
 pub use pose::PoseWaypoints;
 

@@ -153,3 +153,41 @@ fn one_waypoint_is_held() {
         assert_eq!(path.sample(t), JointSample::at_rest(points[0].1));
     }
 }
+
+/// A joint path as the controller's reference: the path's joint state, and an end effector
+/// that moves as finite differences of its placement say; a frame the model lacks is refused.
+#[test]
+fn a_joint_path_reference_gives_the_path_and_its_end_effector_motion() {
+    use crate::controller::Reference;
+    use crate::robots::MOBILE_PANDA as M;
+    let q0 = SVector::<f64, 10>::from_fn(|i, _| 0.1 * i as f64);
+    let q1 = SVector::<f64, 10>::from_fn(|i, _| 0.3 - 0.05 * i as f64);
+    let points = [(0.0, q0), (2.0, q1)];
+    let ee = M.frame_index("ee").unwrap();
+    assert!(JointPathReference::new(&M, 999, JointWaypoints::new(&points).unwrap()).is_err());
+    let r = JointPathReference::new(&M, ee, JointWaypoints::new(&points).unwrap()).unwrap();
+    let (t, h) = (0.7, 1e-6);
+    let node = r.at(t);
+    assert_eq!(node.q, r.path().sample(t).q);
+    assert!(node.is_finite());
+    let fd =
+        (r.at(t + h).ee.placement.translation - r.at(t - h).ee.placement.translation) / (2.0 * h);
+    assert!((fd - node.ee.twist.linear).amax() < 1e-6);
+}
+
+#[test]
+fn tracking_metrics_are_rms_over_the_arm_positions_or_the_base_velocities() {
+    let desired = JointSample::<5> {
+        q: SVector::from([9.0, 9.0, 9.0, 1.0, 2.0]),
+        v: SVector::from([1.0, 0.0, 0.0, 9.0, 9.0]),
+        a: SVector::zeros(),
+    };
+    let q = SVector::from([0.0, 0.0, 0.0, 0.0, 0.0]);
+    let v = SVector::from([0.0, 0.0, 0.0, 0.0, 0.0]);
+    let arm = TrackingMetric::ArmPosition.error(&desired, &q, &v);
+    assert!((arm - (5.0_f64 / 2.0).sqrt()).abs() < 1e-15);
+    let base = TrackingMetric::BaseVelocity.error(&desired, &q, &v);
+    assert!((base - (1.0_f64 / 3.0).sqrt()).abs() < 1e-15);
+    assert_eq!("base_velocity".parse(), Ok(TrackingMetric::BaseVelocity));
+    assert!("speed".parse::<TrackingMetric>().is_err());
+}

@@ -49,6 +49,7 @@ pub use truth::{TrueEnvironment, true_environment};
 use std::fmt;
 use std::str::FromStr;
 
+use gmlmpc_core::reference::TrackingMetric;
 use gmlmpc_core::spatial::{Motion, Se3, exp3};
 use nalgebra::{SVector, Vector3};
 
@@ -56,8 +57,7 @@ use crate::plant::{Environment, Plant, PlantConfig, PlantEngine, RobotState};
 
 /// Joints of the mobile iiwa14 (base x, y, yaw, then the arm's seven).
 pub const NV: usize = 10;
-/// Joints of the base (the first three).
-pub const BASE_JOINTS: usize = 3;
+pub use gmlmpc_core::reference::BASE_JOINTS;
 
 /// Carry: arm posture A (rad), end effector about 0.8 m ahead of the base and 0.55 m up.
 pub const CARRY_A: [f64; 7] = [0.0, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0];
@@ -410,22 +410,13 @@ impl Task {
     /// `state` at time `t`, e.g. a measured one; `None` for the door, whose metric is the
     /// door's angle.
     pub fn joint_error(&self, t: f64, state: &RobotState<NV>) -> Option<f64> {
-        let desired = self.reference.trajectory().sample(t);
-        let rms = |d: &[f64], a: &[f64]| {
-            let n = d.len() as f64;
-            (d.iter().zip(a).map(|(x, y)| (x - y) * (x - y)).sum::<f64>() / n).sqrt()
+        let metric = match self.kind {
+            TaskKind::Carry => TrackingMetric::ArmPosition,
+            TaskKind::Push => TrackingMetric::BaseVelocity,
+            TaskKind::Door => return None,
         };
-        match self.kind {
-            TaskKind::Carry => Some(rms(
-                &desired.q.as_slice()[BASE_JOINTS..],
-                &state.q.as_slice()[BASE_JOINTS..],
-            )),
-            TaskKind::Push => Some(rms(
-                &desired.v.as_slice()[..BASE_JOINTS],
-                &state.v.as_slice()[..BASE_JOINTS],
-            )),
-            TaskKind::Door => None,
-        }
+        let desired = self.reference.trajectory().sample(t);
+        Some(metric.error(&desired, &state.q, &state.v))
     }
 }
 

@@ -4,12 +4,10 @@
 
 use std::sync::Mutex;
 
-use gmlmpc_core::algorithms::{
-    self, ReferenceFrame, forward_kinematics_acc, frame_classical_acceleration, frame_placement,
-    frame_velocity,
-};
+use gmlmpc_core::algorithms;
 use gmlmpc_core::contact::FrameReference;
 use gmlmpc_core::multibody::{Data, Model};
+use gmlmpc_core::reference::ee_reference;
 
 use super::{JointSample, JointTrajectory};
 
@@ -68,13 +66,7 @@ impl<const NV: usize> TaskReference<NV> {
             .data
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner);
-        forward_kinematics_acc(self.model, &mut data, &joints.q, &joints.v, &joints.a);
-        let lwa = ReferenceFrame::LocalWorldAligned;
-        let ee = FrameReference {
-            placement: frame_placement(self.model, &data, self.ee)?,
-            twist: frame_velocity(self.model, &data, self.ee, lwa)?,
-            acceleration: frame_classical_acceleration(self.model, &data, self.ee, lwa)?,
-        };
+        let ee = ee_reference(self.model, &mut data, self.ee, &joints)?;
         Ok(ReferenceSample { joints, ee })
     }
 }

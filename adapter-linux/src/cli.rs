@@ -1,7 +1,7 @@
 //! The `gmlmpc` command line.
 //!
 //! ```text
-//! gmlmpc run     --config robot.toml [--set KEY=VALUE]... [--reference FILE] [--duration S] [--cycles N] [--interface IF]
+//! gmlmpc run     --config robot.toml [--set KEY=VALUE]... [--reference FILE | --stream ADDR] [--duration S] [--cycles N] [--interface IF]
 //! gmlmpc monitor --config robot.toml [--set KEY=VALUE]... [--duration S] [--interface IF]
 //! gmlmpc noise   --interface IF --kind malformed|unexpected|flood [--rate HZ] [--duration S]
 //! ```
@@ -26,7 +26,7 @@ use gmlmpc_canopen::CanFrame;
 use crate::config::{Config, ControllerConfig, NV};
 use crate::controller::{CycleController, Hold};
 use crate::monitor::{Monitor, stamp};
-use crate::mpc::Mpc;
+use crate::mpc::{Mpc, Source};
 use crate::transport::socketcan::{MASTER_FILTERS, SocketCan};
 use crate::transport::{Received, Transport};
 
@@ -94,8 +94,12 @@ pub enum Command {
         cycles: Option<u64>,
         /// Follow this reference (CSV of timed joint waypoints, `docs/gmlmpc-cli.md`) instead
         /// of the configured `controller.reference`.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "stream")]
         reference: Option<PathBuf>,
+        /// Follow joint setpoints streamed to this UDP address (`host:port` to bind; the
+        /// datagram of `docs/gmlmpc-cli.md`) instead of a reference file.
+        #[arg(long)]
+        stream: Option<String>,
     },
     /// Print the bus decoded in joint units.
     Monitor {
@@ -197,17 +201,22 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
             duration,
             cycles,
             reference,
+            stream,
         } => {
             let mut config = robot.load().map_err(usage)?;
             if let Some(r) = &reference {
                 config.set_reference(r).map_err(|e| usage(e.to_string()))?;
             }
+            if let Some(s) = &stream {
+                config.set_stream(s).map_err(|e| usage(e.to_string()))?;
+            }
             let model = config.model().map_err(|e| usage(e.to_string()))?;
-            let path = config
-                .reference()
-                .map(|r| crate::reference::load(std::path::Path::new(r), model))
-                .transpose()
-                .map_err(|e| usage(e.to_string()))?;
+            let source = match &config.controller {
+                ControllerConfig::Mpc(m) | ControllerConfig::Gml(m) => {
+                    Source::open(m, model).map_err(usage)?
+                }
+                ControllerConfig::Hold { .. } => None,
+            };
             let stop = stop_flag(duration).map_err(usage)?;
             let mut transport =
                 SocketCan::open(&config.interface).map_err(|e| (3, e.to_string()))?;
@@ -235,20 +244,23 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
                     run_and_report(transport, &config, hold, cycles, &stop)
                 }
                 ControllerConfig::Mpc(m) => {
-                    let mpc =
-                        Mpc::standard(model, m, period, path).map_err(|e| usage(e.to_string()))?;
+                    let mpc = Mpc::standard(model, m, period, source)
+                        .map_err(|e| usage(e.to_string()))?;
                     log::info!("controller: standard MPC, horizon {} nodes", mpc.horizon());
                     run_and_report(transport, &config, mpc, cycles, &stop)
                 }
                 ControllerConfig::Gml(g) => {
                     let bank = config.bank().map_err(|e| usage(e.to_string()))?;
-                    let path = path.ok_or_else(|| usage("gml: no reference".into()))?;
-                    let mpc = Mpc::gml(model, &bank, g, config.rate_hz, path)
+                    let source = source.ok_or_else(|| usage("gml: no reference".into()))?;
+                    let mpc = Mpc::gml(model, &bank, g, config.rate_hz, source)
                         .map_err(|e| usage(e.to_string()))?;
                     log::info!(
                         "controller: gmL-MPC on the {} bank following {}, horizon {} nodes",
                         bank.robot,
-                        config.reference().unwrap_or("?"),
+                        g.reference
+                            .as_deref()
+                            .or(g.stream.as_deref())
+                            .unwrap_or("?"),
                         mpc.horizon()
                     );
                     run_and_report(transport, &config, mpc, cycles, &stop)

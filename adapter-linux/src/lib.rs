@@ -16,6 +16,7 @@
 //! | [`controller`] | the controller seam and a posture hold |
 //! | [`mpc`] | `core::controller`'s MPC as the loop's controller |
 //! | [`reference`] | the user's reference: timed joint waypoints from a CSV file |
+//! | [`stream`] | a streamed reference: joint setpoints over UDP, held |
 //! | [`admittance`] | base torques → base velocities |
 //! | [`clock`] | the absolute-deadline clock |
 //! | [`timing`] | cycle-latency statistics |
@@ -36,6 +37,7 @@ pub mod mpc;
 pub mod reference;
 pub mod rt;
 pub mod run;
+pub mod stream;
 pub mod supervision;
 pub mod timing;
 pub mod transport;

@@ -1,7 +1,7 @@
 //! The MPC of `core::controller` as the loop's [`CycleController`], over a horizon of any
 //! length up to the capacity `H` ([`HORIZON_CAPACITY`] by default), with any [`Estimator`],
-//! following the user's reference (timed joint waypoints, [`crate::reference`]) or holding the
-//! posture of the first measurement:
+//! following the user's reference (timed joint waypoints, [`crate::reference`], or setpoints
+//! streamed over UDP, [`crate::stream`]) or holding the posture of the first measurement:
 //!
 //! - standard MPC ([`Mpc::standard`], `kind = "mpc"`, [`MpcConfig`]): no environment model,
 //!   over `controller.horizon` nodes ([`HORIZON`] by default);
@@ -17,23 +17,62 @@ use gmlmpc_core::controller::{
 };
 use gmlmpc_core::gmm::baked::{A_DIM, Bank, EX_DIM, TaskModels};
 use gmlmpc_core::multibody::{Data, Model};
-use gmlmpc_core::reference::{JointPathReference, JointWaypoints, TrackingMetric};
+use gmlmpc_core::reference::{JointPathReference, JointSample, JointWaypoints, TrackingMetric};
 use nalgebra::SVector;
 
 use crate::config::{ConfigError, MpcConfig, NV};
 pub use crate::config::{EX, GML_WINDOW, HORIZON, HORIZON_CAPACITY};
 use crate::controller::{CycleController, EstimateReport, JointState};
 use crate::reference::Waypoints;
+use crate::stream::UdpSetpoints;
 
 const NX: usize = 2 * NV;
 
 /// The reference of a file's waypoints.
 type PathReference = JointPathReference<'static, Waypoints, NV>;
 
+/// What the MPC follows.
+pub enum Source {
+    /// Timed joint waypoints (a reference file).
+    Path(Waypoints),
+    /// Setpoints streamed over UDP ([`crate::stream`]).
+    Stream(Box<UdpSetpoints>),
+}
+
+impl Source {
+    /// What `config` says to follow, for `model`: its reference file read, or its stream's
+    /// socket bound; `None` for neither.
+    pub fn open(config: &MpcConfig, model: &Model<NV>) -> Result<Option<Self>, String> {
+        if let Some(file) = &config.reference {
+            let path = crate::reference::load(std::path::Path::new(file), model)
+                .map_err(|e| e.to_string())?;
+            return Ok(Some(Source::Path(path)));
+        }
+        let Some(address) = &config.stream else {
+            return Ok(None);
+        };
+        let bad = |e: String| format!("controller.stream = {address:?}: {e}");
+        let socket = address
+            .parse()
+            .map_err(|e: std::net::AddrParseError| bad(e.to_string()))?;
+        let stream =
+            UdpSetpoints::bind(socket, config.stream_stale_s).map_err(|e| bad(e.to_string()))?;
+        Ok(Some(Source::Stream(Box::new(stream))))
+    }
+}
+
 /// What the MPC tracks.
 enum Target {
     /// The posture of the first finite measurement.
     Hold(Option<Box<NodeReference<NV>>>),
+    /// Streamed setpoints, each held at rest until a newer one; the posture of the first
+    /// finite measurement before the first.
+    Stream {
+        source: Box<UdpSetpoints>,
+        held: Option<Box<NodeReference<NV>>>,
+        metric: TrackingMetric,
+        last_error: Option<(f64, f64)>,
+    },
     /// The user's reference, its tracking metric and the metric at the last tick.
     Path {
         reference: Box<PathReference>,
@@ -56,36 +95,36 @@ pub struct Mpc<E: Estimator<X>, const X: usize = EX, const H: usize = HORIZON_CA
 }
 
 impl Mpc<Standard> {
-    /// Standard MPC (no environment estimate) of `model`'s `ee` frame, following `path` or,
+    /// Standard MPC (no environment estimate) of `model`'s `ee` frame, following `source` or,
     /// without one, holding the first measured posture.
     pub fn standard(
         model: &'static Model<NV>,
         config: &MpcConfig,
         period: f64,
-        path: Option<Waypoints>,
+        source: Option<Source>,
     ) -> Result<Self, ConfigError> {
         let mut mpc = Self::with_core(model, config.core(model, period)?, Standard)?;
-        if let Some(path) = path {
-            mpc.follow(path, config.metric()?)?;
+        if let Some(source) = source {
+            mpc.follow(source, config.metric()?)?;
         }
         Ok(mpc)
     }
 }
 
 impl Mpc<Gml, EX_DIM> {
-    /// gmL-MPC of `model` on `bank` at `rate_hz` (the bank's), following `path`.
+    /// gmL-MPC of `model` on `bank` at `rate_hz` (the bank's), following `source`.
     pub fn gml(
         model: &'static Model<NV>,
         bank: &Bank,
         config: &MpcConfig,
         rate_hz: f64,
-        path: Waypoints,
+        source: Source,
     ) -> Result<Self, ConfigError> {
         let core = config.gml_core(model, rate_hz, bank)?;
         let estimator = Gml::new(bank.tasks, bank.profile.gml)
             .map_err(|e| ConfigError::Invalid(format!("controller (gml): {e}")))?;
         let mut mpc = Self::with_core(model, core, estimator)?;
-        mpc.follow(path, config.metric()?)?;
+        mpc.follow(source, config.metric()?)?;
         mpc.bank = bank.tasks;
         Ok(mpc)
     }
@@ -119,8 +158,20 @@ impl<E: Estimator<X>, const X: usize, const H: usize> Mpc<E, X, H> {
         })
     }
 
-    /// Follows `path` from now on, reporting `metric`.
-    fn follow(&mut self, path: Waypoints, metric: TrackingMetric) -> Result<(), ConfigError> {
+    /// Follows `source` from now on, reporting `metric`.
+    fn follow(&mut self, source: Source, metric: TrackingMetric) -> Result<(), ConfigError> {
+        let path = match source {
+            Source::Path(path) => path,
+            Source::Stream(source) => {
+                self.target = Target::Stream {
+                    source,
+                    held: None,
+                    metric,
+                    last_error: None,
+                };
+                return Ok(());
+            }
+        };
         let invalid = |m: String| ConfigError::Invalid(format!("controller.reference: {m}"));
         let path = JointWaypoints::new(path).map_err(|e| invalid(e.to_string()))?;
         let reference = JointPathReference::new(self.model, self.ee, path)
@@ -146,15 +197,34 @@ impl<E: Estimator<X>, const X: usize, const H: usize> CycleController<NV> for Mp
         };
         let command = match &mut self.target {
             Target::Hold(reference) => {
-                if reference.is_none() && q.iter().all(|x| x.is_finite()) {
-                    *reference = NodeReference::hold(self.model, &mut self.data, self.ee, &q)
-                        .ok()
-                        .map(Box::new);
-                }
+                hold_first(self.model, &mut self.data, self.ee, reference, &q);
                 let Some(reference) = reference.as_deref() else {
                     self.safe_command(&s.q, tau);
                     return Err(Fault::NonFiniteReference);
                 };
+                self.controller.step(&measurement, reference)
+            }
+            Target::Stream {
+                source,
+                held,
+                metric,
+                last_error,
+            } => {
+                if let (Some(setpoint), true) = source.poll(s.t) {
+                    *held = NodeReference::hold(self.model, &mut self.data, self.ee, &setpoint.q)
+                        .ok()
+                        .map(Box::new);
+                }
+                hold_first(self.model, &mut self.data, self.ee, held, &q);
+                let Some(reference) = held.as_deref() else {
+                    self.safe_command(&s.q, tau);
+                    return Err(Fault::NonFiniteReference);
+                };
+                let desired = JointSample::at_rest(reference.q);
+                let e = metric.error(&desired, &q, &measurement.v);
+                if e.is_finite() {
+                    *last_error = Some((s.t, e));
+                }
                 self.controller.step(&measurement, reference)
             }
             Target::Path {
@@ -178,11 +248,14 @@ impl<E: Estimator<X>, const X: usize, const H: usize> CycleController<NV> for Mp
     }
 
     fn report(&self) -> Option<EstimateReport> {
-        let Target::Path {
-            metric, last_error, ..
-        } = &self.target
-        else {
-            return None;
+        let (metric, last_error) = match &self.target {
+            Target::Path {
+                metric, last_error, ..
+            }
+            | Target::Stream {
+                metric, last_error, ..
+            } => (metric, last_error),
+            Target::Hold(_) => return None,
         };
         let estimate = self.controller.estimator()?.estimate();
         let p = &estimate.params;
@@ -202,5 +275,18 @@ impl<E: Estimator<X>, const X: usize, const H: usize> CycleController<NV> for Mp
         let q = SVector::from(*q);
         let limits = &self.controller.config().torque_limits;
         *tau = safe_command(self.model, &mut self.data, Some(&q), limits).into();
+    }
+}
+
+/// Holds the posture `q` of the first finite measurement when nothing is held yet.
+fn hold_first(
+    model: &Model<NV>,
+    data: &mut Data<NV>,
+    ee: usize,
+    held: &mut Option<Box<NodeReference<NV>>>,
+    q: &SVector<f64, NV>,
+) {
+    if held.is_none() && q.iter().all(|x| x.is_finite()) {
+        *held = NodeReference::hold(model, data, ee, q).ok().map(Box::new);
     }
 }

@@ -15,7 +15,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use gmlmpc_adapter_linux::config::{Config, ControllerConfig, NV};
 use gmlmpc_adapter_linux::controller::{CycleController, Hold};
-use gmlmpc_adapter_linux::mpc::Mpc;
+use gmlmpc_adapter_linux::mpc::{Mpc, Source};
 use gmlmpc_adapter_linux::reference::load;
 use gmlmpc_adapter_linux::run::{Report, run};
 use gmlmpc_adapter_linux::transport::in_process::{Endpoint, InProcessBus};
@@ -54,7 +54,7 @@ fn timing() -> Result<(), Error> {
     let path = match config.reference().map(|r| dir.join(r)) {
         Some(file) => {
             config.set_reference(&file)?;
-            Some(load(&file, config.model()?)?)
+            Some(Source::Path(load(&file, config.model()?)?))
         }
         None => None,
     };

@@ -10,7 +10,7 @@ use std::sync::atomic::AtomicBool;
 
 use common::{Rig, serial};
 use gmlmpc_adapter_linux::config::{Config, ControllerConfig};
-use gmlmpc_adapter_linux::mpc::Mpc;
+use gmlmpc_adapter_linux::mpc::{Mpc, Source};
 use gmlmpc_adapter_linux::reference::load;
 use gmlmpc_adapter_linux::run::run;
 use gmlmpc_sim::closed_loop::{self, ControllerKind, MixtureBank, RunConfig};
@@ -93,7 +93,7 @@ fn case_on_this_thread(
     };
     let model = c.model().unwrap();
     let path = load(std::path::Path::new(c.reference().unwrap()), model).unwrap();
-    let mpc = Mpc::gml(model, &c.bank().unwrap(), g, c.rate_hz, path).unwrap();
+    let mpc = Mpc::gml(model, &c.bank().unwrap(), g, c.rate_hz, Source::Path(path)).unwrap();
     let ticks = (PANDA_TIMING.duration() * c.rate_hz).round() as u64;
     let report = {
         let _s = serial();

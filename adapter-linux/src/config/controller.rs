@@ -81,10 +81,22 @@ pub struct MpcConfig {
     /// overrides it.
     #[serde(default)]
     pub reference: Option<String>,
+    /// Follow setpoints streamed to this UDP address instead (`host:port` to bind,
+    /// [`crate::stream`]); not with `reference`. `gmlmpc run --stream` overrides it.
+    #[serde(default)]
+    pub stream: Option<String>,
+    /// Seconds of loop time without a setpoint after which the stream is stale (its last
+    /// setpoint stays held; optional, default 0.1).
+    #[serde(default = "stream_stale_s")]
+    pub stream_stale_s: f64,
     /// How the run's tracking is reported: `arm_position` (default) or `base_velocity`
     /// ([`TrackingMetric`]).
     #[serde(default)]
     pub metric: Option<String>,
+}
+
+fn stream_stale_s() -> f64 {
+    0.1
 }
 
 fn line_search_steps() -> usize {
@@ -167,8 +179,10 @@ impl MpcConfig {
                 format!("{:?}", p.columns.indices()),
             ));
         }
-        if self.reference.is_none() {
-            return Err(invalid("reference is required for kind = \"gml\"".into()));
+        if self.reference.is_none() && self.stream.is_none() {
+            return Err(invalid(
+                "reference or stream is required for kind = \"gml\"".into(),
+            ));
         }
         self.build(model, p.period(), p.horizon, p.node_dt, p.columns)
     }
@@ -194,6 +208,15 @@ impl MpcConfig {
         if !(1..=HORIZON_CAPACITY).contains(&horizon) {
             return Err(invalid(format!(
                 "horizon = {horizon}: this build holds 1 to {HORIZON_CAPACITY} nodes"
+            )));
+        }
+        if self.reference.is_some() && self.stream.is_some() {
+            return Err(invalid("reference and stream: give one".into()));
+        }
+        if !(self.stream_stale_s.is_finite() && self.stream_stale_s > 0.0) {
+            return Err(invalid(format!(
+                "stream_stale_s = {} (must be > 0)",
+                self.stream_stale_s
             )));
         }
         let v6 = |v: &[f64], k| array::<6>(v, k).map(Vector6::from);

@@ -373,17 +373,30 @@ impl Config {
         }
     }
 
-    /// Sets the controller's reference file (`gmlmpc run --reference`); `Err` for a controller
-    /// that follows none.
+    /// Sets the controller's reference file (`gmlmpc run --reference`), dropping a configured
+    /// stream; `Err` for a controller that follows none.
     pub fn set_reference(&mut self, path: &Path) -> Result<(), ConfigError> {
+        let m = self.mpc_mut("--reference")?;
+        m.reference = Some(path.display().to_string());
+        m.stream = None;
+        Ok(())
+    }
+
+    /// Sets the controller's setpoint stream (`gmlmpc run --stream`), dropping a configured
+    /// reference file; `Err` for a controller that follows none.
+    pub fn set_stream(&mut self, address: &str) -> Result<(), ConfigError> {
+        let m = self.mpc_mut("--stream")?;
+        m.stream = Some(address.to_owned());
+        m.reference = None;
+        Ok(())
+    }
+
+    fn mpc_mut(&mut self, option: &str) -> Result<&mut MpcConfig, ConfigError> {
         match &mut self.controller {
-            ControllerConfig::Mpc(m) | ControllerConfig::Gml(m) => {
-                m.reference = Some(path.display().to_string());
-                Ok(())
-            }
-            ControllerConfig::Hold { .. } => Err(invalid(
-                "--reference: the hold controller follows no reference",
-            )),
+            ControllerConfig::Mpc(m) | ControllerConfig::Gml(m) => Ok(m),
+            ControllerConfig::Hold { .. } => Err(invalid(format!(
+                "{option}: the hold controller follows no reference"
+            ))),
         }
     }
 

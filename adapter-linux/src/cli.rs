@@ -1,7 +1,7 @@
 //! The `gmlmpc` command line.
 //!
 //! ```text
-//! gmlmpc run     --config robot.toml [--set KEY=VALUE]... [--reference FILE | --stream ADDR] [--duration S] [--cycles N] [--interface IF]
+//! gmlmpc run     --config robot.toml [--set KEY=VALUE]... [--reference FILE | --stream ADDR] [--record FILE --label K=V,...] [--duration S] [--cycles N] [--interface IF]
 //! gmlmpc monitor --config robot.toml [--set KEY=VALUE]... [--duration S] [--interface IF]
 //! gmlmpc noise   --interface IF --kind malformed|unexpected|flood [--rate HZ] [--duration S]
 //! ```
@@ -27,6 +27,7 @@ use crate::config::{Config, ControllerConfig, NV};
 use crate::controller::{CycleController, Hold};
 use crate::monitor::{Monitor, stamp};
 use crate::mpc::{Mpc, Source};
+use crate::record::{Labels, Recorder};
 use crate::transport::socketcan::{MASTER_FILTERS, SocketCan};
 use crate::transport::{Received, Transport};
 
@@ -100,6 +101,14 @@ pub enum Command {
         /// datagram of `docs/gmlmpc-cli.md`) instead of a reference file.
         #[arg(long)]
         stream: Option<String>,
+        /// Write a row per tick (the measurement, the command, e_x and the labels) to this
+        /// CSV file, training data for `models-gen train-bank --recordings`.
+        #[arg(long, requires = "label")]
+        record: Option<PathBuf>,
+        /// The run's declared environment, e.g. `task=carry,model=carry_m1.2,mass=1.2`
+        /// (`docs/gmlmpc-cli.md`).
+        #[arg(long, requires = "record")]
+        label: Option<Labels>,
     },
     /// Print the bus decoded in joint units.
     Monitor {
@@ -202,6 +211,8 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
             cycles,
             reference,
             stream,
+            record,
+            label,
         } => {
             let mut config = robot.load().map_err(usage)?;
             if let Some(r) = &reference {
@@ -216,6 +227,16 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
                     Source::open(m, model).map_err(usage)?
                 }
                 ControllerConfig::Hold { .. } => None,
+            };
+            let recorder = match (&record, &label, &config.controller) {
+                (Some(_), _, ControllerConfig::Hold { .. }) => {
+                    return Err(usage("--record: the hold controller has no e_x".into()));
+                }
+                (Some(path), Some(labels), _) => Some(
+                    Recorder::create(path, model, labels)
+                        .map_err(|e| usage(format!("--record {}: {e}", path.display())))?,
+                ),
+                _ => None,
             };
             let stop = stop_flag(duration).map_err(usage)?;
             let mut transport =
@@ -244,16 +265,22 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
                     run_and_report(transport, &config, hold, cycles, &stop)
                 }
                 ControllerConfig::Mpc(m) => {
-                    let mpc = Mpc::standard(model, m, period, source)
+                    let mut mpc = Mpc::standard(model, m, period, source)
                         .map_err(|e| usage(e.to_string()))?;
+                    if let Some(r) = recorder {
+                        mpc.record(r);
+                    }
                     log::info!("controller: standard MPC, horizon {} nodes", mpc.horizon());
                     run_and_report(transport, &config, mpc, cycles, &stop)
                 }
                 ControllerConfig::Gml(g) => {
                     let bank = config.bank().map_err(|e| usage(e.to_string()))?;
                     let source = source.ok_or_else(|| usage("gml: no reference".into()))?;
-                    let mpc = Mpc::gml(model, &bank, g, config.rate_hz, source)
+                    let mut mpc = Mpc::gml(model, &bank, g, config.rate_hz, source)
                         .map_err(|e| usage(e.to_string()))?;
+                    if let Some(r) = recorder {
+                        mpc.record(r);
+                    }
                     log::info!(
                         "controller: gmL-MPC on the {} bank following {}, horizon {} nodes",
                         bank.robot,

@@ -17,6 +17,7 @@
 //! | [`mpc`] | `core::controller`'s MPC as the loop's controller |
 //! | [`reference`] | the user's reference: timed joint waypoints from a CSV file |
 //! | [`stream`] | a streamed reference: joint setpoints over UDP, held |
+//! | [`record`] | `run --record`: a labelled row per tick, training data from the robot |
 //! | [`admittance`] | base torques → base velocities |
 //! | [`clock`] | the absolute-deadline clock |
 //! | [`timing`] | cycle-latency statistics |
@@ -34,6 +35,7 @@ pub mod cyclic;
 pub mod master;
 pub mod monitor;
 pub mod mpc;
+pub mod record;
 pub mod reference;
 pub mod rt;
 pub mod run;

@@ -23,6 +23,7 @@ use nalgebra::SVector;
 use crate::config::{ConfigError, MpcConfig, NV};
 pub use crate::config::{EX, GML_WINDOW, HORIZON, HORIZON_CAPACITY};
 use crate::controller::{CycleController, EstimateReport, JointState};
+use crate::record::Recorder;
 use crate::reference::Waypoints;
 use crate::stream::UdpSetpoints;
 
@@ -92,6 +93,7 @@ pub struct Mpc<E: Estimator<X>, const X: usize = EX, const H: usize = HORIZON_CA
     data: Box<Data<NV>>,
     target: Target,
     bank: &'static [TaskModels],
+    recorder: Option<Recorder>,
 }
 
 impl Mpc<Standard> {
@@ -155,7 +157,13 @@ impl<E: Estimator<X>, const X: usize, const H: usize> Mpc<E, X, H> {
             data: Box::new(Data::new()),
             target: Target::Hold(None),
             bank: &[],
+            recorder: None,
         })
+    }
+
+    /// Records every tick from now on ([`crate::record`]).
+    pub fn record(&mut self, recorder: Recorder) {
+        self.recorder = Some(recorder);
     }
 
     /// Follows `source` from now on, reporting `metric`.
@@ -241,6 +249,9 @@ impl<E: Estimator<X>, const X: usize, const H: usize> CycleController<NV> for Mp
             }
         };
         *tau = command.tau.into();
+        if let Some(r) = &mut self.recorder {
+            r.row(s, tau, &command.status.task_errors);
+        }
         match command.status.fault {
             None => Ok(()),
             Some(f) => Err(f),

@@ -156,3 +156,66 @@ fn a_missing_collection_is_one_error_line() {
     assert!(err.contains("models.csv is missing"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// What `gmlmpc run --record` writes trains a bank: two recordings by the adapter's own
+/// recorder (two carried masses, e_x depending on them), `train-bank --recordings`, and the
+/// bank bakes.
+#[test]
+fn recordings_of_gmlmpc_run_train_a_bank_that_bakes() {
+    use gmlmpc_adapter_linux::controller::JointState;
+    use gmlmpc_adapter_linux::record::{Labels, Recorder};
+    use gmlmpc_core::controller::TaskErrors;
+    use gmlmpc_core::robots::MOBILE_PANDA;
+
+    let (dir, models) = scratch("recordings");
+    let text = bank_toml()
+        .replace("residual = true", "residual = false")
+        .replace("inputs = \"ee_*\"", "inputs = \"ee_px,ee_py\"")
+        .replace("residual_outputs = \"r_mass\"\n", "");
+    std::fs::write(models.join("gmm/tiny/bank.toml"), text).unwrap();
+    let mut files = Vec::new();
+    for (name, mass) in [("carry_m0", 0.0), ("carry_m2", 2.0)] {
+        let path = dir.join(format!("{name}.csv"));
+        let labels: Labels = format!("task=carry,model={name},mass={mass}")
+            .parse()
+            .unwrap();
+        let mut recorder = Recorder::create(&path, &MOBILE_PANDA, &labels).unwrap();
+        for i in 0..150 {
+            let mut e_x = TaskErrors::ZERO;
+            let e = ((i * 7919) % 101) as f64 / 101.0 - 0.5;
+            let f = ((i * 104_729) % 97) as f64 / 97.0 - 0.5;
+            e_x.0[0] = 0.01 * (mass + e);
+            e_x.0[1] = 0.02 * (mass - f) + 0.003 * e;
+            let s = JointState {
+                t: i as f64 * 0.05,
+                q: [0.0; 10],
+                v: [0.0; 10],
+            };
+            recorder.row(&s, &[0.0; 10], &e_x);
+        }
+        files.push(path);
+    }
+    let (data, out) = (dir.join("data"), dir.join("out"));
+    let run = Command::new(env!("CARGO_BIN_EXE_models-gen"))
+        .args(["train-bank", "--robot", "tiny", "--models"])
+        .arg(&models)
+        .arg("--data")
+        .arg(&data)
+        .arg("--out")
+        .arg(&out)
+        .arg("--recordings")
+        .args(&files)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let a = GmmFile::load(&out.join("carry_m2.gmm_a.json")).unwrap();
+    assert_eq!((a.role, a.data.rows), (Role::GmmA, 150));
+    assert_eq!(a.outputs, ["mass"]);
+    let (files, dims) = bake_robot_bank(&out, &dir.join("tiny.rs"), None).unwrap();
+    assert_eq!((files.len(), dims), (6, (2, 1)));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

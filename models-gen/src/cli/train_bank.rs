@@ -1,6 +1,7 @@
 //! `models-gen train-bank`: trains a robot's whole bank from the recipe of its `bank.toml`.
 //!
-//! 1. Unless `--no-collect`: the training runs, `gmlmpc-sim collect` with the recipe's robot,
+//! 1. With `--recordings`, the robot's own runs as the collection
+//!    ([`recordings`](super::recordings)); else, unless `--no-collect`: the training runs, `gmlmpc-sim collect` with the recipe's robot,
 //!    seed and residual flag per plant profile of the recipe, as a separate program (the
 //!    collection needs the simulator, and models-gen must not depend on it: core ←
 //!    models-gen/codegen ← sim). With n profiles each collects into `<data>/<profile>/` and
@@ -42,6 +43,10 @@ pub struct TrainBankArgs {
     /// Train on the collection already in --data (made from the same recipe).
     #[arg(long)]
     pub no_collect: bool,
+    /// Train on these recordings of `gmlmpc run --record` instead of a simulated
+    /// collection: each is one task model, named by its labels (written to --data first).
+    #[arg(long, num_args = 1.., conflicts_with = "no_collect")]
+    pub recordings: Vec<PathBuf>,
     /// Where the mixtures and bank.toml go [default: the robot's bank folder].
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -60,7 +65,9 @@ pub fn run(args: &TrainBankArgs) -> Result<(), String> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("target/training-data-{}", args.robot)));
     let out = args.out.clone().unwrap_or_else(|| folder.clone());
-    if args.no_collect {
+    if !args.recordings.is_empty() {
+        super::recordings::write_collection(&args.recordings, &data)?;
+    } else if args.no_collect {
         if !data.join("models.csv").is_file() {
             return Err(format!(
                 "--no-collect, but {}/models.csv is missing (collect first)",

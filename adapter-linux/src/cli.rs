@@ -26,7 +26,7 @@ use gmlmpc_canopen::CanFrame;
 use crate::config::{Config, ControllerConfig, NV};
 use crate::controller::{CycleController, Hold};
 use crate::monitor::{Monitor, stamp};
-use crate::mpc::{Mpc, Source};
+use crate::mpc::{Mpc, Source, TaskBank};
 use crate::record::{Labels, Recorder};
 use crate::transport::socketcan::{MASTER_FILTERS, SocketCan};
 use crate::transport::{Received, Transport};
@@ -276,8 +276,9 @@ fn execute(command: Command) -> Result<u8, (u8, String)> {
                 ControllerConfig::Gml(g) => {
                     let bank = config.bank().map_err(|e| usage(e.to_string()))?;
                     let source = source.ok_or_else(|| usage("gml: no reference".into()))?;
-                    let mut mpc = Mpc::gml(model, &bank, g, config.rate_hz, source)
-                        .map_err(|e| usage(e.to_string()))?;
+                    let mut mpc =
+                        Mpc::gml(model, &TaskBank::baked(&bank), g, config.rate_hz, source)
+                            .map_err(|e| usage(e.to_string()))?;
                     if let Some(r) = recorder {
                         mpc.record(r);
                     }

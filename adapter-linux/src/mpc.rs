@@ -11,11 +11,11 @@
 //!   [`report`](CycleController::report) names the selected task, the estimate and the
 //!   reference's tracking metric at the last tick ([`EstimateReport`]).
 
-use gmlmpc_core::adapt::{Estimator, GmlMpc, Standard};
+use gmlmpc_core::adapt::{Estimator, GmlMpc, Standard, TaskModel};
 use gmlmpc_core::controller::{
     Config, Controller, Fault, Measurement, NodeReference, safe_command,
 };
-use gmlmpc_core::gmm::baked::{A_DIM, Bank, EX_DIM, TaskModels};
+use gmlmpc_core::gmm::baked::{A_DIM, Bank, BankProfile, EX_DIM, TaskModels};
 use gmlmpc_core::multibody::{Data, Model};
 use gmlmpc_core::reference::{JointPathReference, JointSample, JointWaypoints, TrackingMetric};
 use nalgebra::SVector;
@@ -82,8 +82,35 @@ enum Target {
     },
 }
 
-/// The gmL-MPC estimator on a baked bank over the full e_x layout.
-pub type Gml = GmlMpc<'static, TaskModels, EX_DIM, A_DIM, GML_WINDOW>;
+/// The gmL-MPC estimator on task models `M` over the full e_x layout.
+pub type GmlOn<M> = GmlMpc<'static, M, EX_DIM, A_DIM, GML_WINDOW>;
+/// The gmL-MPC estimator on a baked bank.
+pub type Gml = GmlOn<TaskModels>;
+
+/// The task models gmL-MPC runs on and how it must run them: a robot's baked bank
+/// ([`TaskBank::baked`]) or models built at run time (e.g. trained from recordings).
+pub struct TaskBank<M: 'static> {
+    /// The robot the bank is for.
+    pub robot: &'static str,
+    /// Its task models, which eq. (6) scores.
+    pub tasks: &'static [M],
+    /// Their names, for the report.
+    pub names: Vec<&'static str>,
+    /// The settings the models were trained for.
+    pub profile: &'static BankProfile,
+}
+
+impl TaskBank<TaskModels> {
+    /// A robot's baked bank.
+    pub fn baked(bank: &Bank) -> Self {
+        TaskBank {
+            robot: bank.robot,
+            tasks: bank.tasks,
+            names: bank.tasks.iter().map(|m| m.task).collect(),
+            profile: bank.profile,
+        }
+    }
+}
 
 /// The MPC with estimator `E` observing `X` e_x columns over up to `H` nodes.
 pub struct Mpc<E: Estimator<X>, const X: usize = EX, const H: usize = HORIZON_CAPACITY> {
@@ -92,7 +119,7 @@ pub struct Mpc<E: Estimator<X>, const X: usize = EX, const H: usize = HORIZON_CA
     ee: usize,
     data: Box<Data<NV>>,
     target: Target,
-    bank: &'static [TaskModels],
+    names: Vec<&'static str>,
     recorder: Option<Recorder>,
 }
 
@@ -113,21 +140,28 @@ impl Mpc<Standard> {
     }
 }
 
-impl Mpc<Gml, EX_DIM> {
+impl<M: TaskModel<EX_DIM, A_DIM>> Mpc<GmlOn<M>, EX_DIM> {
     /// gmL-MPC of `model` on `bank` at `rate_hz` (the bank's), following `source`.
     pub fn gml(
         model: &'static Model<NV>,
-        bank: &Bank,
+        bank: &TaskBank<M>,
         config: &MpcConfig,
         rate_hz: f64,
         source: Source,
     ) -> Result<Self, ConfigError> {
-        let core = config.gml_core(model, rate_hz, bank)?;
-        let estimator = Gml::new(bank.tasks, bank.profile.gml)
-            .map_err(|e| ConfigError::Invalid(format!("controller (gml): {e}")))?;
+        let invalid = |m: String| ConfigError::Invalid(format!("controller (gml): {m}"));
+        if bank.tasks.is_empty() {
+            return Err(invalid(format!(
+                "no trained mixtures of the {} in this bank",
+                bank.robot
+            )));
+        }
+        let core = config.gml_core(model, rate_hz, bank.robot, bank.profile)?;
+        let estimator =
+            GmlOn::new(bank.tasks, bank.profile.gml).map_err(|e| invalid(e.to_string()))?;
         let mut mpc = Self::with_core(model, core, estimator)?;
         mpc.follow(source, config.metric()?)?;
-        mpc.bank = bank.tasks;
+        mpc.names.clone_from(&bank.names);
         Ok(mpc)
     }
 }
@@ -156,7 +190,7 @@ impl<E: Estimator<X>, const X: usize, const H: usize> Mpc<E, X, H> {
             ee,
             data: Box::new(Data::new()),
             target: Target::Hold(None),
-            bank: &[],
+            names: Vec::new(),
             recorder: None,
         })
     }
@@ -275,7 +309,7 @@ impl<E: Estimator<X>, const X: usize, const H: usize> CycleController<NV> for Mp
             selected: estimate
                 .status
                 .model
-                .map(|j| self.bank.get(j).map_or("?", |m| m.task)),
+                .map(|j| self.names.get(j).copied().unwrap_or("?")),
             mass: p.mass,
             static_force: p.static_force,
             final_error: *last_error,

@@ -10,3 +10,5 @@ pub use gmlmpc_urdf_loader::{LoadError, load_urdf, load_urdf_with_frames, model_
 pub mod em;
 pub mod em_fixture;
 pub mod gmm_fixture;
+pub mod recordings;
+pub mod train_bank;

@@ -24,7 +24,7 @@ enum Command {
     #[command(long_about = cli::train::ABOUT)]
     Train(cli::train::TrainArgs),
     /// Train a robot's whole bank from the recipe of its bank.toml (collect, then train).
-    TrainBank(cli::train_bank::TrainBankArgs),
+    TrainBank(gmlmpc_models_gen::train_bank::TrainBankArgs),
     /// Check the mixture evaluator against evaluator fixtures (gmm-eval-fixture/1).
     VerifyGmm(cli::verify_gmm::VerifyGmm),
 }
@@ -33,7 +33,7 @@ fn main() -> ExitCode {
     let result = match Cli::parse().command {
         Command::VerifyDynamics(cmd) => return cmd.run(),
         Command::Train(args) => cli::train::run(&args),
-        Command::TrainBank(args) => cli::train_bank::run(&args),
+        Command::TrainBank(args) => gmlmpc_models_gen::train_bank::run(&args),
         Command::VerifyGmm(args) => args.run(),
     };
     match result {

@@ -15,7 +15,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use gmlmpc_adapter_linux::config::{Config, ControllerConfig, NV};
 use gmlmpc_adapter_linux::controller::{CycleController, Hold};
-use gmlmpc_adapter_linux::mpc::{Mpc, Source};
+use gmlmpc_adapter_linux::mpc::{Mpc, Source, TaskBank};
 use gmlmpc_adapter_linux::reference::load;
 use gmlmpc_adapter_linux::run::{Report, run};
 use gmlmpc_adapter_linux::transport::in_process::{Endpoint, InProcessBus};
@@ -84,7 +84,13 @@ fn timing() -> Result<(), Error> {
         }
         ControllerConfig::Gml(g) => {
             let path = path.ok_or("the gml controller needs a reference")?;
-            let mpc = Mpc::gml(model, &config.bank()?, g, config.rate_hz, path)?;
+            let mpc = Mpc::gml(
+                model,
+                &TaskBank::baked(&config.bank()?),
+                g,
+                config.rate_hz,
+                path,
+            )?;
             ("gmL-MPC, H = 5", go(master, &config, mpc, cycles)?)
         }
     };

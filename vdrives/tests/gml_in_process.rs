@@ -10,7 +10,7 @@ use std::sync::atomic::AtomicBool;
 
 use common::{Rig, serial};
 use gmlmpc_adapter_linux::config::{Config, ControllerConfig};
-use gmlmpc_adapter_linux::mpc::{Mpc, Source};
+use gmlmpc_adapter_linux::mpc::{Mpc, Source, TaskBank};
 use gmlmpc_adapter_linux::reference::load;
 use gmlmpc_adapter_linux::run::run;
 use gmlmpc_sim::closed_loop::{self, ControllerKind, MixtureBank, RunConfig};
@@ -60,7 +60,9 @@ fn the_gml_configuration_is_the_simulations_controller() {
         };
         let bank = c.bank().unwrap();
         let model = c.model().unwrap();
-        let ours = g.gml_core(model, c.rate_hz, &bank).unwrap();
+        let ours = g
+            .gml_core(model, c.rate_hz, bank.robot, bank.profile)
+            .unwrap();
         let sim = RunConfig::for_robot(Robot::MobilePanda, kind)
             .controller_config(model, bank.profile.columns);
         assert_eq!(ours, sim, "{task}");
@@ -93,7 +95,14 @@ fn case_on_this_thread(
     };
     let model = c.model().unwrap();
     let path = load(std::path::Path::new(c.reference().unwrap()), model).unwrap();
-    let mpc = Mpc::gml(model, &c.bank().unwrap(), g, c.rate_hz, Source::Path(path)).unwrap();
+    let mpc = Mpc::gml(
+        model,
+        &TaskBank::baked(&c.bank().unwrap()),
+        g,
+        c.rate_hz,
+        Source::Path(path),
+    )
+    .unwrap();
     let ticks = (PANDA_TIMING.duration() * c.rate_hz).round() as u64;
     let report = {
         let _s = serial();

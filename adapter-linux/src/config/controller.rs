@@ -6,7 +6,7 @@
 
 use gmlmpc_core::contact::PdGains;
 use gmlmpc_core::controller::{Config, ErrorColumns, JumpLimits, Weights};
-use gmlmpc_core::gmm::baked::{self, Bank, EX_DIM, mobile_panda};
+use gmlmpc_core::gmm::baked::{self, BankProfile, EX_DIM, mobile_panda};
 use gmlmpc_core::multibody::Model;
 use gmlmpc_core::reference::TrackingMetric;
 use nalgebra::{SVector, Vector6};
@@ -136,21 +136,16 @@ impl MpcConfig {
         )
     }
 
-    /// gmL-MPC's core configuration for `model` at `rate_hz` on `bank`: the rate must be the
-    /// bank's, and the horizon, node step and columns, when given, its profile's.
+    /// gmL-MPC's core configuration for `model` at `rate_hz` on the bank of `robot` run as
+    /// `p`: the rate must be the bank's, and the horizon, node step and columns, when given, its
+    /// profile's.
     pub fn gml_core(
         &self,
         model: &Model<NV>,
         rate_hz: f64,
-        bank: &Bank,
+        robot: &str,
+        p: &BankProfile,
     ) -> Result<Config<NV, EX_DIM>, ConfigError> {
-        let p = bank.profile;
-        let robot = bank.robot;
-        if bank.tasks.is_empty() {
-            return Err(invalid(format!(
-                "no trained mixtures of the {robot} are baked into this build"
-            )));
-        }
         if (rate_hz - p.rate_hz).abs() > 1e-9 * p.rate_hz {
             return Err(invalid(format!(
                 "the {robot} bank is trained at {} Hz; rate_hz = {rate_hz}",

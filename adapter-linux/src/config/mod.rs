@@ -544,7 +544,14 @@ impl Config {
                 m.core(model, 1.0 / self.rate_hz)?;
             }
             ControllerConfig::Gml(g) => {
-                g.gml_core(model, self.rate_hz, &self.bank()?)?;
+                let bank = self.bank()?;
+                if bank.tasks.is_empty() {
+                    return Err(invalid(format!(
+                        "controller (gml): no trained mixtures of the {} are baked into this build",
+                        bank.robot
+                    )));
+                }
+                g.gml_core(model, self.rate_hz, bank.robot, bank.profile)?;
             }
         }
         Ok(())

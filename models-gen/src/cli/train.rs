@@ -4,7 +4,7 @@ use clap::{Args, ValueEnum};
 use gmlmpc_codegen::gmm_file::{KnownEnvironment, RegUnits, Role};
 use gmlmpc_models_gen::em::data::RowFilter;
 use gmlmpc_models_gen::em::fit::{EmSettings, Init};
-use gmlmpc_models_gen::em::grid::Criterion;
+use gmlmpc_models_gen::em::grid::{Criterion, parse_k};
 use gmlmpc_models_gen::em::scaling::ConstantOutputs;
 use gmlmpc_models_gen::em::train::{TrainSpec, Trained, train};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -158,27 +158,6 @@ pub enum RoleArg {
     GmmB,
     /// The single all-task mixture.
     Single,
-}
-
-/// Parses `--k`: `4`, `1..8` (inclusive) or `2,4,6`.
-pub fn parse_k(s: &str) -> Result<Vec<usize>, String> {
-    let bad = || format!("--k '{s}' is not a number, a range A..B or a list A,B,C of K ≥ 1");
-    let num = |t: &str| {
-        t.trim()
-            .parse::<usize>()
-            .ok()
-            .filter(|&k| k >= 1)
-            .ok_or_else(bad)
-    };
-    if let Some((a, b)) = s.split_once("..") {
-        let (a, b) = (num(a)?, num(b.trim_start_matches('='))?);
-        if a > b {
-            return Err(bad());
-        }
-        Ok((a..=b).collect())
-    } else {
-        s.split(',').map(num).collect()
-    }
 }
 
 impl TrainArgs {

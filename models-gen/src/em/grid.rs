@@ -145,3 +145,24 @@ pub fn choose(results: &[KResult], criterion: Criterion) -> Result<usize, TrainE
         .map(|(i, _)| i)
         .ok_or_else(|| TrainError::Setting("the K grid is empty".into()))
 }
+
+/// Parses `--k`: `4`, `1..8` (inclusive) or `2,4,6`.
+pub fn parse_k(s: &str) -> Result<Vec<usize>, String> {
+    let bad = || format!("--k '{s}' is not a number, a range A..B or a list A,B,C of K ≥ 1");
+    let num = |t: &str| {
+        t.trim()
+            .parse::<usize>()
+            .ok()
+            .filter(|&k| k >= 1)
+            .ok_or_else(bad)
+    };
+    if let Some((a, b)) = s.split_once("..") {
+        let (a, b) = (num(a)?, num(b.trim_start_matches('='))?);
+        if a > b {
+            return Err(bad());
+        }
+        Ok((a..=b).collect())
+    } else {
+        s.split(',').map(num).collect()
+    }
+}

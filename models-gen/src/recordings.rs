@@ -1,9 +1,11 @@
 //! `models-gen train-bank --recordings FILE…`: recordings of `gmlmpc run --record` as a
 //! collection, the layout `gmlmpc-sim collect` writes, so that a bank trains on a robot's own
-//! runs. Each recording is one task model: its `task` and `model` labels name the dataset and
-//! the model, its environment labels (`mass, ixx, iyy, izz, fs_x, fs_y, fs_z, damping,
-//! stiffness`, 0 when absent) are every row's `a` and known b and κ, and its e_x columns are
-//! copied. Recordings of one model are concatenated; every row is standardMPC's (`alpha` 0).
+//! runs. Each recording is a run of one task model: its `task` and `model` labels name the
+//! dataset and the model, its environment labels (`mass, ixx, iyy, izz, fs_x, fs_y, fs_z,
+//! damping, stiffness`, 0 when absent) are every row's `a` and known b and κ, and its e_x
+//! columns are copied. A model's recordings are concatenated: like a row of Table I they may
+//! vary `a` (e.g. the carried mass), but share the task and the known b and κ. Every row is
+//! standardMPC's (`alpha` 0).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -38,10 +40,11 @@ pub fn write_collection(recordings: &[PathBuf], data: &Path) -> Result<(), Strin
     let mut datasets: BTreeMap<String, String> = BTreeMap::new();
     for path in recordings {
         let r = read(path)?;
+        let known = |e: &[f64; 9]| (e[7], e[8]);
         let index = match models.iter().position(|(_, m, _)| *m == r.model) {
-            Some(i) if models[i].0 != r.task || models[i].2 != r.environment => {
+            Some(i) if models[i].0 != r.task || known(&models[i].2) != known(&r.environment) => {
                 return Err(format!(
-                    "{}: model `{}` recorded before with another task or environment",
+                    "{}: model `{}` recorded before with another task or damping and stiffness",
                     path.display(),
                     r.model
                 ));
@@ -190,9 +193,13 @@ mod tests {
             "{}",
             lines[1]
         );
-        let bad = recording(&dir, "c.csv", "task,model,mass", "carry,carry_m1,3", 1);
+        let heavier = recording(&dir, "c.csv", "task,model,mass", "carry,carry_m1,3", 1);
+        write_collection(&[a.clone(), heavier], &data).unwrap();
+        let carry = std::fs::read_to_string(data.join("carry.csv")).unwrap();
+        assert!(carry.lines().nth(4).unwrap().starts_with("0,0,0,3,"));
+        let bad = recording(&dir, "e.csv", "task,model,damping", "carry,carry_m1,3", 1);
         let e = write_collection(&[a, bad], &data).unwrap_err();
-        assert!(e.contains("another task or environment"), "{e}");
+        assert!(e.contains("another task or damping and stiffness"), "{e}");
         let nan = recording(&dir, "d.csv", "task,model,mass", "carry,x,NaN", 1);
         assert!(
             write_collection(&[nan], &data)

@@ -1,7 +1,7 @@
 //! `models-gen train-bank`: trains a robot's whole bank from the recipe of its `bank.toml`.
 //!
 //! 1. With `--recordings`, the robot's own runs as the collection
-//!    ([`recordings`](super::recordings)); else, unless `--no-collect`: the training runs, `gmlmpc-sim collect` with the recipe's robot,
+//!    ([`recordings`](crate::recordings)); else, unless `--no-collect`: the training runs, `gmlmpc-sim collect` with the recipe's robot,
 //!    seed and residual flag per plant profile of the recipe, as a separate program (the
 //!    collection needs the simulator, and models-gen must not depend on it: core ←
 //!    models-gen/codegen ← sim). With n profiles each collects into `<data>/<profile>/` and
@@ -14,18 +14,16 @@
 //! 4. The folder's `bank.toml` beside the mixtures (copied when `--out` is another folder),
 //!    so that the folder bakes.
 
+use crate::em::data::RowFilter;
+use crate::em::fit::EmSettings;
+use crate::em::grid::{Criterion, parse_k};
+use crate::em::scaling::ConstantOutputs;
+use crate::em::train::{TrainSpec, train};
 use clap::Args;
 use gmlmpc_codegen::bank_toml::{BANK_FILE, BankToml, Recipe, Regularisation};
 use gmlmpc_codegen::gmm_file::{KnownEnvironment, RegUnits, Role};
-use gmlmpc_models_gen::em::data::RowFilter;
-use gmlmpc_models_gen::em::fit::EmSettings;
-use gmlmpc_models_gen::em::grid::Criterion;
-use gmlmpc_models_gen::em::scaling::ConstantOutputs;
-use gmlmpc_models_gen::em::train::{TrainSpec, train};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-use super::train::parse_k;
 
 /// Arguments of `models-gen train-bank`.
 #[derive(Args, Debug)]
@@ -66,7 +64,7 @@ pub fn run(args: &TrainBankArgs) -> Result<(), String> {
         .unwrap_or_else(|| PathBuf::from(format!("target/training-data-{}", args.robot)));
     let out = args.out.clone().unwrap_or_else(|| folder.clone());
     if !args.recordings.is_empty() {
-        super::recordings::write_collection(&args.recordings, &data)?;
+        crate::recordings::write_collection(&args.recordings, &data)?;
     } else if args.no_collect {
         if !data.join("models.csv").is_file() {
             return Err(format!(

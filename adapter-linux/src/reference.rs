@@ -143,15 +143,25 @@ pub fn parse(text: &str, model: &Model<NV>) -> Result<Waypoints, ReferenceFileEr
     Ok(points)
 }
 
-fn check_header(row: usize, header: &str, names: &[&str]) -> Result<(), ReferenceFileError> {
-    let found: Vec<&str> = header.split(',').map(str::trim).collect();
-    if found.len() != names.len() {
+/// The comma-separated cells of `line`, one per column of `names`.
+fn cells<'l>(
+    row: usize,
+    line: &'l str,
+    names: &[&str],
+) -> Result<Vec<&'l str>, ReferenceFileError> {
+    let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+    if cells.len() != names.len() {
         return Err(ReferenceFileError::Width {
             row,
-            found: found.len(),
+            found: cells.len(),
             expected: names.len(),
         });
     }
+    Ok(cells)
+}
+
+fn check_header(row: usize, header: &str, names: &[&str]) -> Result<(), ReferenceFileError> {
+    let found = cells(row, header, names)?;
     match found.iter().zip(names).position(|(f, n)| f != n) {
         Some(i) => Err(ReferenceFileError::Header {
             row,
@@ -168,16 +178,8 @@ fn waypoint(
     line: &str,
     names: &[&str],
 ) -> Result<(f64, SVector<f64, NV>), ReferenceFileError> {
-    let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-    if cells.len() != names.len() {
-        return Err(ReferenceFileError::Width {
-            row,
-            found: cells.len(),
-            expected: names.len(),
-        });
-    }
     let mut values = [0.0; NV + 1];
-    for (i, cell) in cells.iter().enumerate() {
+    for (i, cell) in cells(row, line, names)?.iter().enumerate() {
         values[i] = match cell.parse::<f64>() {
             Ok(x) if x.is_finite() => x,
             Ok(_) => {

@@ -10,20 +10,11 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use gmlmpc_core::adapt::ParamMap;
 use gmlmpc_core::controller::E_X_NAMES;
 
 /// The environment columns of a dataset row, from the labels.
-const ENVIRONMENT: [&str; 9] = [
-    "mass",
-    "ixx",
-    "iyy",
-    "izz",
-    "fs_x",
-    "fs_y",
-    "fs_z",
-    "damping",
-    "stiffness",
-];
+const ENVIRONMENT: [&str; 9] = ParamMap::ALL_NAMES;
 
 /// One recording, read.
 struct Recording {

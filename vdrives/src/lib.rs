@@ -539,6 +539,24 @@ fn read(d: &VirtualDrive, object: Object) -> Option<Expedited> {
     }
 }
 
+/// The mobile Panda's `kind` task of `gmlmpc-sim` in `environment` (its timing, the default
+/// plant): the task the virtual drives' plant stands for.
+pub fn panda_task(
+    kind: gmlmpc_sim::tasks::TaskKind,
+    environment: Environment,
+) -> Result<gmlmpc_sim::tasks::Task, String> {
+    use gmlmpc_sim::plant::PlantConfig;
+    use gmlmpc_sim::tasks::{PANDA_TIMING, Robot, Task};
+    Task::on_robot(
+        Robot::MobilePanda,
+        kind,
+        environment,
+        PANDA_TIMING,
+        PlantConfig::default(),
+    )
+    .map_err(|e| e.to_string())
+}
+
 /// The waypoints of the mobile Panda's `kind` task in `gmlmpc-sim` (its minimum-jerk move,
 /// from the start of its motion to its end): what `configs/references/` holds for
 /// `gmlmpc run --reference`, so that a run over the bus follows what the simulation's does.
@@ -546,17 +564,11 @@ fn read(d: &VirtualDrive, object: Object) -> Option<Expedited> {
 pub fn panda_task_waypoints(
     kind: gmlmpc_sim::tasks::TaskKind,
 ) -> Result<gmlmpc_adapter_linux::reference::Waypoints, String> {
-    use gmlmpc_sim::plant::{Environment, PlantConfig};
-    use gmlmpc_sim::tasks::{JointTrajectory, PANDA_TIMING, Robot, Task};
-    let task = Task::on_robot(
-        Robot::MobilePanda,
-        kind,
-        Environment::None,
-        PANDA_TIMING,
-        PlantConfig::default(),
-    )
-    .map_err(|e| e.to_string())?;
-    match task.reference().trajectory() {
+    use gmlmpc_sim::tasks::JointTrajectory;
+    match panda_task(kind, Environment::None)?
+        .reference()
+        .trajectory()
+    {
         JointTrajectory::MinJerk { from, to, profile } => {
             Ok(vec![(profile.start, *from), (profile.end(), *to)])
         }

@@ -23,8 +23,9 @@ use gmlmpc_core::gmm::baked::{A_DIM, EX_DIM, KnownEnvironment, mobile_panda};
 use gmlmpc_core::gmm::{Gmm, Gmr};
 use gmlmpc_models_gen::gmm_fixture::{InverseForm, mixture_ref, regression_ref};
 use gmlmpc_models_gen::train_bank::{TrainBankArgs, run as train_bank};
-use gmlmpc_sim::plant::{Environment, PlantConfig};
-use gmlmpc_sim::tasks::{PANDA_TIMING, Robot, Task as SimTask, TaskKind};
+use gmlmpc_sim::plant::Environment;
+use gmlmpc_sim::tasks::{PANDA_TIMING, TaskKind};
+use gmlmpc_vdrives::panda_task;
 
 /// The mixtures' components: one each, so the test builds them at a size known here.
 const K: usize = 1;
@@ -132,16 +133,7 @@ fn record(case: &Case, environment: Environment, path: &Path) {
         panic!("standard MPC");
     };
     let model = c.model().unwrap();
-    let truth = SimTask::on_robot(
-        Robot::MobilePanda,
-        case.kind,
-        environment,
-        PANDA_TIMING,
-        PlantConfig::default(),
-    )
-    .unwrap()
-    .truth()
-    .params;
+    let truth = panda_task(case.kind, environment).unwrap().truth().params;
     let [ixx, iyy, izz] = truth.inertia;
     let [fx, fy, fz] = truth.static_force;
     let labels: Labels = format!(

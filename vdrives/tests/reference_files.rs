@@ -9,9 +9,9 @@ use gmlmpc_adapter_linux::reference::{load, write};
 use gmlmpc_core::controller::Reference;
 use gmlmpc_core::reference::{JointPathReference, JointWaypoints};
 use gmlmpc_core::robots::MOBILE_PANDA;
-use gmlmpc_sim::plant::{Environment, PlantConfig};
-use gmlmpc_sim::tasks::{PANDA_TIMING, Robot, Task, TaskKind};
-use gmlmpc_vdrives::panda_task_waypoints;
+use gmlmpc_sim::plant::Environment;
+use gmlmpc_sim::tasks::TaskKind;
+use gmlmpc_vdrives::{panda_task, panda_task_waypoints};
 
 fn file(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -33,14 +33,7 @@ fn check(kind: TaskKind, name: &str) {
     let ee = MOBILE_PANDA.frame_index("ee").unwrap();
     let ours =
         JointPathReference::new(&MOBILE_PANDA, ee, JointWaypoints::new(read).unwrap()).unwrap();
-    let task = Task::on_robot(
-        Robot::MobilePanda,
-        kind,
-        Environment::None,
-        PANDA_TIMING,
-        PlantConfig::default(),
-    )
-    .unwrap();
+    let task = panda_task(kind, Environment::None).unwrap();
     let mut worst: f64 = 0.0;
     for i in 0..=400 {
         let t = -0.5 + i as f64 * 0.0125;

@@ -216,6 +216,20 @@ impl ParamMap<7> {
 }
 
 impl ParamMap<9> {
+    /// The names of [`ALL`](Self::ALL)'s outputs, as a training dataset names its columns
+    /// (`a` in [`ParamMap::A`]'s order, then b and κ; kg, kg·m², N, N·s/m, N/m).
+    pub const ALL_NAMES: [&'static str; 9] = [
+        "mass",
+        "ixx",
+        "iyy",
+        "izz",
+        "fs_x",
+        "fs_y",
+        "fs_z",
+        "damping",
+        "stiffness",
+    ];
+
     /// `a` followed by b and κ: a single mixture predicting every parameter.
     pub const ALL: ParamMap<9> = ParamMap {
         mass: Some(0),

@@ -24,7 +24,7 @@
 //! [`ParamMap::A`]: gmlmpc_core::adapt::ParamMap::A
 //! [`Update::Integral`]: gmlmpc_core::adapt::Update::Integral
 
-use gmlmpc_core::adapt::Params;
+use gmlmpc_core::adapt::{ParamMap, Params};
 use gmlmpc_core::controller::E_X_NAMES;
 use indicatif::ProgressBar;
 use rayon::prelude::*;
@@ -37,23 +37,12 @@ use crate::plant::{Engine, Environment, PlantConfig, SensorNoise};
 use crate::report::series::TimeSeries;
 use crate::tasks::{Robot, Task, TaskKind, Timing, TrueEnvironment};
 
-/// The parameter columns of a dataset, after `model`, `variation`, `alpha`, `t` and before
-/// the residuals [`RESIDUAL_COLUMNS`].
-pub const PARAM_COLUMNS: [&str; 13] = [
-    "m",
-    "mu",
-    "b",
-    "kappa",
-    "mass",
-    "ixx",
-    "iyy",
-    "izz",
-    "fs_x",
-    "fs_y",
-    "fs_z",
-    "damping",
-    "stiffness",
-];
+/// The Table I columns of a dataset, after `model`, `variation`, `alpha`, `t` and before the
+/// environment in the controller's terms ([`ParamMap::ALL_NAMES`]) and the residuals
+/// [`RESIDUAL_COLUMNS`].
+///
+/// [`ParamMap::ALL_NAMES`]: gmlmpc_core::adapt::ParamMap::ALL_NAMES
+pub const TABLE_I_COLUMNS: [&str; 4] = ["m", "mu", "b", "kappa"];
 
 /// The GMM_A outputs, the paper's `a` in [`gmlmpc_core::adapt::ParamMap::A`]'s order.
 pub const A_COLUMNS: [&str; 7] = ["mass", "ixx", "iyy", "izz", "fs_x", "fs_y", "fs_z"];
@@ -212,7 +201,8 @@ pub fn collect(
         })
         .collect();
     let mut columns: Vec<&str> = vec!["model", "variation", "alpha", "t"];
-    columns.extend(PARAM_COLUMNS);
+    columns.extend(TABLE_I_COLUMNS);
+    columns.extend(ParamMap::ALL_NAMES);
     columns.extend(RESIDUAL_COLUMNS);
     columns.extend(E_X_NAMES);
     let mut datasets: Vec<(TaskKind, TimeSeries)> = TaskKind::ALL
@@ -402,7 +392,7 @@ mod tests {
         assert_eq!(table.rows().len(), 2 * 45);
         assert_eq!(
             table.columns().len(),
-            4 + PARAM_COLUMNS.len() + RESIDUAL_COLUMNS.len() + E_X_NAMES.len()
+            4 + TABLE_I_COLUMNS.len() + 9 + RESIDUAL_COLUMNS.len() + E_X_NAMES.len()
         );
         let mass = table.column("mass").unwrap();
         assert_eq!((mass[0], mass[89]), (0.0, 3.0));

@@ -19,7 +19,8 @@
 //! dropped ([`Rejected`]). The reference is the last accepted setpoint, at rest (`v_d = 0`,
 //! the end effector where forward kinematics puts it), at every node: it is never extrapolated.
 //! When no setpoint has been accepted for longer than `stale_after` seconds of loop time the
-//! stream is stale: the last setpoint stays held, and the report counts the stale ticks. Until
+//! stream is stale: the last setpoint stays held, and the stale ticks are counted. The counts
+//! ([`StreamCounters`]) are logged when the stream is dropped, at the end of the run. Until
 //! the first setpoint the posture of the first measurement is held.
 
 use std::net::{SocketAddr, UdpSocket};
@@ -230,6 +231,19 @@ impl UdpSetpoints {
     /// The counts so far.
     pub fn counters(&self) -> StreamCounters {
         self.hold.counters()
+    }
+}
+
+impl Drop for UdpSetpoints {
+    fn drop(&mut self) {
+        let c = self.counters();
+        log::info!(
+            "setpoint stream: {} accepted, {} out of order, {} malformed; stale at {} ticks",
+            c.accepted,
+            c.out_of_order,
+            c.malformed,
+            c.stale_ticks
+        );
     }
 }
 

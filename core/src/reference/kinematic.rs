@@ -117,15 +117,10 @@ impl TrackingMetric {
         q: &SVector<f64, NV>,
         v: &SVector<f64, NV>,
     ) -> f64 {
+        let base = BASE_JOINTS.min(NV);
         let (d, a) = match self {
-            TrackingMetric::ArmPosition => (
-                &desired.q.as_slice()[BASE_JOINTS.min(NV)..],
-                &q.as_slice()[BASE_JOINTS.min(NV)..],
-            ),
-            TrackingMetric::BaseVelocity => (
-                &desired.v.as_slice()[..BASE_JOINTS.min(NV)],
-                &v.as_slice()[..BASE_JOINTS.min(NV)],
-            ),
+            TrackingMetric::ArmPosition => (&desired.q.as_slice()[base..], &q.as_slice()[base..]),
+            TrackingMetric::BaseVelocity => (&desired.v.as_slice()[..base], &v.as_slice()[..base]),
         };
         let sum: f64 = d.iter().zip(a).map(|(x, y)| (x - y) * (x - y)).sum();
         libm::sqrt(sum / d.len().max(1) as f64)

@@ -89,13 +89,10 @@ impl MixtureBank<'static> {
     /// `robot`'s baked bank (`gmm::baked::<robot>`) over `columns`, with the settings of its
     /// profile and its monitor ([`monitor_config`]); `None` when it is empty.
     pub fn baked_for(robot: Robot, columns: ErrorColumns<EX_DIM>) -> Option<Self> {
-        let (tasks, single) = match robot {
-            Robot::MobileIiwa14 => (baked::mobile_iiwa14::TASKS, baked::mobile_iiwa14::SINGLE),
-            Robot::MobilePanda => (baked::mobile_panda::TASKS, baked::mobile_panda::SINGLE),
-        };
-        (!tasks.is_empty()).then(|| MixtureBank {
+        let bank = baked::bank(robot.name())?;
+        (!bank.tasks.is_empty()).then(|| MixtureBank {
             monitor: Some(monitor_config(robot)),
-            ..MixtureBank::new(tasks, single, columns, robot.profile())
+            ..MixtureBank::new(bank.tasks, bank.single, columns, bank.profile)
         })
     }
 

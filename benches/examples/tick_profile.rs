@@ -37,7 +37,7 @@ fn profile<E: Estimator<EX>>(estimator: E, n: usize, smooth: bool) {
 
 fn profile_on<E: Estimator<EX>, R: Reference<NV>>(estimator: E, n: usize, reference: &R) {
     let clock = InstantClock(Instant::now());
-    let (mut ctrl, mut state) = settled(estimator, reference, &clock);
+    let (mut ctrl, mut state) = settled(estimator, reference, 0.0, &clock);
     let statuses = run(&mut ctrl, reference, &mut state, n, &clock);
     let solves: Vec<_> = statuses.iter().filter_map(|s| s.solver).collect();
     println!(

@@ -2,7 +2,8 @@
 //! contact wrench into every node, warm-started 1-iteration BoxFDDP solve, torque out), with
 //! the standard-MPC estimator, a known payload (`Fixed`, the contact model active in every
 //! node) and gmL-MPC over three hand-made tasks (12 task-error columns, K = 4, a 50-sample
-//! window). The loop is closed on the controller's own prediction: each tick measures the
+//! window), and that gmL-MPC under the do-no-harm monitor (every check on) compensating two
+//! periods of latency. The loop is closed on the controller's own prediction: each tick measures the
 //! state its previous plan predicted, and the reference switches between two configurations
 //! every 2 s so the solve keeps working: stepping, and (`…/smooth/tick`) along 1 s
 //! minimum-jerk moves, as the tasks' references do.
@@ -23,8 +24,8 @@ use gmlmpc_sim::ocp::InstantClock;
 
 mod setup;
 use setup::{
-    EX, H, NV, fixed_payload, gml_models, gml_mpc, gml_tasks, reference, run, settled,
-    smooth_reference,
+    EX, H, LATENCY, NV, fixed_payload, gml_models, gml_mpc, gml_tasks, monitored, reference, run,
+    settled, smooth_reference,
 };
 
 const TICKS: usize = 2000;
@@ -38,9 +39,10 @@ fn bench_estimator<E: Estimator<EX>, R: Reference<NV>>(
     name: &str,
     estimator: E,
     reference: &R,
+    latency: f64,
 ) {
     let clock = InstantClock(Instant::now());
-    let (mut ctrl, mut state) = settled(estimator, reference, &clock);
+    let (mut ctrl, mut state) = settled(estimator, reference, latency, &clock);
     c.bench_function(&format!("controller_T{H}/{name}/tick"), |b| {
         b.iter_custom(|iters| {
             let times = run(&mut ctrl, reference, &mut state, iters as usize, &clock);
@@ -66,7 +68,7 @@ fn bench_estimator<E: Estimator<EX>, R: Reference<NV>>(
     println!(
         "controller_T{H}/{name}: {TICKS} ticks: median {:.1} µs, p99 {:.1} µs, max {:.1} µs; \
          medians: errors {:.1} µs, estimator {:.1} µs, solver {:.1} µs; no step accepted in \
-         {stalled} ticks; task {:?}",
+         {stalled} ticks; task {:?}, fallback {:?}",
         us(percentile(&total, 0.5)),
         us(percentile(&total, 0.99)),
         us(*total.last().unwrap()),
@@ -74,19 +76,26 @@ fn bench_estimator<E: Estimator<EX>, R: Reference<NV>>(
         us(percentile(&estimator, 0.5)),
         us(percentile(&solver, 0.5)),
         ctrl.estimator().and_then(|e| e.estimate().status.task),
+        ctrl.estimator().and_then(|e| e.estimate().status.fallback),
     );
 }
 
 fn bench(c: &mut Criterion) {
     let (stepping, smooth) = (reference(), smooth_reference());
-    bench_estimator(c, "standard", Standard, &stepping);
-    bench_estimator(c, "fixed_payload", fixed_payload(), &stepping);
+    bench_estimator(c, "standard", Standard, &stepping, 0.0);
+    bench_estimator(c, "fixed_payload", fixed_payload(), &stepping, 0.0);
     let models = gml_models();
     let tasks = gml_tasks(&models);
-    bench_estimator(c, "gml_mpc_3_tasks_12d_k4", gml_mpc(&tasks), &stepping);
-    bench_estimator(c, "standard/smooth", Standard, &smooth);
-    bench_estimator(c, "fixed_payload/smooth", fixed_payload(), &smooth);
-    bench_estimator(c, "gml_mpc_3_tasks_12d_k4/smooth", gml_mpc(&tasks), &smooth);
+    let gml = "gml_mpc_3_tasks_12d_k4";
+    bench_estimator(c, gml, gml_mpc(&tasks), &stepping, 0.0);
+    bench_estimator(c, "standard/smooth", Standard, &smooth, 0.0);
+    bench_estimator(c, "fixed_payload/smooth", fixed_payload(), &smooth, 0.0);
+    bench_estimator(c, &format!("{gml}/smooth"), gml_mpc(&tasks), &smooth, 0.0);
+    let compensated = format!("{gml}/monitored/latency_2_periods");
+    let monitored_gml = monitored(gml_mpc(&tasks));
+    bench_estimator(c, &compensated, monitored_gml.clone(), &stepping, LATENCY);
+    let smooth_name = format!("{compensated}/smooth");
+    bench_estimator(c, &smooth_name, monitored_gml, &smooth, LATENCY);
 }
 
 criterion_group! {

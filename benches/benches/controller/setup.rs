@@ -3,12 +3,13 @@
 //! known 12 kg payload, gmL-MPC over three hand-made 12-D tasks), closed on the controller's
 //! own prediction while the reference switches between two configurations every 2 s, either
 //! stepping ([`Switching`]) or along 1 s minimum-jerk moves as the tasks' references do
-//! ([`SmoothSwitching`]).
+//! ([`SmoothSwitching`]); gmL-MPC also under the do-no-harm monitor with two periods of
+//! latency compensated.
 
 use gmlmpc_codegen::gmm_factor::MixtureSpec;
 use gmlmpc_core::adapt::{
-    Bounds, Estimator, Fixed, GmlMpc, GmlMpcConfig, ParamMap, Params, Prediction, Selection,
-    Switch, Task, Update,
+    Bounds, Estimator, Fixed, GmlMpc, GmlMpcConfig, MonitorConfig, Monitored, ParamMap, Params,
+    Prediction, RateLimits, Selection, Switch, Task, Update,
 };
 use gmlmpc_core::contact::PdGains;
 use gmlmpc_core::controller::{
@@ -31,6 +32,8 @@ pub const DA: usize = 7;
 pub const K: usize = 4;
 pub const H: usize = 50;
 pub const DT: f64 = 0.01;
+/// The delay of the compensated variants: two periods, the `harsh` plant's.
+pub const LATENCY: f64 = 2.0 * DT;
 /// Ticks run before anything is measured, so the warm start and the estimator's window are
 /// settled.
 pub const SETTLE: usize = 100;
@@ -41,7 +44,8 @@ pub type Ctrl<E> = Controller<'static, E, NV, NX, EX, H>;
 /// The end-effector pose error and the base pose and twist errors.
 const COLUMNS: [usize; EX] = [0, 1, 2, 3, 4, 5, 12, 13, 14, 15, 16, 17];
 
-pub fn config() -> Config<NV, EX> {
+/// The controller's settings, with `latency` (s) of delay compensated (0: off).
+pub fn config(latency: f64) -> Config<NV, EX> {
     Config {
         weights: Weights::default(),
         gains: PdGains::new(Vector6::repeat(100.0), Vector6::repeat(20.0)).unwrap(),
@@ -54,7 +58,7 @@ pub fn config() -> Config<NV, EX> {
         line_search_steps: Config::<NV, EX>::LINE_SEARCH_STEPS,
         jump: JumpLimits::NONE,
         columns: ErrorColumns::new(COLUMNS).unwrap(),
-        latency: 0.0,
+        latency,
     }
 }
 
@@ -254,15 +258,36 @@ pub fn gml_mpc<'a>(tasks: &'a [Task<'a, EX, DA>]) -> GmlMpc<'a, Task<'a, EX, DA>
     .unwrap()
 }
 
-/// A boxed controller with `estimator`, at the home configuration at rest, after `SETTLE`
-/// ticks on `reference`; with the closed-loop state `(x, t)`.
+/// `inner` under the do-no-harm monitor with every check on (evidence, trained range,
+/// tracking) and the rate limits of the iiwa14's bank, so that the bench pays for all of it.
+pub fn monitored<E>(inner: E) -> Monitored<E> {
+    let config = MonitorConfig {
+        min_evidence: -500.0,
+        persist: 30,
+        trained: Some(Bounds::DEFAULT),
+        ratio: 3.0,
+        floor: 0.01,
+        rate: RateLimits {
+            mass: 50.0,
+            inertia: 5.0,
+            static_force: 200.0,
+        },
+        static_offset: Vector3::zeros(),
+    };
+    Monitored::new(inner, config).unwrap()
+}
+
+/// A boxed controller with `estimator` compensating `latency` (s), at the home configuration
+/// at rest, after `SETTLE` ticks on `reference`; with the closed-loop state `(x, t)`.
 pub fn settled<E: Estimator<EX>, R: Reference<NV>, C: Clock>(
     estimator: E,
     reference: &R,
+    latency: f64,
     clock: &C,
 ) -> (Box<Ctrl<E>>, (SVector<f64, NX>, f64)) {
     let ee = MOBILE_IIWA14.frame_index("ee").unwrap();
-    let mut ctrl = Box::new(Controller::new(&MOBILE_IIWA14, ee, config(), estimator).unwrap());
+    let config = config(latency);
+    let mut ctrl = Box::new(Controller::new(&MOBILE_IIWA14, ee, config, estimator).unwrap());
     let x0 = SVector::<f64, NX>::from_fn(|i, _| if i < NV { q_home()[i] } else { 0.0 });
     let mut state = (x0, 0.0);
     run(&mut ctrl, reference, &mut state, SETTLE, clock);

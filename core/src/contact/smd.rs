@@ -4,6 +4,8 @@
 
 use nalgebra::{Matrix3, SMatrix, Vector3, Vector6};
 
+use crate::spatial::Inertia;
+
 use super::task_error::{FrameErrors, FrameMotion, FrameReference, FrameState, TrackingErrors};
 use super::{Error, finite};
 
@@ -120,6 +122,32 @@ impl SmdEnvironment {
         } else {
             Err(Error::InvalidParameter)
         }
+    }
+
+    /// `H_env` as a rigid body fixed to the end effector, and the rest of eq. (3) as an
+    /// environment: `(body, rest)`.
+    ///
+    /// `body` has mass `m`, the smallest linear entry of `H_env` (the three are equal from
+    /// [`new`](Self::new)), its centre at `r_s`, and `H_env`'s angular entries (world axes) as
+    /// its rotational inertia, `Rᵀ diag(I) R` in end-effector axes at rotation `R`. `rest` keeps
+    /// the linear entries' excess over `m`, the damping, the stiffness and `r_s`, and takes the
+    /// body's weight out of the static force, `f_s + m g` with `g` the gravity in world axes
+    /// (a model that carries the body feels its weight, which `f_s` already holds). A model
+    /// carrying `body` under the wrench of `rest` is eq. (3) with the end effector's true
+    /// acceleration in place of eq. (4)'s surrogate.
+    pub fn split_rigid_body(
+        &self,
+        rotation: &Matrix3<f64>,
+        gravity: &Vector3<f64>,
+    ) -> (Inertia, SmdEnvironment) {
+        let linear = self.inertia.fixed_rows::<3>(0);
+        let m = linear.min().max(0.0);
+        let angular = Matrix3::from_diagonal(&self.inertia.fixed_rows::<3>(3).into_owned());
+        let body = Inertia::new(m, self.static_offset, rotation.tr_mul(&angular) * rotation);
+        let mut rest = *self;
+        rest.inertia = Vector6::new(linear[0] - m, linear[1] - m, linear[2] - m, 0.0, 0.0, 0.0);
+        rest.static_force += gravity * m;
+        (body, rest)
     }
 
     /// The static wrench `λ_s = [f_s; (R r_s) × f_s]` at end-effector rotation `R`.

@@ -279,6 +279,26 @@ fn static_force_maps_to_jacobian_transpose_torques() {
     }
 }
 
+/// `model` whose body carrying frame `frame` also carries a point mass `mass` at `com_in_ee`
+/// (frame axes), written out by hand: mass and centre of mass only, all that gravity sees.
+fn with_point_mass(
+    model: &Model<10>,
+    frame: usize,
+    mass: f64,
+    com_in_ee: &Vector3<f64>,
+) -> Model<10> {
+    let ee = model.frames[frame];
+    let mut loaded = *model;
+    let body = &mut loaded.joints[ee.joint].inertia;
+    let com = Se3::from_placement(&ee.placement).act_point(com_in_ee);
+    let total = body.mass + mass;
+    for k in 0..3 {
+        body.com[k] = (body.com[k] * body.mass + com[k] * mass) / total;
+    }
+    body.mass = total;
+    loaded
+}
+
 /// A 12 kg payload held at rest, modelled as `H` with its mass and `f_s = −m g` at its centre
 /// of mass, needs the torques of the robot whose last body carries the payload.
 #[test]
@@ -287,7 +307,6 @@ fn payload_at_rest_equals_payload_on_the_last_body() {
     let com_in_ee = Vector3::new(0.02, -0.03, 0.1);
     for (model, seed) in [(&MOBILE_IIWA14, 3), (&MOBILE_PANDA, 4)] {
         let frame = model.frame_index("ee").unwrap();
-        let ee = model.frames[frame];
         let g = Vector3::from(model.gravity);
         let environment = SmdEnvironment::new(
             mass,
@@ -304,14 +323,7 @@ fn payload_at_rest_equals_payload_on_the_last_body() {
             environment,
             gains: gains(),
         };
-        let mut loaded = *model;
-        let body = &mut loaded.joints[ee.joint].inertia;
-        let com = Se3::from_placement(&ee.placement).act_point(&com_in_ee);
-        let total = body.mass + mass;
-        for k in 0..3 {
-            body.com[k] = (body.com[k] * body.mass + com[k] * mass) / total;
-        }
-        body.mass = total;
+        let loaded = with_point_mass(model, frame, mass, &com_in_ee);
         let q = Rng(seed).vector::<10>(1.5);
         let z = SVector::zeros();
         let mut data = Box::new(Data::new());
@@ -323,6 +335,37 @@ fn payload_at_rest_equals_payload_on_the_last_body() {
             .calc(&mut data, &q, &z, &FrameReference::at_rest(here))
             .unwrap();
         let tau = *rnea_fext(model, &mut data, &q, &z, &z, &fext);
+        let expected = *generalized_gravity(&loaded, &mut data, &q);
+        assert!(rel_err(&tau, &expected) < 1e-12, "{tau} vs {expected}");
+    }
+}
+
+/// A payload's `H_env` split off as a rigid body: nothing is left of it as a wrench (no
+/// inertia, `f_s + m g = 0`), and the robot carrying the body needs the torques at rest of
+/// the robot whose last body carries the payload, at any end-effector rotation.
+#[test]
+fn a_payload_split_off_as_a_rigid_body_is_the_payload() {
+    let mass = 7.0;
+    let com_in_ee = Vector3::new(0.02, -0.03, 0.1);
+    for (model, seed) in [(&MOBILE_IIWA14, 5), (&MOBILE_PANDA, 6)] {
+        let frame = model.frame_index("ee").unwrap();
+        let g = Vector3::from(model.gravity);
+        let environment =
+            SmdEnvironment::new(mass, Vector3::zeros(), 0.0, 0.0, -g * mass, com_in_ee).unwrap();
+        let q = Rng(seed).vector::<10>(1.5);
+        let mut data = Box::new(Data::new());
+        let z = SVector::zeros();
+        forward_kinematics_acc(model, &mut data, &q, &z, &z);
+        let rotation = FrameMotion::from_data(model, &data, frame)
+            .unwrap()
+            .placement
+            .rotation;
+        let (body, rest) = environment.split_rigid_body(&rotation, &g);
+        assert_eq!(rest.inertia, Vector6::zeros());
+        assert!(rest.static_force.norm() < 1e-12, "{}", rest.static_force);
+        let carrying = model.with_rigid_body(frame, &body).unwrap();
+        let loaded = with_point_mass(model, frame, mass, &com_in_ee);
+        let tau = *generalized_gravity(&carrying, &mut data, &q);
         let expected = *generalized_gravity(&loaded, &mut data, &q);
         assert!(rel_err(&tau, &expected) < 1e-12, "{tau} vs {expected}");
     }

@@ -10,13 +10,19 @@
 //! of the segment's start held, `v' = v + a h`, `q' = q + (v + v') h / 2`: exact when the
 //! acceleration is constant over a segment, as for a linear model under a held torque.
 //!
-//! The model is the MPC's: the rigid body dynamics with the contact wrench of the last
-//! estimate (eq. 3), against the reference at the end of the window.
+//! The model is the MPC's robot under eq. (3) with the last estimate, against the reference at
+//! the end of the window, with one difference: the environment's inertia `H_env` is a rigid
+//! body fixed to the end effector ([`SmdEnvironment::split_rigid_body`]), not eq. (4)'s PD
+//! surrogate. The surrogate is how the MPC plans the end effector's acceleration; over the
+//! delay the commands are already issued, and a payload resists them as the rigid body it is.
+//! Under the surrogate the predicted robot would be pushed off its reference by
+//! `−H_env (K_D ė + K_P e)`, a feedback the plant does not have: the prediction would run away
+//! from the measurement, the more so the heavier the estimate.
 
-use nalgebra::SVector;
+use nalgebra::{SVector, Vector3};
 
-use crate::algorithms::{aba, aba_fext};
-use crate::contact::Error as ContactError;
+use crate::algorithms::{aba, aba_fext, forward_kinematics, frame_placement};
+use crate::contact::{EeContact, Error as ContactError, SmdEnvironment};
 use crate::multibody::{Data, Model};
 use crate::ocp::NodeContact;
 
@@ -72,13 +78,34 @@ pub(crate) fn predict<const NV: usize>(
 ) -> Option<Result<JointState<NV>, ContactError>> {
     let segments = libm::ceil(delay / period - 1e-9).max(0.0) as usize;
     history.get(segments.checked_sub(1)?)?;
+    let rigid = match contact
+        .map(|c| rigid_contact(model, data, c, &q))
+        .transpose()
+    {
+        Ok(rigid) => rigid,
+        Err(e) => return Some(Err(e)),
+    };
+    let (model, contact) = match &rigid {
+        Some((carrying, environment)) => (
+            carrying,
+            contact.map(|c| NodeContact {
+                model: EeContact {
+                    model: carrying,
+                    environment: *environment,
+                    ..c.model
+                },
+                reference: c.reference,
+            }),
+        ),
+        None => (model, None),
+    };
     let (mut q, mut v) = (q, v);
     for j in (1..=segments).rev() {
         let start = (delay - j as f64 * period).max(0.0);
         let end = delay - (j - 1) as f64 * period;
         let h = end - start;
         let tau = history.get(j - 1)?;
-        let a = match acceleration(model, data, contact, &q, &v, tau) {
+        let a = match acceleration(model, data, contact.as_ref(), &q, &v, tau) {
             Ok(a) => a,
             Err(e) => return Some(Err(e)),
         };
@@ -87,6 +114,28 @@ pub(crate) fn predict<const NV: usize>(
         v = v_next;
     }
     Some(Ok((q, v)))
+}
+
+/// The robot carrying `contact`'s `H_env` as a rigid body on the end effector (its rotational
+/// part at the end effector's rotation at `q`), and the environment left as a wrench.
+fn rigid_contact<const NV: usize>(
+    model: &Model<NV>,
+    data: &mut Data<NV>,
+    contact: &NodeContact<'_, NV>,
+    q: &SVector<f64, NV>,
+) -> Result<(Model<NV>, SmdEnvironment), ContactError> {
+    forward_kinematics(model, data, q);
+    let frame_id = contact.model.frame_id;
+    let rotation = frame_placement(model, data, frame_id)?.rotation;
+    let gravity = Vector3::from(model.gravity);
+    let (body, rest) = contact
+        .model
+        .environment
+        .split_rigid_body(&rotation, &gravity);
+    let carrying = model
+        .with_rigid_body(frame_id, &body)
+        .ok_or(ContactError::InvalidParameter)?;
+    Ok((carrying, rest))
 }
 
 /// `q̈ = ABA(q, v, τ, f_ext)` with the contact wrench of `contact`, if any.
@@ -110,7 +159,10 @@ fn acceleration<const NV: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::contact::{FrameReference, PdGains};
     use crate::multibody::{BodyInertia, Frame, Joint, JointKind, JointLimits, Placement};
+    use crate::spatial::Se3;
+    use nalgebra::Vector6;
     use std::boxed::Box;
 
     /// A 2 kg slider along x, no gravity: `q̈ = τ / 2`, a linear model.
@@ -179,5 +231,57 @@ mod tests {
             h
         };
         assert!(predict(&SLIDER, &mut data, None, &short, x, delay, period).is_none());
+    }
+
+    /// The environment's inertia is predicted as the rigid body it is: a 3 kg `H_env` on the
+    /// 2 kg slider, off its reference and moving, predicts a 5 kg slider under the same
+    /// commands, whatever eq. (4)'s surrogate (here a stiff PD pull) would make of it.
+    #[test]
+    fn the_environment_inertia_is_predicted_as_a_rigid_body() {
+        let period = 0.01;
+        let mut history = CommandHistory::<1>::EMPTY;
+        for tau in [5.0, -2.0] {
+            history.push(&SVector::from([tau]));
+        }
+        let environment = SmdEnvironment::new(
+            3.0,
+            Vector3::zeros(),
+            0.0,
+            0.0,
+            Vector3::zeros(),
+            Vector3::zeros(),
+        )
+        .unwrap();
+        let gains = PdGains::new(Vector6::repeat(100.0), Vector6::repeat(20.0)).unwrap();
+        let contact = NodeContact {
+            model: EeContact {
+                model: &SLIDER,
+                frame_id: 0,
+                environment,
+                gains,
+            },
+            reference: FrameReference::at_rest(Se3::IDENTITY),
+        };
+        let mut data = Box::new(Data::new());
+        let x = (SVector::from([0.3]), SVector::from([0.4]));
+        let (q, v) = predict(
+            &SLIDER,
+            &mut data,
+            Some(&contact),
+            &history,
+            x,
+            0.02,
+            period,
+        )
+        .unwrap()
+        .unwrap();
+        let (mut qe, mut ve) = (0.3, 0.4);
+        for tau in [5.0, -2.0] {
+            let a = tau / 5.0;
+            qe += ve * period + 0.5 * a * period * period;
+            ve += a * period;
+        }
+        assert!((q[0] - qe).abs() < 1e-14, "{} {}", q[0], qe);
+        assert!((v[0] - ve).abs() < 1e-14, "{} {}", v[0], ve);
     }
 }

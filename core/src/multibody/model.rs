@@ -5,6 +5,8 @@
 //! Conventions follow Pinocchio: joint `i` moves body `i`; fixed joints are folded into the
 //! body of their moving ancestor; joint order is the URDF's, parents before children.
 
+use crate::spatial::{Inertia, Se3};
+
 /// A rigid placement `parent_T_child` as plain data: `p_parent = rotation · p_child + translation`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Placement {
@@ -106,5 +108,19 @@ impl<const NV: usize> Model<NV> {
     /// Index of the frame called `name`, if the model has one.
     pub fn frame_index(&self, name: &str) -> Option<usize> {
         self.frames.iter().position(|f| f.name == name)
+    }
+
+    /// A copy of this model whose body carrying frame `frame_id` also carries the rigid body
+    /// `body` (its centre of mass and rotational inertia in the frame's axes): the two spatial
+    /// inertias summed at the joint origin and brought back to the centre of mass, so the result
+    /// is exact. `None` for a frame the model does not have, or a total mass that is not positive.
+    pub fn with_rigid_body(&self, frame_id: usize, body: &Inertia) -> Option<Model<NV>> {
+        let frame = self.frames.get(frame_id)?;
+        let in_joint = Se3::from_placement(&frame.placement).act_inertia(body);
+        let joint = self.joints.get(frame.joint)?;
+        let sum = Inertia::from_body(&joint.inertia).to_origin() + in_joint.to_origin();
+        let mut out = *self;
+        out.joints[frame.joint].inertia = sum.to_com()?.to_body();
+        Some(out)
     }
 }

@@ -43,6 +43,20 @@ impl Inertia {
         }
     }
 
+    /// The model table entry of this inertia (the inverse of [`from_body`](Self::from_body)).
+    pub fn to_body(&self) -> BodyInertia {
+        let r = &self.rotational;
+        BodyInertia {
+            mass: self.mass,
+            com: [self.com.x, self.com.y, self.com.z],
+            inertia: [
+                [r[(0, 0)], r[(0, 1)], r[(0, 2)]],
+                [r[(1, 0)], r[(1, 1)], r[(1, 2)]],
+                [r[(2, 0)], r[(2, 1)], r[(2, 2)]],
+            ],
+        }
+    }
+
     /// Momentum of the body moving with `m`: `f = m (v − c × ω)`, `n = Ī ω + c × f`.
     #[inline(always)]
     pub fn apply(&self, m: &Motion) -> Force {

@@ -385,3 +385,36 @@ fn gml_and_lgmm_run_on_a_bank_of_mixtures() {
     assert!(lgmm.summary.rmse_last_third < 1e-3, "{:?}", lgmm.summary);
     assert_eq!(lgmm.summary.selected_task, None);
 }
+
+/// Latency compensation with a heavy known payload: two periods of delay (one each way), the
+/// oracle's estimate predicted over them, track as well as no delay at all. (With eq. (4)'s
+/// surrogate in the prediction instead of the payload's rigid inertia, this loop ran into the
+/// torque limits and faulted.)
+#[test]
+fn latency_compensation_carries_a_heavy_payload_as_well_as_no_delay() {
+    let task = Task::new(
+        TaskKind::Carry,
+        Environment::Payload { mass: 12.0 },
+        Timing::FAST,
+    )
+    .unwrap();
+    let carry = |delay: f64| {
+        let mut config = RunConfig::for_task(TaskKind::Carry).fast();
+        config.link.latency = Latency {
+            measurement: delay / 2.0,
+            command: delay / 2.0,
+        };
+        config.compensate_latency = delay > 0.0;
+        let s = run(&task, ControllerKind::Oracle, &config, None)
+            .unwrap()
+            .summary;
+        eprintln!("delay {delay} periods: {s:?}");
+        assert!(
+            !s.diverged && s.faults == 0 && s.torque_limit_hits == 0,
+            "{s:?}"
+        );
+        s.rmse_last_third
+    };
+    let (none, two) = (carry(0.0), carry(2.0));
+    assert!(two <= 1.25 * none, "two periods {two:.3e}, none {none:.3e}");
+}

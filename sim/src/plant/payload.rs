@@ -1,8 +1,8 @@
 //! The carried payload: a rigid 0.1 m cube fixed to the flange, added exactly to the inertia of
 //! the end effector's body in a plant-side copy of the model.
 
-use gmlmpc_core::multibody::{BodyInertia, Model};
-use gmlmpc_core::spatial::{Inertia, Se3};
+use gmlmpc_core::multibody::Model;
+use gmlmpc_core::spatial::Inertia;
 use nalgebra::{Matrix3, Vector3};
 
 /// Edge of the payload cube (m).
@@ -13,35 +13,16 @@ pub const PAYLOAD_EDGE: f64 = 0.1;
 /// flange: its centre is at `(0, 0, PAYLOAD_EDGE / 2)` in `ee` axes and its rotational inertia
 /// about the centre is `mass · edge² / 6 · I₃`.
 ///
-/// The two spatial inertias are summed at the joint origin and brought back to the centre of
-/// mass, so the result is exact. `mass` must be positive.
+/// Exact ([`Model::with_rigid_body`]). `mass` must be positive.
 pub(crate) fn with_payload<const NV: usize>(model: &Model<NV>, ee: usize, mass: f64) -> Model<NV> {
-    let frame = &model.frames[ee];
     let half = PAYLOAD_EDGE / 2.0;
     let cube = Inertia::new(
         mass,
         Vector3::new(0.0, 0.0, half),
         Matrix3::identity() * (mass * PAYLOAD_EDGE * PAYLOAD_EDGE / 6.0),
     );
-    let in_joint = Se3::from_placement(&frame.placement).act_inertia(&cube);
-    let body = &model.joints[frame.joint].inertia;
-    let sum = Inertia::from_body(body).to_origin() + in_joint.to_origin();
-    let mut out = *model;
-    // `sum.mass > 0` since `mass > 0`, so the conversion back cannot fail; keep the body as it
-    // was otherwise.
-    if let Some(total) = sum.to_com() {
-        let r = &total.rotational;
-        out.joints[frame.joint].inertia = BodyInertia {
-            mass: total.mass,
-            com: [total.com.x, total.com.y, total.com.z],
-            inertia: [
-                [r[(0, 0)], r[(0, 1)], r[(0, 2)]],
-                [r[(1, 0)], r[(1, 1)], r[(1, 2)]],
-                [r[(2, 0)], r[(2, 1)], r[(2, 2)]],
-            ],
-        };
-    }
-    out
+    // `mass > 0`, so the total is positive; keep the model as it was otherwise.
+    model.with_rigid_body(ee, &cube).unwrap_or(*model)
 }
 
 #[cfg(test)]

@@ -1,9 +1,11 @@
-//! `gmlmpc-results [--check] [--root REPO] DIR`: renders `docs/results.md` and the results
-//! table of `README.md` from `DIR/summary.json` (written by `gmlmpc-sim experiment`), and
-//! copies that summary and the plots the page shows into `docs/experiments/`
-//! ([`gmlmpc_sim::report::results_doc`]). With `--check` it writes nothing and exits 1 when a
-//! committed file differs from what it would write (or a stale plot remains). Exit code 2 on
-//! bad input, 1 on any other failure (one line on stderr).
+//! `gmlmpc-results [--check] [--root REPO] DIR...`: renders `docs/results.md` and the results
+//! table of `README.md` from the runs of every `DIR/summary.json` (written by `gmlmpc-sim
+//! experiment`, e.g. one folder per plant profile: the runs' `plant` and `seed` become columns
+//! where they differ), and copies those runs, as one `summary.json`, and the plots the page
+//! shows of the first folder into `docs/experiments/` ([`gmlmpc_sim::report::results_doc`]).
+//! With `--check` it writes nothing and exits 1 when a committed file differs from what it
+//! would write (or a stale plot remains). Exit code 2 on bad input, 1 on any other failure (one
+//! line on stderr).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -15,8 +17,10 @@ use gmlmpc_sim::report::results_doc::{readme_table, replace_region, results_page
 #[derive(Parser, Debug)]
 #[command(version, about)]
 struct Cli {
-    /// The folder `gmlmpc-sim experiment --out` wrote (summary.json and the plots).
-    dir: PathBuf,
+    /// The folders `gmlmpc-sim experiment --out` wrote (summary.json and the plots); the
+    /// plots shown are the first's.
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
     /// The repository whose README.md and docs/ to write.
     #[arg(long, default_value = ".")]
     root: PathBuf,
@@ -42,11 +46,30 @@ struct Plan {
     stale: Vec<PathBuf>,
 }
 
+/// The runs of every folder's `summary.json`, in the folders' order, as one JSON array.
+fn merged_summary(dirs: &[PathBuf]) -> Result<String, Failure> {
+    if let [dir] = dirs {
+        return text(&dir.join("summary.json"));
+    }
+    let mut runs = Vec::new();
+    for dir in dirs {
+        let path = dir.join("summary.json");
+        let value: serde_json::Value = serde_json::from_str(&text(&path)?)
+            .map_err(|e| (2, format!("{}: {e}", path.display())))?;
+        match value {
+            serde_json::Value::Array(a) => runs.extend(a),
+            _ => return Err((2, format!("{}: not an array of runs", path.display()))),
+        }
+    }
+    serde_json::to_string_pretty(&runs).map_err(|e| (1, e.to_string()))
+}
+
 fn plan(cli: &Cli) -> Result<Plan, Failure> {
     let shape = |e: gmlmpc_sim::report::ReportError| (2, e.to_string());
-    let json = text(&cli.dir.join("summary.json"))?;
-    let names = std::fs::read_dir(&cli.dir)
-        .map_err(|e| (2, format!("{}: {e}", cli.dir.display())))?
+    let json = merged_summary(&cli.dirs)?;
+    let first = &cli.dirs[0];
+    let names = std::fs::read_dir(first)
+        .map_err(|e| (2, format!("{}: {e}", first.display())))?
         .filter_map(|e| e.ok()?.file_name().into_string().ok());
     let plots = shown_plots(names);
     let docs = cli.root.join("docs");
@@ -63,7 +86,7 @@ fn plan(cli: &Cli) -> Result<Plan, Failure> {
         (experiments.join("summary.json"), json.into_bytes()),
     ];
     for p in &plots {
-        files.push((experiments.join(p), read(&cli.dir.join(p))?));
+        files.push((experiments.join(p), read(&first.join(p))?));
     }
     let stale = match std::fs::read_dir(&experiments) {
         Ok(entries) => entries

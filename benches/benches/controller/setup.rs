@@ -273,6 +273,7 @@ pub fn monitored<E>(inner: E) -> Monitored<E> {
             static_force: 200.0,
         },
         static_offset: Vector3::zeros(),
+        hold_last_safe: true,
     };
     Monitored::new(inner, config).unwrap()
 }

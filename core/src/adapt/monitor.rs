@@ -6,17 +6,25 @@
 //!
 //! 1. **Out of distribution.** When the inner estimator's evidence, the best eq. (6) score of
 //!    its bank ([`Estimator::evidence`]), stays below [`MonitorConfig::min_evidence`] for
-//!    [`MonitorConfig::persist`] ticks, no trained model explains the errors: the fallback is
-//!    standard MPC (λ_c = 0) for the rest of the run (until [`Estimator::reset`]); a bank that
-//!    has once failed to explain the robot is not trusted to steer it again.
+//!    [`MonitorConfig::persist`] ticks, no trained model explains the errors: the fallback
+//!    holds for the rest of the run (until [`Estimator::reset`]); a bank that has once failed
+//!    to explain the robot is not trusted to steer it again.
 //! 2. **Out of the trained range.** An estimate outside [`MonitorConfig::trained`] (the
-//!    range the bank was trained on, with its margin) is not used: standard MPC while it is
-//!    outside.
+//!    range the bank was trained on, with its margin) is not used while it is outside.
+//!
+//!    For both, the fallback is standard MPC (λ_c = 0), or, with
+//!    [`MonitorConfig::hold_last_safe`], the *last safe estimate*: the one handed on at the
+//!    last tick on which a task was committed, the evidence was above the threshold and no
+//!    check called for a fallback (zero, standard MPC, if there was none). Holding stops the
+//!    adaptation where the bank still explained the robot; dropping the estimate replaces a
+//!    working contact model by none, and the transient that follows can cost more than the
+//!    unexplained errors did.
 //! 3. **Tracking degraded while adapting.** While the estimate is not standard MPC's, the mean
 //!    squared end-effector twist error over the last [`MonitorConfig::persist`] ticks is
 //!    compared with its value over the same span before adaptation began. Above
 //!    `ratio² ·` that value (and above `floor²`) the adaptation made things worse: the
-//!    fallback is standard MPC for the rest of the run (until [`Estimator::reset`]).
+//!    fallback is standard MPC for the rest of the run (until [`Estimator::reset`]), held or
+//!    not.
 //!
 //! Every estimate handed on moves toward the inner one at no more than
 //! [`MonitorConfig::rate`] per second in mass, inertia and static force (damping and
@@ -70,6 +78,9 @@ pub struct MonitorConfig {
     pub rate: RateLimits,
     /// Where the static force acts (end-effector axes, m), as the inner estimator's.
     pub static_offset: Vector3<f64>,
+    /// Out of distribution or out of range, hold the last safe estimate instead of falling
+    /// back to standard MPC (see the [module](self) docs).
+    pub hold_last_safe: bool,
 }
 
 /// Rate limits of the handed-on estimate.
@@ -120,6 +131,8 @@ pub struct Monitored<E> {
     latched: Option<Fallback>,
     /// The estimate handed on last.
     handed: Params,
+    /// The last safe estimate (see the [module](self) docs).
+    safe: Params,
 }
 
 /// The running mean of the last `len` squared pose errors, `len ≤` [`ErrorWindow::CAP`].
@@ -169,6 +182,7 @@ impl<E> Monitored<E> {
             baseline: None,
             latched: None,
             handed: Params::ZERO,
+            safe: Params::ZERO,
         })
     }
 
@@ -243,9 +257,14 @@ impl<E: Estimator<EX>, const EX: usize> Estimator<EX> for Monitored<E> {
         let fallback = self.check::<EX>(&inner);
         let target = match fallback {
             None => inner.params,
+            Some(Fallback::TrackingDegraded) => Params::ZERO,
+            Some(_) if self.config.hold_last_safe => self.safe,
             Some(_) => Params::ZERO,
         };
         self.handed = self.rate_limited(&target, dt);
+        if fallback.is_none() && self.low_evidence == 0 && inner.status.task.is_some() {
+            self.safe = self.handed;
+        }
         Ok(self.estimate_with(inner.status, fallback))
     }
 
@@ -265,6 +284,7 @@ impl<E: Estimator<EX>, const EX: usize> Estimator<EX> for Monitored<E> {
         self.baseline = None;
         self.latched = None;
         self.handed = Params::ZERO;
+        self.safe = Params::ZERO;
     }
 }
 
@@ -291,6 +311,7 @@ mod tests {
     struct Scripted {
         evidence: Option<f64>,
         params: Params,
+        task: Option<usize>,
     }
 
     impl Estimator<1> for Scripted {
@@ -298,7 +319,11 @@ mod tests {
             Ok(self.estimate())
         }
         fn estimate(&self) -> Estimate {
-            estimate_of(&self.params, &Vector3::zeros(), Status::NONE)
+            let status = Status {
+                task: self.task,
+                ..Status::NONE
+            };
+            estimate_of(&self.params, &Vector3::zeros(), status)
         }
         fn reset(&mut self) {}
         fn evidence(&self) -> Option<f64> {
@@ -324,6 +349,7 @@ mod tests {
             static_force: 200.0,
         },
         static_offset: Vector3::new(0.0, 0.0, 0.0),
+        hold_last_safe: false,
     };
 
     const OBSERVATION: Observation<1> = Observation {
@@ -339,8 +365,59 @@ mod tests {
         let inner = Scripted {
             evidence: Some(evidence),
             params,
+            task: Some(0),
         };
         Monitored::new(inner, CONFIG).unwrap()
+    }
+
+    /// [`monitored`] holding the last safe estimate, after enough ticks to hand `mass` on.
+    fn holding(mass: f64, task: Option<usize>) -> Monitored<Scripted> {
+        let mut m = monitored(0.0, mass);
+        m.inner.task = task;
+        m.config.hold_last_safe = true;
+        for _ in 0..20 {
+            assert_eq!(m.update(&OBSERVATION, 0.01).unwrap().status.fallback, None);
+        }
+        assert!((m.estimate().params.mass - mass).abs() < 1e-12);
+        m
+    }
+
+    fn hand_on(m: &mut Monitored<Scripted>, ticks: usize) -> Estimate {
+        for _ in 1..ticks {
+            m.update(&OBSERVATION, 0.01).unwrap();
+        }
+        m.update(&OBSERVATION, 0.01).unwrap()
+    }
+
+    #[test]
+    fn holding_keeps_the_estimate_of_the_last_safe_tick() {
+        // Out of distribution: the estimate adapted while the evidence was falling is not
+        // kept, the one before it is, for good.
+        let mut m = holding(2.0, Some(0));
+        m.inner.evidence = Some(-51.0);
+        m.inner.params.mass = 6.0;
+        let e = hand_on(&mut m, 5);
+        assert_eq!(e.status.fallback, Some(Fallback::OutOfDistribution));
+        m.inner.evidence = Some(0.0);
+        let e = hand_on(&mut m, 20);
+        assert!((e.params.mass - 2.0).abs() < 1e-12, "{}", e.params.mass);
+        assert_eq!(e.status.fallback, Some(Fallback::OutOfDistribution));
+        // Out of range: the last estimate in range, while outside; the inner one once back.
+        let mut m = holding(2.0, Some(0));
+        m.inner.params.mass = 12.0;
+        let e = hand_on(&mut m, 10);
+        assert_eq!(e.status.fallback, Some(Fallback::OutOfRange));
+        assert!((e.params.mass - 2.0).abs() < 1e-12, "{}", e.params.mass);
+        m.inner.params.mass = 3.0;
+        let e = hand_on(&mut m, 10);
+        assert_eq!(e.status.fallback, None);
+        assert!((e.params.mass - 3.0).abs() < 1e-12, "{}", e.params.mass);
+        // An estimate handed on with no task committed is not safe: standard MPC.
+        let mut m = holding(2.0, None);
+        m.inner.evidence = Some(-51.0);
+        let e = hand_on(&mut m, 20);
+        assert_eq!(e.status.fallback, Some(Fallback::OutOfDistribution));
+        assert_eq!(e.params, Params::ZERO);
     }
 
     #[test]

@@ -219,6 +219,8 @@ mirror! {
         rate: RateLimits,
         /// Where the static force acts (end-effector axes, m).
         static_offset: Vector3,
+        /// Out of distribution or range, hold the last safe estimate, not standard MPC.
+        hold_last_safe: bool,
     }
 }
 

@@ -259,14 +259,16 @@ pub fn gml_mpc<'a>(tasks: &'a [Task<'a, EX, DA>]) -> GmlMpc<'a, Task<'a, EX, DA>
 }
 
 /// `inner` under the do-no-harm monitor with every check on (evidence, trained range,
-/// tracking) and the rate limits of the iiwa14's bank, so that the bench pays for all of it.
+/// tracking) and the rate limits of the iiwa14's bank, so that the bench pays for all of it;
+/// its thresholds are loose enough that none trips on the bench's loop (a tripped monitor
+/// hands on standard MPC's estimate and skips its checks, which would measure less).
 pub fn monitored<E>(inner: E) -> Monitored<E> {
     let config = MonitorConfig {
         min_evidence: -500.0,
         persist: 30,
         trained: Some(Bounds::DEFAULT),
-        ratio: 3.0,
-        floor: 0.01,
+        ratio: 1.0e3,
+        floor: 1.0,
         rate: RateLimits {
             mass: 50.0,
             inertia: 5.0,

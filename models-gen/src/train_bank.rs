@@ -193,7 +193,8 @@ fn collect_one(
         .arg("--out")
         .arg(data)
         .args(["--seed", &recipe.seed.to_string()])
-        .args(["--robot", &args.robot, "--plant", plant]);
+        .args(["--robot", &args.robot, "--plant", plant])
+        .args(["--engine", &recipe.engine]);
     if recipe.residual {
         cmd.arg("--residual");
     }

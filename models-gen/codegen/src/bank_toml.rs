@@ -377,6 +377,10 @@ pub struct SingleSpec {
     pub filter: Option<String>,
 }
 
+fn builtin_engine() -> String {
+    "builtin".into()
+}
+
 /// `[recipe]`: how the bank is trained (`models-gen train-bank`).
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -393,6 +397,10 @@ pub struct Recipe {
     /// with its own imperfections drawn per run; with several, the training set keeps every
     /// n-th row of each profile's collection (n profiles), one collection's size.
     pub plants: Vec<String>,
+    /// The physics engine the collection runs on (`builtin`, the default, or `mujoco`:
+    /// `gmlmpc-sim collect --engine`, which needs a simulator built with its `mujoco` feature).
+    #[serde(default = "builtin_engine")]
+    pub engine: String,
     /// Seed of the collection's sensor noise and of EM's initialisation.
     pub seed: u64,
     /// The K grid, chosen by BIC (`1..6`, `3..6`, `2,4`).

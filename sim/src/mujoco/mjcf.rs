@@ -8,7 +8,8 @@ use gmlmpc_core::multibody::{JointKind, Model, Placement};
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion};
 
 use crate::plant::{
-    CUBE_EDGE, DOOR_HEIGHT, DOOR_THICKNESS, DOOR_WIDTH, Environment, PAYLOAD_EDGE, World,
+    CUBE_EDGE, DOOR_HEIGHT, DOOR_THICKNESS, DOOR_WIDTH, Environment, JointFriction, PAYLOAD_EDGE,
+    World,
 };
 
 /// Name of the end effector's site.
@@ -34,6 +35,8 @@ pub(crate) struct Scene<'a, const NV: usize> {
     pub grasp_height: f64,
     /// Integration step (s).
     pub timestep: f64,
+    /// The joints' friction, as MuJoCo's `frictionloss` (Coulomb) and `damping` (viscous).
+    pub friction: Option<JointFriction>,
 }
 
 /// `w x y z` of a rotation matrix (row-major).
@@ -69,13 +72,24 @@ fn body<const NV: usize>(out: &mut String, scene: &Scene<'_, NV>, i: usize) {
     } else {
         r#"limited="false""#.to_string()
     };
+    // The friction loss as stiff as MuJoCo allows at the step (a time constant of two steps,
+    // critically damped), so that it sticks as the built-in plant's Coulomb law does.
+    let friction = scene.friction.map_or_else(String::new, |f| {
+        let effort = l.effort.max(0.0);
+        format!(
+            r#" frictionloss="{}" damping="{}" solreffriction="{} 1""#,
+            f.coulomb * effort,
+            f.viscous * effort,
+            2.0 * scene.timestep
+        )
+    });
     let b = &joint.inertia;
     let [[xx, xy, xz], [_, yy, yz], [_, _, zz]] = b.inertia;
     let [cx, cy, cz] = b.com;
     let _ = writeln!(
         out,
         r#"<body name="{name}" {pose}>
-<joint name="{name}" type="{kind}" axis="{} {} {}" {range}/>
+<joint name="{name}" type="{kind}" axis="{} {} {}" {range}{friction}/>
 <inertial pos="{cx} {cy} {cz}" mass="{}" fullinertia="{xx} {yy} {zz} {xy} {xz} {yz}"/>"#,
         axis[0],
         axis[1],

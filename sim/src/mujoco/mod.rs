@@ -12,7 +12,11 @@
 //! `range` (`limited`), an `inertial` with the body's mass, centre of mass and full inertia, the
 //! `ee` site at the `ee` frame, and one `motor` per joint (gear 1, `ctrlrange` ± the effort
 //! limit). The robot has no geoms, so its links collide with nothing (the built-in plant has no
-//! contacts either). The environments, placed from the end effector's initial position exactly
+//! contacts either). A plant profile's imperfections in the plant are written into the model
+//! too: the inertial mismatch ([`PlantConfig::mismatch`]) perturbs the table before it is
+//! written, as the built-in plant perturbs its own, and the joint friction
+//! ([`PlantConfig::friction`]) is each joint's `frictionloss` (the Coulomb torque, its
+//! constraint's time constant two steps) and `damping` (the viscous coefficient). The environments, placed from the end effector's initial position exactly
 //! as the built-in plant places them ([`PlantConfig::cube_offset`],
 //! [`DoorGeometry`](crate::plant::DoorGeometry)):
 //!
@@ -53,8 +57,9 @@
 //!
 //! Free motion and gravity are the same rigid-body dynamics and the same scheme. MuJoCo
 //! enforces the joint ranges (soft limits), the built-in plant does not. The cube's floor
-//! contact and the door's friction loss are MuJoCo's soft constraints (a small creep below the
-//! breakaway force), the built-in plant's are the exact set-valued Coulomb law; MuJoCo's cube
+//! contact, the door's friction loss and the joints' Coulomb friction are MuJoCo's soft
+//! constraints (a small creep below the breakaway force), the built-in plant's are the exact
+//! set-valued Coulomb law; MuJoCo's cube
 //! has all six degrees of freedom (it may yaw or tip), the built-in one slides in the plane.
 
 mod mjcf;
@@ -152,6 +157,8 @@ impl<const NV: usize> MujocoPlant<NV> {
         config: PlantConfig,
     ) -> Result<Self, PlantError> {
         let ee = validate_setup(model, &environment, x0, &config)?;
+        let robot = config.mismatch.map_or(*model, |m| m.apply(model));
+        let model = &robot;
         let mut fk = Box::new(Data::new());
         forward_kinematics(model, &mut fk, &x0.q);
         let p = frame_placement(model, &fk, ee)?.translation;
@@ -164,6 +171,7 @@ impl<const NV: usize> MujocoPlant<NV> {
             world: &world,
             grasp_height: p.z,
             timestep: config.dt,
+            friction: config.friction,
         });
         route_messages();
         let compiled = {

@@ -66,17 +66,19 @@ fn gravity_torque_matches_the_builtin_plant_at_20_configurations() {
 
 /// 2 s of a recorded torque sequence held at 150 Hz: the built-in plant's gravity torque at
 /// each tick plus `M(q₀) a(t)`, `aᵢ = Aᵢ cos(π (1 + i/4) t)` (`A` 0.5 m/s² or rad/s² on the
-/// base, 1 rad/s² on the arm: a few tenths of a radian of motion), replayed open loop on
-/// MuJoCo from carry's posture A. The motion stays inside the joint ranges, which MuJoCo
-/// enforces and the built-in plant does not.
-#[test]
-fn free_motion_under_a_recorded_torque_sequence_matches_the_builtin_plant() {
+/// base, 1 rad/s² on the arm: a few tenths of a radian of motion), recorded on the built-in
+/// plant of `recorded_on` and replayed open loop on MuJoCo's of `replayed_on` from carry's
+/// posture A. The motion
+/// stays inside the joint ranges, which MuJoCo enforces and the built-in plant does not.
+/// Returns the largest joint displacement and the largest difference per joint.
+fn replay_on_both(recorded_on: PlantConfig, replayed_on: PlantConfig) -> (f64, SVector<f64, NV>) {
     let x0 = at_rest(SVector::from_fn(
         |i, _| {
             if i < 3 { 0.0 } else { CARRY_A[i - 3] }
         },
     ));
-    let mut builtin = Plant::new(&MOBILE_IIWA14, Environment::None, &x0).unwrap();
+    let mut builtin =
+        Plant::with_config(&MOBILE_IIWA14, Environment::None, &x0, recorded_on).unwrap();
     let inertia = *crba(&MOBILE_IIWA14, &mut Box::new(Data::<NV>::new()), &x0.q);
     let period = 1.0 / 150.0;
     let ticks = 300;
@@ -94,7 +96,7 @@ fn free_motion_under_a_recorded_torque_sequence_matches_the_builtin_plant() {
         recorded.push(tau);
         trajectory.push(builtin.state().q);
     }
-    let mut mj = mujoco(Environment::None, &x0, PlantConfig::default());
+    let mut mj = mujoco(Environment::None, &x0, replayed_on);
     let mut worst = SVector::<f64, NV>::zeros();
     for (tau, q) in recorded.iter().zip(&trajectory) {
         PlantEngine::step(&mut mj, tau, period).unwrap();
@@ -112,11 +114,47 @@ fn free_motion_under_a_recorded_torque_sequence_matches_the_builtin_plant() {
         inside,
         "the sequence drives a joint out of its range: {last}"
     );
+    (moved, worst)
+}
+
+#[test]
+fn free_motion_under_a_recorded_torque_sequence_matches_the_builtin_plant() {
+    let (moved, worst) = replay_on_both(PlantConfig::default(), PlantConfig::default());
     eprintln!(
         "free motion over 2 s: moved up to {moved:.3}, largest difference per joint {worst:.3e}"
     );
     assert!(moved > 0.1, "the sequence hardly moves the robot");
     assert!(worst.amax() < 1e-3, "{worst}");
+}
+
+/// The realistic profile's imperfections of the plant, joint friction and inertial mismatch,
+/// are MuJoCo's too: the recorded sequence replayed on both engines with them still agrees
+/// (within MuJoCo's soft friction constraint), and differs by far more from its replay on
+/// MuJoCo without them.
+#[test]
+fn the_plant_profiles_friction_and_mismatch_are_mujocos_too() {
+    let realistic = crate::closed_loop::PlantProfile::Realistic
+        .apply(crate::closed_loop::RunConfig::default(), 3);
+    let config = PlantConfig {
+        friction: realistic.friction,
+        mismatch: realistic.mismatch,
+        ..PlantConfig::default()
+    };
+    let (moved, worst) = replay_on_both(config, config);
+    let (_, without) = replay_on_both(config, PlantConfig::default());
+    let against_ideal = without.amax();
+    eprintln!(
+        "with friction and mismatch: moved up to {moved:.3}, largest difference per joint \
+         {:.3e}; against the replay without them {:.3e}",
+        worst.amax(),
+        against_ideal
+    );
+    assert!(worst.amax() < 5e-3, "{worst}");
+    assert!(
+        against_ideal > 10.0 * worst.amax(),
+        "{against_ideal} vs {}",
+        worst.amax()
+    );
 }
 
 /// The payload's weight at its centre `c` (the `ee` origin plus half an edge along the flange's

@@ -78,34 +78,51 @@ pub(crate) fn predict<const NV: usize>(
 ) -> Option<Result<JointState<NV>, ContactError>> {
     let segments = libm::ceil(delay / period - 1e-9).max(0.0) as usize;
     history.get(segments.checked_sub(1)?)?;
-    let rigid = match contact
-        .map(|c| rigid_contact(model, data, c, &q))
-        .transpose()
-    {
+    let Some(c) = contact else {
+        return integrate(model, data, None, history, (q, v), delay, period, segments);
+    };
+    let (carrying, rest) = match rigid_contact(model, data, c, &q) {
         Ok(rigid) => rigid,
         Err(e) => return Some(Err(e)),
     };
-    let (model, contact) = match &rigid {
-        Some((carrying, environment)) => (
-            carrying,
-            contact.map(|c| NodeContact {
-                model: EeContact {
-                    model: carrying,
-                    environment: *environment,
-                    ..c.model
-                },
-                reference: c.reference,
-            }),
-        ),
-        None => (model, None),
+    let contact = NodeContact {
+        model: EeContact {
+            model: &carrying,
+            environment: rest,
+            ..c.model
+        },
+        reference: c.reference,
     };
-    let (mut q, mut v) = (q, v);
+    integrate(
+        &carrying,
+        data,
+        Some(&contact),
+        history,
+        (q, v),
+        delay,
+        period,
+        segments,
+    )
+}
+
+/// The integration of [`predict`] over its `segments`, on `model` under `contact`.
+#[allow(clippy::too_many_arguments)]
+fn integrate<const NV: usize>(
+    model: &Model<NV>,
+    data: &mut Data<NV>,
+    contact: Option<&NodeContact<'_, NV>>,
+    history: &CommandHistory<NV>,
+    (mut q, mut v): JointState<NV>,
+    delay: f64,
+    period: f64,
+    segments: usize,
+) -> Option<Result<JointState<NV>, ContactError>> {
     for j in (1..=segments).rev() {
         let start = (delay - j as f64 * period).max(0.0);
         let end = delay - (j - 1) as f64 * period;
         let h = end - start;
         let tau = history.get(j - 1)?;
-        let a = match acceleration(model, data, contact.as_ref(), &q, &v, tau) {
+        let a = match acceleration(model, data, contact, &q, &v, tau) {
             Ok(a) => a,
             Err(e) => return Some(Err(e)),
         };

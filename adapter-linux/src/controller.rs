@@ -35,41 +35,74 @@ pub trait CycleController<const NV: usize> {
     /// failure.
     fn safe_command(&mut self, q: &[f64; NV], tau: &mut [f64; NV]);
 
-    /// What the controller's estimator found and how its task went, for the run's report
-    /// (controllers that follow a task with an estimator).
-    fn report(&self) -> Option<EstimateReport> {
+    /// How the controller's task went and, for an estimating controller, what its estimator
+    /// found, for the run's report (controllers that follow a reference).
+    fn report(&self) -> Option<TaskReport> {
         None
     }
 }
 
-/// An estimating controller's account of a run: its task, the task it selected, the estimate,
-/// and the task's error metric at the last tick.
+/// A controller's account of a run: the task's error metric at the last tick and, for an
+/// estimating controller, its estimate.
 #[derive(Clone, Debug, PartialEq)]
-pub struct EstimateReport {
+pub struct TaskReport {
     /// The metric of the reference's tracking (`arm_position`, `base_velocity`).
     pub metric: &'static str,
+    /// The loop time (s) of the last tick and the tracking metric then.
+    pub final_error: Option<(f64, f64)>,
+    /// The metric's RMS over the run's last [`RECENT_S`](crate::tracking::RECENT_S) seconds.
+    pub recent_rms: Option<f64>,
+    /// The estimator's account, `None` for a controller without one (standard MPC).
+    pub estimate: Option<EstimateReport>,
+}
+
+/// An estimator's account of a run: the task it selected and its estimate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EstimateReport {
     /// The selected task model's name, if one is selected.
     pub selected: Option<&'static str>,
     /// The estimated mass (kg).
     pub mass: f64,
     /// The estimated static force (N, world axes).
     pub static_force: [f64; 3],
-    /// The loop time (s) of the last tick and the tracking metric then.
-    pub final_error: Option<(f64, f64)>,
 }
 
-impl fmt::Display for EstimateReport {
+impl TaskReport {
+    /// The selected task model's name, `None` without an estimator or before a selection.
+    pub fn selected(&self) -> Option<&'static str> {
+        self.estimate.and_then(|e| e.selected)
+    }
+
+    /// The tracking metric at the last tick, if one was measured.
+    pub fn final_error(&self) -> Option<f64> {
+        self.final_error.map(|(_, e)| e)
+    }
+}
+
+/// One line: `estimator: selected task …; estimate …; final error …` for an estimating
+/// controller, `tracking: final error …` otherwise.
+impl fmt::Display for TaskReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let [x, y, z] = self.static_force;
-        write!(
-            f,
-            "estimator: selected task {}; estimate mass {:.3} kg, f_s ({x:.2}, {y:.2}, {z:.2}) N",
-            self.selected.unwrap_or("none"),
-            self.mass,
-        )?;
-        match self.final_error {
-            Some((t, e)) => write!(f, "; final error {e:.6} at t = {t:.3} s ({})", self.metric),
-            None => write!(f, "; no error measured"),
+        match &self.estimate {
+            Some(e) => {
+                let [x, y, z] = e.static_force;
+                write!(
+                    f,
+                    "estimator: selected task {}; estimate mass {:.3} kg, f_s ({x:.2}, {y:.2}, {z:.2}) N; ",
+                    e.selected.unwrap_or("none"),
+                    e.mass,
+                )?;
+            }
+            None => f.write_str("tracking: ")?,
+        }
+        match (self.final_error, self.recent_rms) {
+            (Some((t, e)), Some(rms)) => write!(
+                f,
+                "final error {e:.6} at t = {t:.3} s, RMS {rms:.6} over the last {} s ({})",
+                crate::tracking::RECENT_S,
+                self.metric
+            ),
+            _ => write!(f, "no error measured"),
         }
     }
 }

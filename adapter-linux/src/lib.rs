@@ -42,4 +42,5 @@ pub mod run;
 pub mod stream;
 pub mod supervision;
 pub mod timing;
+pub mod tracking;
 pub mod transport;

@@ -8,10 +8,11 @@
 //! - gmL-MPC ([`Mpc::gml`], `kind = "gml"`): the robot's baked bank
 //!   (`gmm::baked::mobile_panda` for the Panda) selects the task and estimates its environment,
 //!   run at its profile's rate, horizon, node step and e_x columns. Its
-//!   [`report`](CycleController::report) names the selected task, the estimate and the
-//!   reference's tracking metric at the last tick ([`EstimateReport`]).
+//!   [`report`](CycleController::report) names the selected task and the estimate
+//!   ([`EstimateReport`]) beside the reference's tracking metric at the last tick, which
+//!   standard MPC reports too ([`TaskReport`]).
 
-use gmlmpc_core::adapt::{Estimator, GmlMpc, Standard, TaskModel};
+use gmlmpc_core::adapt::{Bounds, Estimator, Fixed, GmlMpc, Params, Standard, TaskModel};
 use gmlmpc_core::controller::{
     Config, Controller, Fault, Measurement, NodeReference, safe_command,
 };
@@ -22,10 +23,11 @@ use nalgebra::SVector;
 
 use crate::config::{ConfigError, MpcConfig, NV};
 pub use crate::config::{EX, GML_WINDOW, HORIZON, HORIZON_CAPACITY};
-use crate::controller::{CycleController, EstimateReport, JointState};
+use crate::controller::{CycleController, EstimateReport, JointState, TaskReport};
 use crate::record::Recorder;
 use crate::reference::Waypoints;
 use crate::stream::UdpSetpoints;
+use crate::tracking::TrackingLog;
 
 const NX: usize = 2 * NV;
 
@@ -72,13 +74,13 @@ enum Target {
         source: Box<UdpSetpoints>,
         held: Option<Box<NodeReference<NV>>>,
         metric: TrackingMetric,
-        last_error: Option<(f64, f64)>,
+        tracking: TrackingLog,
     },
-    /// The user's reference, its tracking metric and the metric at the last tick.
+    /// The user's reference, its tracking metric and the metric's log.
     Path {
         reference: Box<PathReference>,
         metric: TrackingMetric,
-        last_error: Option<(f64, f64)>,
+        tracking: TrackingLog,
     },
 }
 
@@ -136,6 +138,27 @@ impl Mpc<Standard> {
         if let Some(source) = source {
             mpc.follow(source, config.metric()?)?;
         }
+        Ok(mpc)
+    }
+}
+
+impl Mpc<Fixed> {
+    /// MPC with a known environment `params` (the static force at `static_offset`, end-effector
+    /// axes) of `model`'s `ee` frame, following `source`: the oracle of a comparison, or an
+    /// environment the operator declares.
+    pub fn known(
+        model: &'static Model<NV>,
+        config: &MpcConfig,
+        period: f64,
+        params: Params,
+        static_offset: [f64; 3],
+        source: Source,
+    ) -> Result<Self, ConfigError> {
+        let invalid = |m: String| ConfigError::Invalid(format!("controller (known): {m}"));
+        let estimator = Fixed::new(params, static_offset.into(), &Bounds::DEFAULT)
+            .map_err(|e| invalid(e.to_string()))?;
+        let mut mpc = Self::with_core(model, config.core(model, period)?, estimator)?;
+        mpc.follow(source, config.metric()?)?;
         Ok(mpc)
     }
 }
@@ -202,6 +225,7 @@ impl<E: Estimator<X>, const X: usize, const H: usize> Mpc<E, X, H> {
 
     /// Follows `source` from now on, reporting `metric`.
     fn follow(&mut self, source: Source, metric: TrackingMetric) -> Result<(), ConfigError> {
+        let period = self.controller.config().period;
         let path = match source {
             Source::Path(path) => path,
             Source::Stream(source) => {
@@ -209,7 +233,7 @@ impl<E: Estimator<X>, const X: usize, const H: usize> Mpc<E, X, H> {
                     source,
                     held: None,
                     metric,
-                    last_error: None,
+                    tracking: TrackingLog::new(period),
                 };
                 return Ok(());
             }
@@ -221,7 +245,7 @@ impl<E: Estimator<X>, const X: usize, const H: usize> Mpc<E, X, H> {
         self.target = Target::Path {
             reference: Box::new(reference),
             metric,
-            last_error: None,
+            tracking: TrackingLog::new(period),
         };
         Ok(())
     }
@@ -250,7 +274,7 @@ impl<E: Estimator<X>, const X: usize, const H: usize> CycleController<NV> for Mp
                 source,
                 held,
                 metric,
-                last_error,
+                tracking,
             } => {
                 if let (Some(setpoint), true) = source.poll(s.t) {
                     *held = NodeReference::hold(self.model, &mut self.data, self.ee, &setpoint.q)
@@ -263,22 +287,16 @@ impl<E: Estimator<X>, const X: usize, const H: usize> CycleController<NV> for Mp
                     return Err(Fault::NonFiniteReference);
                 };
                 let desired = JointSample::at_rest(reference.q);
-                let e = metric.error(&desired, &q, &measurement.v);
-                if e.is_finite() {
-                    *last_error = Some((s.t, e));
-                }
+                tracking.push(s.t, metric.error(&desired, &q, &measurement.v));
                 self.controller.step(&measurement, reference)
             }
             Target::Path {
                 reference,
                 metric,
-                last_error,
+                tracking,
             } => {
                 let desired = reference.path().sample(s.t);
-                let e = metric.error(&desired, &q, &measurement.v);
-                if e.is_finite() {
-                    *last_error = Some((s.t, e));
-                }
+                tracking.push(s.t, metric.error(&desired, &q, &measurement.v));
                 self.controller.step(&measurement, reference.as_ref())
             }
         };
@@ -292,27 +310,37 @@ impl<E: Estimator<X>, const X: usize, const H: usize> CycleController<NV> for Mp
         }
     }
 
-    fn report(&self) -> Option<EstimateReport> {
-        let (metric, last_error) = match &self.target {
+    fn report(&self) -> Option<TaskReport> {
+        let (metric, tracking) = match &self.target {
             Target::Path {
-                metric, last_error, ..
+                metric, tracking, ..
             }
             | Target::Stream {
-                metric, last_error, ..
-            } => (metric, last_error),
+                metric, tracking, ..
+            } => (metric, tracking),
             Target::Hold(_) => return None,
         };
-        let estimate = self.controller.estimator()?.estimate();
-        let p = &estimate.params;
-        Some(EstimateReport {
+        // Only gmL-MPC has task models (names) to select from and an estimate to report.
+        let estimator = self
+            .controller
+            .estimator()
+            .filter(|_| !self.names.is_empty());
+        let estimate = estimator.map(|e| {
+            let estimate = e.estimate();
+            EstimateReport {
+                selected: estimate
+                    .status
+                    .model
+                    .map(|j| self.names.get(j).copied().unwrap_or("?")),
+                mass: estimate.params.mass,
+                static_force: estimate.params.static_force,
+            }
+        });
+        Some(TaskReport {
             metric: metric.name(),
-            selected: estimate
-                .status
-                .model
-                .map(|j| self.names.get(j).copied().unwrap_or("?")),
-            mass: p.mass,
-            static_force: p.static_force,
-            final_error: *last_error,
+            final_error: tracking.last(),
+            recent_rms: tracking.recent_rms(),
+            estimate,
         })
     }
 

@@ -34,8 +34,8 @@ pub struct Report {
     pub names: [String; NV],
     /// The last measured positions.
     pub q: [f64; NV],
-    /// The controller's estimate and task error ([`CycleController::report`]), if any.
-    pub controller: Option<crate::controller::EstimateReport>,
+    /// The controller's task error and estimate ([`CycleController::report`]), if any.
+    pub controller: Option<crate::controller::TaskReport>,
 }
 
 impl Report {

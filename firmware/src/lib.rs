@@ -152,6 +152,7 @@ pub fn config() -> Config<NV, EX> {
         },
         columns: COLUMNS,
         latency: 0.0,
+        contact_share: SVector::repeat(1.0),
     }
 }
 

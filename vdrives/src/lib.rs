@@ -41,6 +41,8 @@ use gmlmpc_adapter_linux::config::{Config, ConfigError, DriveMode, NV};
 use gmlmpc_adapter_linux::transport::{Received, Transport, TransportError};
 
 pub mod cli;
+pub mod collect;
+pub mod rig;
 
 /// Gain of a CSV drive's velocity loop, per unit of the joint's torque limit:
 /// `K = VELOCITY_GAIN · torque_limit` (N·s/m or N·m·s/rad).
@@ -91,6 +93,9 @@ pub enum VdriveError {
     /// The plant refused its setup or diverged.
     #[error("plant: {0}")]
     Plant(#[from] PlantError),
+    /// The drives' thread panicked.
+    #[error("the virtual drives' thread panicked")]
+    Panicked,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -146,13 +151,29 @@ pub struct VirtualDrives<T: Transport> {
 }
 
 impl<T: Transport> VirtualDrives<T> {
-    /// Drives for `config`'s joints with the plant in `environment`, starting at rest at `q0`.
+    /// Drives for `config`'s joints with the ideal plant in `environment`, starting at rest
+    /// at `q0`.
     pub fn new(
         transport: T,
         config: &Config,
         environment: Environment,
         q0: [f64; NV],
         injections: &[Injection],
+    ) -> Result<Self, VdriveError> {
+        let ideal = PlantConfig::default();
+        Self::with_plant(transport, config, environment, q0, injections, ideal)
+    }
+
+    /// Drives with a plant of `plant`'s physics (friction, inertial mismatch, coupling); its
+    /// control period is the configuration's, and its sensor noise is left out (the drives
+    /// quantise what they report at their resolution).
+    pub fn with_plant(
+        transport: T,
+        config: &Config,
+        environment: Environment,
+        q0: [f64; NV],
+        injections: &[Injection],
+        plant: PlantConfig,
     ) -> Result<Self, VdriveError> {
         let model = config.model()?;
         let period = config.period().as_secs_f64();
@@ -162,7 +183,8 @@ impl<T: Transport> VirtualDrives<T> {
         };
         let plant_config = PlantConfig {
             control_period: period,
-            ..PlantConfig::default()
+            noise: None,
+            ..plant
         };
         let plant = Plant::with_config(model, environment, &x0, plant_config)?;
         let now = Instant::now();

@@ -6,16 +6,14 @@
 
 mod common;
 
-use std::sync::atomic::AtomicBool;
-
-use common::{Rig, serial};
+use common::serial;
 use gmlmpc_adapter_linux::config::{Config, ControllerConfig};
 use gmlmpc_adapter_linux::mpc::{Mpc, Source, TaskBank};
 use gmlmpc_adapter_linux::reference::load;
-use gmlmpc_adapter_linux::run::run;
 use gmlmpc_sim::closed_loop::{self, ControllerKind, MixtureBank, RunConfig};
 use gmlmpc_sim::plant::{Environment, PlantConfig};
 use gmlmpc_sim::tasks::{PANDA_TIMING, Robot, Task, TaskKind};
+use gmlmpc_vdrives::collect::{on_controller_stack, over_the_bus, task_ticks};
 
 const GML: &str = include_str!("../../configs/mobile_panda_gml.toml");
 
@@ -69,19 +67,11 @@ fn the_gml_configuration_is_the_simulations_controller() {
     }
 }
 
-/// Stack of a case's thread: the controller is built on it before it is boxed.
-const STACK_BYTES: usize = 64 << 20;
-
-/// Runs the case over the bus and in the simulation (in a thread with room for the
+/// Runs the case over the bus and in the simulation (on a thread with room for the
 /// controller); returns the selected task models and the final errors (bus, simulation).
 fn case(task: &str, kind: TaskKind, environment: Environment) -> (String, String, f64, f64) {
     let task = task.to_string();
-    std::thread::Builder::new()
-        .stack_size(STACK_BYTES)
-        .spawn(move || case_on_this_thread(&task, kind, environment))
-        .unwrap()
-        .join()
-        .unwrap()
+    on_controller_stack(move || case_on_this_thread(&task, kind, environment))
 }
 
 fn case_on_this_thread(
@@ -103,24 +93,12 @@ fn case_on_this_thread(
         Source::Path(path),
     )
     .unwrap();
-    let ticks = (PANDA_TIMING.duration() * c.rate_hz).round() as u64;
     let report = {
         let _s = serial();
-        let mut rig = Rig::new(&c, environment, &[]);
-        let report = run(
-            rig.endpoint(),
-            &c,
-            mpc,
-            Some(ticks),
-            &AtomicBool::new(false),
-        )
-        .unwrap();
-        rig.finish();
-        report
+        over_the_bus(&c, mpc, environment, PlantConfig::default(), task_ticks(&c)).unwrap()
     };
-    assert_eq!(report.exit_code(), 0, "{report}");
     let estimate = report.controller.clone().expect("gml reports its estimate");
-    let (_, bus) = estimate.final_error.expect("a final error");
+    let bus = estimate.final_error().expect("a final error");
 
     let robot = Robot::MobilePanda;
     let sim_task = Task::on_robot(
@@ -148,7 +126,7 @@ fn case_on_this_thread(
         record.summary
     );
     (
-        estimate.selected.unwrap_or("none").to_string(),
+        estimate.selected().unwrap_or("none").to_string(),
         sim_selected.to_string(),
         bus,
         record.summary.final_error,

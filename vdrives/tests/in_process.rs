@@ -7,7 +7,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
-use common::{Rig, config, hold, serial, tight_config};
+use common::{config, hold, serial, tight_config};
 use gmlmpc_adapter_linux::config::NV;
 use gmlmpc_adapter_linux::controller::{CycleController, Hold, JointState};
 use gmlmpc_adapter_linux::cyclic::Ending;
@@ -18,6 +18,7 @@ use gmlmpc_adapter_linux::transport::BusEvent;
 use gmlmpc_canopen::CanFrame;
 use gmlmpc_canopen::cia402::PowerState;
 use gmlmpc_sim::plant::Environment;
+use gmlmpc_vdrives::rig::Rig;
 use gmlmpc_vdrives::{FAULT_CODE, Injection, Misbehaviour, READY};
 
 const RATE: f64 = 100.0;
@@ -48,7 +49,7 @@ fn bring_up_hold_with_payload_and_orderly_stop() {
     assert_eq!(report.latency.count(), 100);
     assert_eq!(report.counters.malformed, 0);
     assert_eq!(report.held, 0);
-    let vd = rig.finish();
+    let vd = rig.finish().unwrap();
     // 2 s of hold with the 1.23 kg payload the model does not know: the arm stays near its
     // posture (PD plus gravity compensation of the robot alone).
     for j in 3..NV {
@@ -355,7 +356,7 @@ fn malformed_unexpected_and_flooding_frames_are_counted_and_ignored() {
     assert_eq!(report.ending, Ending::Stopped, "{report}");
     assert!(report.counters.malformed > 1000, "{report}");
     assert!(report.counters.unexpected > 50, "{report}");
-    let vd = rig.finish();
+    let vd = rig.finish().unwrap();
     for j in 3..NV {
         assert!(
             (vd.plant().state().q[j] - READY[j]).abs() < 0.1,
@@ -416,7 +417,7 @@ fn mpc_hold() {
     let report = run(rig.endpoint(), &c, mpc, Some(60), &no_stop()).unwrap();
     assert_eq!(report.ending, Ending::Stopped, "{report}");
     assert_eq!(report.held, 0, "{report}");
-    let vd = rig.finish();
+    let vd = rig.finish().unwrap();
     for j in 3..NV {
         let err = (vd.plant().state().q[j] - READY[j]).abs();
         assert!(err < 0.05, "joint {j} moved {err} rad\n{report}");

@@ -8,10 +8,11 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
-use common::{Rig, config, hold, serial};
+use common::{config, hold, serial};
 use gmlmpc_adapter_linux::cyclic::{Cyclic, Ending};
 use gmlmpc_adapter_linux::master::Master;
 use gmlmpc_sim::plant::Environment;
+use gmlmpc_vdrives::rig::Rig;
 
 struct Counting;
 

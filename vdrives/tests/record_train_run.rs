@@ -8,24 +8,22 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
 
-use common::{Rig, serial};
+use common::serial;
 use gmlmpc_adapter_linux::config::{Config, ControllerConfig};
 use gmlmpc_adapter_linux::controller::CycleController;
 use gmlmpc_adapter_linux::mpc::{Mpc, Source, TaskBank};
-use gmlmpc_adapter_linux::record::{Labels, Recorder};
-use gmlmpc_adapter_linux::reference::load;
-use gmlmpc_adapter_linux::run::{Report, run};
+use gmlmpc_adapter_linux::reference::{Waypoints, load};
+use gmlmpc_adapter_linux::run::Report;
 use gmlmpc_codegen::gmm_file::{Factorised, GmmFile};
 use gmlmpc_core::adapt::Task;
 use gmlmpc_core::gmm::baked::{A_DIM, EX_DIM, KnownEnvironment, mobile_panda};
 use gmlmpc_core::gmm::{Gmm, Gmr};
 use gmlmpc_models_gen::gmm_fixture::{InverseForm, mixture_ref, regression_ref};
 use gmlmpc_models_gen::train_bank::{TrainBankArgs, run as train_bank};
-use gmlmpc_sim::plant::Environment;
-use gmlmpc_sim::tasks::{PANDA_TIMING, TaskKind};
-use gmlmpc_vdrives::panda_task;
+use gmlmpc_sim::plant::{Environment, PlantConfig};
+use gmlmpc_sim::tasks::TaskKind;
+use gmlmpc_vdrives::collect::{self, Episode, on_controller_stack, task_ticks};
 
 /// The mixtures' components: one each, so the test builds them at a size known here.
 const K: usize = 1;
@@ -79,10 +77,9 @@ fn configs() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs")
 }
 
-/// The gml configuration following `case`'s reference; with `standard`, standard MPC at the
-/// bank's horizon, node step and rate (what the bank is trained on).
-fn config(case: &Case, standard: bool) -> Config {
-    let mut text = GML
+/// The gml configuration following `case`'s reference.
+fn config(case: &Case) -> Config {
+    let text = GML
         .replacen(
             "heartbeat_timeout_ms = 100 ",
             "heartbeat_timeout_ms = 200 ",
@@ -90,14 +87,6 @@ fn config(case: &Case, standard: bool) -> Config {
         )
         .replacen("feedback_periods = 2 ", "feedback_periods = 10 ", 1)
         .replacen("\"arm_position\"", &format!("{:?}", case.metric), 1);
-    if standard {
-        let p = &mobile_panda::PROFILE;
-        let mpc = format!(
-            "kind = \"mpc\"\nhorizon = {}\nnode_dt = {}\ncolumns = [0, 1, 2, 3, 4, 5]\n",
-            p.horizon, p.node_dt
-        );
-        text = text.replacen("kind = \"gml\"", &mpc, 1);
-    }
     let mut c = Config::from_toml(&text).unwrap();
     c.set_reference(&configs().join("references").join(case.reference))
         .unwrap();
@@ -106,47 +95,25 @@ fn config(case: &Case, standard: bool) -> Config {
 
 /// Runs `controller` over the bus for the task's length against `env`.
 fn over_the_bus<C: CycleController<10>>(c: &Config, controller: C, env: Environment) -> Report {
-    let ticks = (PANDA_TIMING.duration() * c.rate_hz).round() as u64;
     let _s = serial();
-    let mut rig = Rig::new(c, env, &[]);
-    let report = run(
-        rig.endpoint(),
-        c,
-        controller,
-        Some(ticks),
-        &AtomicBool::new(false),
-    )
-    .unwrap();
-    rig.finish();
-    assert_eq!(report.exit_code(), 0, "{report}");
-    report
+    collect::over_the_bus(c, controller, env, PlantConfig::default(), task_ticks(c)).unwrap()
 }
 
-fn source(c: &Config) -> Source {
-    Source::Path(load(Path::new(c.reference().unwrap()), c.model().unwrap()).unwrap())
+fn waypoints(c: &Config) -> Waypoints {
+    load(Path::new(c.reference().unwrap()), c.model().unwrap()).unwrap()
 }
 
 /// Records `case` in `environment` with standard MPC into `path`.
 fn record(case: &Case, environment: Environment, path: &Path) {
-    let c = config(case, true);
-    let ControllerConfig::Mpc(m) = &c.controller else {
-        panic!("standard MPC");
+    let c = config(case);
+    let episode = Episode {
+        kind: case.kind,
+        model: case.model.into(),
+        environment,
+        plant: PlantConfig::default(),
     };
-    let model = c.model().unwrap();
-    let truth = panda_task(case.kind, environment).unwrap().truth().params;
-    let [ixx, iyy, izz] = truth.inertia;
-    let [fx, fy, fz] = truth.static_force;
-    let labels: Labels = format!(
-        "task={},model={},mass={},ixx={ixx},iyy={iyy},izz={izz},fs_x={fx},fs_y={fy},fs_z={fz}",
-        case.kind.name(),
-        case.model,
-        truth.mass
-    )
-    .parse()
-    .unwrap();
-    let mut mpc = Mpc::standard(model, m, 1.0 / c.rate_hz, Some(source(&c))).unwrap();
-    mpc.record(Recorder::create(path, model, &labels).unwrap());
-    over_the_bus(&c, mpc, environment);
+    let _s = serial();
+    collect::record(&c, &mobile_panda::PROFILE, &episode, waypoints(&c), path).unwrap();
 }
 
 /// A trained bank's task models, built at run time as the bake builds them at compile time.
@@ -214,28 +181,24 @@ fn record_train_and_run() {
     .unwrap();
     let bank = task_bank(&out);
     for case in &CASES {
-        let c = config(case, false);
+        let c = config(case);
         let ControllerConfig::Gml(g) = &c.controller else {
             panic!("gmL-MPC");
         };
-        let mpc = Mpc::gml(c.model().unwrap(), &bank, g, c.rate_hz, source(&c)).unwrap();
+        let source = Source::Path(waypoints(&c));
+        let mpc = Mpc::gml(c.model().unwrap(), &bank, g, c.rate_hz, source).unwrap();
         let report = over_the_bus(&c, mpc, case.unseen);
         let estimate = report
             .controller
             .clone()
             .expect("gmL-MPC reports its estimate");
         println!("{}: {estimate}", case.model);
-        assert_eq!(estimate.selected, Some(case.model), "{estimate}");
+        assert_eq!(estimate.selected(), Some(case.model), "{estimate}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn a_recorded_run_trained_and_run_again_selects_its_own_task() {
-    std::thread::Builder::new()
-        .stack_size(64 << 20)
-        .spawn(record_train_and_run)
-        .unwrap()
-        .join()
-        .unwrap();
+    on_controller_stack(record_train_and_run);
 }

@@ -7,7 +7,7 @@ mod common;
 
 use std::net::UdpSocket;
 
-use common::{Rig, serial};
+use common::serial;
 use gmlmpc_adapter_linux::config::{Config, ControllerConfig, NV};
 use gmlmpc_adapter_linux::cyclic::Ending;
 use gmlmpc_adapter_linux::mpc::{Mpc, Source};
@@ -15,6 +15,7 @@ use gmlmpc_adapter_linux::run::run;
 use gmlmpc_adapter_linux::stream::{Setpoint, UdpSetpoints};
 use gmlmpc_sim::plant::Environment;
 use gmlmpc_vdrives::READY;
+use gmlmpc_vdrives::rig::Rig;
 use nalgebra::SVector;
 
 const JOINT: usize = 3; // panda_joint1
@@ -56,7 +57,7 @@ fn follow_the_stream() {
     )
     .unwrap();
     assert_eq!(report.ending, Ending::Stopped, "{report}");
-    let vd = rig.finish();
+    let vd = rig.finish().unwrap();
     let reached = vd.plant().state().q[JOINT];
     assert!(
         (reached - q[JOINT]).abs() < 0.02,

@@ -89,6 +89,12 @@ pub struct MpcConfig {
     /// setpoint stays held; optional, default 0.1).
     #[serde(default = "stream_stale_s")]
     pub stream_stale_s: f64,
+    /// The share of the contact's generalized force each joint's torque carries (10 entries in
+    /// [0, 1], `gmlmpc_core::controller::Config::contact_share`; optional, default all 1): 0 on
+    /// the base joints of an admittance-driven base, whose drives' velocity loops reject the
+    /// contact's load.
+    #[serde(default)]
+    pub contact_share: Option<Vec<f64>>,
     /// How the run's tracking is reported: `arm_position` (default) or `base_velocity`
     /// ([`TrackingMetric`]).
     #[serde(default)]
@@ -243,6 +249,10 @@ impl MpcConfig {
             },
             columns,
             latency: 0.0,
+            contact_share: match &self.contact_share {
+                Some(s) => SVector::from(array::<NV>(s, "contact_share")?),
+                None => SVector::repeat(1.0),
+            },
         };
         config.validate().map_err(|e| invalid(e.to_string()))?;
         Ok(config)

@@ -561,6 +561,7 @@ impl Config {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::SVector;
 
     const EXAMPLE: &str = include_str!("../../../configs/mobile_panda.toml");
 
@@ -654,6 +655,32 @@ mod tests {
             assert!(e.contains(says), "{items:?}: {e}");
         }
         assert_eq!(with_overrides(EXAMPLE, &[]).unwrap(), EXAMPLE);
+    }
+
+    /// `controller.contact_share` takes one share per joint, each in [0, 1]; without it every
+    /// joint carries the whole contact load.
+    #[test]
+    fn contact_shares_are_one_per_joint_in_the_unit_interval() {
+        let mpc = include_str!("../../../configs/mobile_panda_mpc.toml");
+        let share = |line: &str| {
+            let text = mpc.replacen("[controller]\n", &format!("[controller]\n{line}\n"), 1);
+            Config::from_toml(&text)
+        };
+        let core = |c: Config| match &c.controller {
+            ControllerConfig::Mpc(m) => m.core(c.model().unwrap(), 0.01).unwrap().contact_share,
+            _ => panic!("standard MPC"),
+        };
+        assert_eq!(core(share("").unwrap()), SVector::<f64, NV>::repeat(1.0));
+        let base = "contact_share = [0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]";
+        let s = core(share(base).unwrap());
+        assert_eq!((s[0], s[2], s[3], s[9]), (0.0, 0.0, 1.0, 1.0));
+        let e = message(share("contact_share = [0.0, 0.0, 0.0]"));
+        assert!(
+            e.contains("controller.contact_share needs 10 entries"),
+            "{e}"
+        );
+        let e = message(share(&base.replacen("1.0]", "1.5]", 1)));
+        assert!(e.contains("contact shares must be in [0, 1]"), "{e}");
     }
 
     #[test]

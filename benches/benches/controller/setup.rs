@@ -59,6 +59,7 @@ pub fn config(latency: f64) -> Config<NV, EX> {
         jump: JumpLimits::NONE,
         columns: ErrorColumns::new(COLUMNS).unwrap(),
         latency,
+        contact_share: SVector::repeat(1.0),
     }
 }
 

@@ -114,6 +114,13 @@ pub struct Config<const NV: usize, const EX: usize> {
     /// [`latency`](super::latency)); 0 turns the prediction off. At most
     /// [`MAX_LATENCY_PERIODS`] periods.
     pub latency: f64,
+    /// The share `s_i ∈ [0, 1]` of the contact's generalized force `J_eeᵀ λ_c` (eq. 3 at the
+    /// solved state `x₀`) that joint `i`'s torque carries: the output is
+    /// `τ = u₀ − (1 − s) ∘ J_eeᵀ λ_c(x₀)` before clamping. 1 keeps the plan's torque, as a
+    /// torque-driven joint needs; 0 leaves the contact's load out of a joint whose drive
+    /// rejects it itself, as the velocity loop of an admittance-driven base does (section IV
+    /// of the paper chooses the payload's effect on the wheels empirically).
+    pub contact_share: SVector<f64, NV>,
 }
 
 impl<const NV: usize, const EX: usize> Config<NV, EX> {
@@ -157,6 +164,7 @@ impl<const NV: usize, const EX: usize> Config<NV, EX> {
         },
         columns: ErrorColumns::PLACEHOLDER,
         latency: 0.0,
+        contact_share: vector(),
     };
 
     /// The torque limits `±effort` of the model's joints.
@@ -196,6 +204,9 @@ impl<const NV: usize, const EX: usize> Config<NV, EX> {
         if !(self.latency.is_finite() && (0.0..=max_latency).contains(&self.latency)) {
             return Err(ConfigError::Latency);
         }
+        if !self.contact_share.iter().all(|s| (0.0..=1.0).contains(s)) {
+            return Err(ConfigError::ContactShare);
+        }
         Ok(())
     }
 }
@@ -219,6 +230,8 @@ pub enum ConfigError {
     JumpLimits,
     /// The latency is negative, not finite, or more than [`MAX_LATENCY_PERIODS`] periods.
     Latency,
+    /// A contact share is not in `[0, 1]`.
+    ContactShare,
     /// The horizon is 0 or more than the controller's capacity.
     Horizon(InvalidHorizon),
     /// The end-effector frame is not one of the model's frames.
@@ -247,6 +260,7 @@ impl fmt::Display for ConfigError {
                 f,
                 "latency must be finite, ≥ 0 and at most {MAX_LATENCY_PERIODS} periods"
             ),
+            ConfigError::ContactShare => f.write_str("contact shares must be in [0, 1]"),
             ConfigError::Horizon(e) => e.fmt(f),
             ConfigError::UnknownFrame => f.write_str("the end-effector frame is not in the model"),
             ConfigError::SolverSettings => f.write_str("inconsistent solver settings"),

@@ -44,6 +44,7 @@
 //!     jump: JumpLimits { position: 0.2, velocity: 5.0 },
 //!     columns: ErrorColumns::new([0, 1, 2, 15, 16, 17]).unwrap(),
 //!     latency: 0.0,
+//!     contact_share: SVector::repeat(1.0),
 //! };
 //! // A capacity of 10 nodes (about 0.5 MB: a Box on a host), running the configured 10.
 //! let mut controller =

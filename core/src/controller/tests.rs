@@ -49,6 +49,7 @@ fn config() -> Config<NV, EX> {
         },
         columns: ErrorColumns::new([0, 1, 2, 15, 16, 17]).unwrap(),
         latency: 0.0,
+        contact_share: SVector::repeat(1.0),
     }
 }
 
@@ -218,6 +219,11 @@ fn bad_configurations_are_refused() {
             Some(ConfigError::Horizon(InvalidHorizon { horizon, capacity }))
         );
     }
+    for share in [-0.1, 1.5, f64::NAN] {
+        let mut bad = config();
+        bad.contact_share[1] = share;
+        assert_eq!(build(bad), Some(ConfigError::ContactShare));
+    }
     let c = Controller::<_, NV, NX, EX, H>::new(&MOBILE_IIWA14, 999, config(), Standard);
     assert_eq!(c.map(|_| ()).err(), Some(ConfigError::UnknownFrame));
 }
@@ -349,6 +355,45 @@ fn oracle_torque_is_gravity_compensation_of_robot_and_payload() {
     let mut standard = controller(cfg, Standard);
     let out = standard.step(&at_rest(q, 0.0), &reference);
     assert!((out.tau - gravity(&q)).amax() < 1e-6);
+}
+
+/// A share `s` of the contact's load on a joint scales what its torque carries of
+/// `J_eeᵀ λ_c`: with a known payload pulled sideways at rest, the oracle's torque is
+/// `g(q) + s ∘ J_linᵀ f_s`, so the base of an admittance (share 0) is left with the robot's own
+/// gravity torque (zero on its planar joints) and a half share carries half the load.
+#[test]
+fn a_joints_contact_share_scales_the_contact_load_it_carries() {
+    let mass = 5.0;
+    let static_force = [-20.0, 5.0, mass * 9.81];
+    let payload = Params {
+        mass,
+        static_force,
+        ..Params::ZERO
+    };
+    let q = q_home();
+    let [fx, fy, fz] = static_force;
+    let load = ee_jacobian(&q).transpose() * Vector6::new(fx, fy, fz, 0.0, 0.0, 0.0);
+    let mut share = SVector::<f64, NV>::repeat(1.0);
+    share.fixed_rows_mut::<3>(0).fill(0.0);
+    share[4] = 0.5;
+    let mut cfg = config();
+    cfg.cold_iterations = 50;
+    cfg.contact_share = share;
+    let oracle = Fixed::new(payload, Vector3::zeros(), &Bounds::DEFAULT).unwrap();
+    let mut c = controller(cfg, oracle);
+    let out = c.step(&at_rest(q, 0.0), &hold(&q));
+    assert_eq!(out.status.fault, None);
+    let expected = gravity(&q) + share.component_mul(&load);
+    assert!(
+        (out.tau - expected).amax() < 1e-6,
+        "{} vs {expected}",
+        out.tau
+    );
+    // The load is on the base and the shoulder: the shares change the command there.
+    assert!(
+        load[0].abs() > 10.0 && load[1].abs() > 1.0 && load[4].abs() > 1.0,
+        "{load}"
+    );
 }
 
 /// The control regularisation's reference is the torque that holds the reference's

@@ -439,7 +439,7 @@ where
             .map_err(Fault::Solver)?;
         *stats = Some(solved);
         time.solver_ns = clock.now_ns().saturating_sub(t2);
-        let u0 = self.solver.trajectory().us()[0];
+        let u0 = self.share_contact(self.solver.trajectory().us()[0], &x)?;
         if !u0.iter().all(|u| u.is_finite()) {
             return Err(Fault::NonFiniteCommand);
         }
@@ -449,6 +449,23 @@ where
         }
         self.warm = true;
         Ok((tau, estimate))
+    }
+
+    /// `u₀ − (1 − s) ∘ J_eeᵀ λ_c(x₀)`, the contact's load left out of the joints whose drives
+    /// reject it ([`Config::contact_share`] `s`); `u₀` itself when every share is 1.
+    fn share_contact(
+        &mut self,
+        u0: SVector<f64, NV>,
+        x: &SVector<f64, NX>,
+    ) -> Result<SVector<f64, NV>, Fault> {
+        let share = &self.config.contact_share;
+        if share.iter().all(|&s| s == 1.0) {
+            return Ok(u0);
+        }
+        let contact = self.problem.running()[0]
+            .contact_torque(&mut self.data, x)
+            .map_err(|e| Fault::Solver(SolverError::Model(e)))?;
+        Ok(u0 - (SVector::repeat(1.0) - share).component_mul(&contact))
     }
 
     /// The measurement predicted over [`Config::latency`] to when this tick's torque acts (see

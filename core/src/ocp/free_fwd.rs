@@ -247,6 +247,30 @@ impl<C, const NV: usize, const NX: usize, const NU: usize> FreeFwdEuler<'_, C, N
     }
 }
 
+impl<C, const NV: usize, const NX: usize, const NU: usize> FreeFwdEuler<'_, C, NV, NX, NU> {
+    /// The contact's generalized force at `x = (q, v)`, `J_eeᵀ λ_c(q, v) = rnea(q, v, 0, fext)
+    /// − rnea(q, v, 0)` (zero without a contact): the part of a torque that holds the
+    /// environment's wrench. `data` is scratch.
+    pub fn contact_torque(
+        &self,
+        data: &mut Data<NV>,
+        x: &SVector<f64, NX>,
+    ) -> Result<SVector<f64, NV>, ModelError> {
+        const { assert!(NX == 2 * NV, "x = (q, v)") };
+        finite(x)?;
+        let Some(c) = &self.contact else {
+            return Ok(SVector::zeros());
+        };
+        let (q, v) = split::<NV, NX>(x);
+        let zero = SVector::<f64, NV>::zeros();
+        let (_, fext) = c.model.calc(data, &q, &v, &c.reference)?;
+        let with = *rnea_fext(self.model, data, &q, &v, &zero, &fext);
+        let tau = with - *rnea(self.model, data, &q, &v, &zero);
+        finite(&tau)?;
+        Ok(tau)
+    }
+}
+
 impl<C, const NV: usize, const NX: usize, const NU: usize> ActionModel<NX, NU>
     for FreeFwdEuler<'_, C, NV, NX, NU>
 where

@@ -168,6 +168,8 @@ impl RunConfig {
             } else {
                 0.0
             },
+            // The simulated robot is torque-driven, base included.
+            contact_share: SVector::repeat(1.0),
         }
     }
 

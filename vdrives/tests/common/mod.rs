@@ -1,17 +1,12 @@
-//! The test rig: the example configuration at a test rate, virtual drives on an in-process bus
-//! in their own thread, and a lock so that the timing-sensitive tests run one at a time.
+//! The tests' set-up: the example configuration at a test rate, its posture hold, and a lock
+//! so that the timing-sensitive tests run one at a time (on [`gmlmpc_vdrives::rig::Rig`]).
 
 #![allow(dead_code)]
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex, MutexGuard};
-use std::thread::JoinHandle;
+use std::sync::{Mutex, MutexGuard};
 
 use gmlmpc_adapter_linux::config::{Config, ControllerConfig, NV};
 use gmlmpc_adapter_linux::controller::Hold;
-use gmlmpc_adapter_linux::transport::in_process::{Endpoint, InProcessBus};
-use gmlmpc_sim::plant::Environment;
-use gmlmpc_vdrives::{Injection, READY, VdriveError, VirtualDrives};
 
 pub const EXAMPLE: &str = include_str!("../../../configs/mobile_panda.toml");
 
@@ -53,57 +48,4 @@ pub fn hold(config: &Config) -> Hold<NV> {
         kp.clone().try_into().unwrap(),
         kd.clone().try_into().unwrap(),
     )
-}
-
-/// Virtual drives running in a thread, and the master's endpoint.
-pub struct Rig {
-    pub bus: InProcessBus,
-    pub master: Option<Endpoint>,
-    stop: Arc<AtomicBool>,
-    thread: Option<JoinHandle<Result<VirtualDrives<Endpoint>, VdriveError>>>,
-}
-
-impl Rig {
-    pub fn new(config: &Config, environment: Environment, injections: &[Injection]) -> Rig {
-        let bus = InProcessBus::new();
-        let master = bus.endpoint();
-        let drives = bus.endpoint();
-        let stop = Arc::new(AtomicBool::new(false));
-        let (c, s, inj) = (config.clone(), Arc::clone(&stop), injections.to_vec());
-        let thread = std::thread::spawn(move || {
-            let mut vd = VirtualDrives::new(drives, &c, environment, READY, &inj)?;
-            vd.run(&s)?;
-            Ok(vd)
-        });
-        Rig {
-            bus,
-            master: Some(master),
-            stop,
-            thread: Some(thread),
-        }
-    }
-
-    pub fn endpoint(&mut self) -> Endpoint {
-        self.master.take().expect("one master endpoint")
-    }
-
-    /// A flag that kills the drives (their thread ends and unplugs) when raised.
-    pub fn kill_switch(&self) -> Arc<AtomicBool> {
-        Arc::clone(&self.stop)
-    }
-
-    /// Stops the drives and returns them.
-    pub fn finish(mut self) -> VirtualDrives<Endpoint> {
-        self.stop.store(true, Ordering::Relaxed);
-        self.thread.take().unwrap().join().unwrap().unwrap()
-    }
-}
-
-impl Drop for Rig {
-    fn drop(&mut self) {
-        self.stop.store(true, Ordering::Relaxed);
-        if let Some(t) = self.thread.take() {
-            let _ = t.join();
-        }
-    }
 }

@@ -44,3 +44,43 @@ fn the_committed_results_are_what_gmlmpc_results_renders_from_their_summary() {
     );
     assert!(String::from_utf8_lossy(&out.stdout).starts_with("up to date"));
 }
+
+/// `--committed mujoco` puts the committed MuJoCo runs after the folders' others: the committed
+/// summary's built-in runs in a folder of their own (with the plots) and the MuJoCo ones taken
+/// as committed render the committed docs; a folder that has MuJoCo runs itself is refused.
+#[test]
+fn the_committed_mujoco_runs_stand_in_for_a_machine_without_mujoco() {
+    let docs = root().join("docs/experiments");
+    let dir = std::env::temp_dir().join(format!("gmlmpc-results-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let all: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(docs.join("summary.json")).unwrap()).unwrap();
+    let builtin: Vec<_> = all.iter().filter(|r| r["engine"] != "mujoco").collect();
+    assert!(
+        builtin.len() < all.len(),
+        "the committed summary has MuJoCo runs"
+    );
+    let json = serde_json::to_string_pretty(&builtin).unwrap();
+    std::fs::write(dir.join("summary.json"), json).unwrap();
+    for entry in std::fs::read_dir(&docs).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "png") {
+            std::fs::copy(&path, dir.join(path.file_name().unwrap())).unwrap();
+        }
+    }
+    let results = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_gmlmpc-results"))
+            .args(args)
+            .current_dir(root())
+            .output()
+            .unwrap()
+    };
+    let d = dir.to_str().unwrap();
+    let out = results(&["--check", d, "--committed", "mujoco"]);
+    assert!(out.status.success(), "{out:?}");
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("up to date"));
+    let out = results(&["--check", "docs/experiments", "--committed", "mujoco"]);
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("has mujoco runs"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -4,7 +4,10 @@
 //! where they differ), and copies those runs, as one `summary.json`, and the plots the page
 //! shows of the first folder into `docs/experiments/` ([`gmlmpc_sim::report::results_doc`]).
 //! With `--check` it writes nothing and exits 1 when a committed file differs from what it
-//! would write (or a stale plot remains). Exit code 2 on bad input, 1 on any other failure (one
+//! would write (or a stale plot remains). `--committed ENGINE` takes the runs of an engine this
+//! machine cannot run (MuJoCo without its library) from the committed
+//! `docs/experiments/summary.json` instead of a folder, after the folders' runs, so that the
+//! rest is still checked. Exit code 2 on bad input, 1 on any other failure (one
 //! line on stderr).
 
 use std::path::{Path, PathBuf};
@@ -27,6 +30,10 @@ struct Cli {
     /// Write nothing; exit 1 if the committed files are not what would be written.
     #[arg(long)]
     check: bool,
+    /// Take the runs of this engine (`mujoco`) from the committed docs/experiments/summary.json
+    /// (after the folders' runs, which must have none of them).
+    #[arg(long)]
+    committed: Option<String>,
 }
 
 /// A failure: its exit code and its one line.
@@ -46,27 +53,56 @@ struct Plan {
     stale: Vec<PathBuf>,
 }
 
-/// The runs of every folder's `summary.json`, in the folders' order, as one JSON array.
-fn merged_summary(dirs: &[PathBuf]) -> Result<String, Failure> {
-    if let [dir] = dirs {
+/// The runs of a summary file.
+fn runs(path: &Path) -> Result<Vec<serde_json::Value>, Failure> {
+    let value: serde_json::Value =
+        serde_json::from_str(&text(path)?).map_err(|e| (2, format!("{}: {e}", path.display())))?;
+    match value {
+        serde_json::Value::Array(a) => Ok(a),
+        _ => Err((2, format!("{}: not an array of runs", path.display()))),
+    }
+}
+
+/// Whether a run is on `engine`.
+fn on(run: &serde_json::Value, engine: &str) -> bool {
+    run.get("engine").and_then(serde_json::Value::as_str) == Some(engine)
+}
+
+/// The runs of every folder's `summary.json`, in the folders' order, then those of the engine
+/// `cli.committed` from the committed summary, as one JSON array.
+fn merged_summary(cli: &Cli) -> Result<String, Failure> {
+    if let ([dir], None) = (&cli.dirs[..], &cli.committed) {
         return text(&dir.join("summary.json"));
     }
-    let mut runs = Vec::new();
-    for dir in dirs {
+    let mut merged = Vec::new();
+    for dir in &cli.dirs {
         let path = dir.join("summary.json");
-        let value: serde_json::Value = serde_json::from_str(&text(&path)?)
-            .map_err(|e| (2, format!("{}: {e}", path.display())))?;
-        match value {
-            serde_json::Value::Array(a) => runs.extend(a),
-            _ => return Err((2, format!("{}: not an array of runs", path.display()))),
+        let runs = runs(&path)?;
+        if let Some(engine) = &cli.committed
+            && runs.iter().any(|r| on(r, engine))
+        {
+            let m = format!(
+                "{}: has {engine} runs, and --committed {engine}",
+                path.display()
+            );
+            return Err((2, m));
         }
+        merged.extend(runs);
     }
-    serde_json::to_string_pretty(&runs).map_err(|e| (1, e.to_string()))
+    if let Some(engine) = &cli.committed {
+        let path = cli.root.join("docs/experiments/summary.json");
+        let committed: Vec<_> = runs(&path)?.into_iter().filter(|r| on(r, engine)).collect();
+        if committed.is_empty() {
+            return Err((2, format!("{}: no {engine} runs", path.display())));
+        }
+        merged.extend(committed);
+    }
+    serde_json::to_string_pretty(&merged).map_err(|e| (1, e.to_string()))
 }
 
 fn plan(cli: &Cli) -> Result<Plan, Failure> {
     let shape = |e: gmlmpc_sim::report::ReportError| (2, e.to_string());
-    let json = merged_summary(&cli.dirs)?;
+    let json = merged_summary(cli)?;
     let first = &cli.dirs[0];
     let names = std::fs::read_dir(first)
         .map_err(|e| (2, format!("{}: {e}", first.display())))?

@@ -306,10 +306,11 @@ pub fn results_page(json: &str, plots: &[String]) -> Result<String, ReportError>
     let mut out = String::from(
         "# Results of the paper's experiments\n\n\
          Written by `gmlmpc-results` from the `summary.json` of `gmlmpc-sim experiment all` \
-         (the ideal plant) and of `gmlmpc-sim experiment exp1 --plant realistic --seeds 2` \
-         (`docs/sim-cli.md` has the commands; the runs are copied to \
-         `experiments/summary.json`, with the plots below, which are the ideal plant's); do \
-         not edit.\n\n\
+         (the ideal plant), of `gmlmpc-sim experiment exp1 --plant realistic --seeds 2` and \
+         of `gmlmpc-sim experiment exp1 --engine mujoco` (MuJoCo's plant, the built-in plant's \
+         bank transferred: `mujoco.md`) (`docs/sim-cli.md` has the commands; the runs are \
+         copied to `experiments/summary.json`, with the plots below, which are the ideal \
+         plant's); do not edit.\n\n\
          ## RMSE\n\n\
          Each cell: the RMSE over the last third of the run and, in brackets, over the whole \
          run (carry: arm joint positions, rad; push: base joint velocities, m/s; door: door \

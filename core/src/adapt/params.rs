@@ -63,19 +63,13 @@ impl Params {
 
     /// `[m, I_xx, I_yy, I_zz, b, κ, f_sx, f_sy, f_sz]`, the order of the acMPC parameter vector θ.
     pub fn values(&self) -> [f64; 9] {
-        let [ix, iy, iz] = self.inertia;
-        let [fx, fy, fz] = self.static_force;
-        [
+        in_theta_order(
             self.mass,
-            ix,
-            iy,
-            iz,
+            self.inertia,
             self.damping,
             self.stiffness,
-            fx,
-            fy,
-            fz,
-        ]
+            self.static_force,
+        )
     }
 
     /// The inverse of [`values`](Self::values).
@@ -276,19 +270,13 @@ impl<const DO: usize> ParamMap<DO> {
     }
 
     fn indices(&self) -> [Option<usize>; 9] {
-        let [ix, iy, iz] = self.inertia;
-        let [fx, fy, fz] = self.static_force;
-        [
+        in_theta_order(
             self.mass,
-            ix,
-            iy,
-            iz,
+            self.inertia,
             self.damping,
             self.stiffness,
-            fx,
-            fy,
-            fz,
-        ]
+            self.static_force,
+        )
     }
 }
 
@@ -384,6 +372,18 @@ impl Update {
             }
         }
     }
+}
+
+/// `[m, I_xx, I_yy, I_zz, b, κ, f_sx, f_sy, f_sz]`: the parameters' order of θ, for values
+/// ([`Params::values`]) and output indices ([`ParamMap`]) alike.
+fn in_theta_order<T: Copy>(
+    mass: T,
+    [ix, iy, iz]: [T; 3],
+    damping: T,
+    stiffness: T,
+    [fx, fy, fz]: [T; 3],
+) -> [T; 9] {
+    [mass, ix, iy, iz, damping, stiffness, fx, fy, fz]
 }
 
 #[cfg(test)]

@@ -307,7 +307,7 @@ pub fn results_page(json: &str, plots: &[String]) -> Result<String, ReportError>
         "# Results of the paper's experiments\n\n\
          Written by `gmlmpc-results` from the `summary.json` of `gmlmpc-sim experiment all` \
          (the ideal plant), of `gmlmpc-sim experiment exp1 --plant realistic --seeds 2` and \
-         of `gmlmpc-sim experiment exp1 --engine mujoco` (MuJoCo's plant, the built-in plant's \
+         of `gmlmpc-sim experiment all --engine mujoco` (MuJoCo's plant, the built-in plant's \
          bank transferred: `mujoco.md`) (`docs/sim-cli.md` has the commands; the runs are \
          copied to `experiments/summary.json`, with the plots below, which are the ideal \
          plant's); do not edit.\n\n\

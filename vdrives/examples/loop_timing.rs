@@ -27,7 +27,7 @@ type Error = Box<dyn std::error::Error + Send + Sync>;
 fn main() -> Result<(), Error> {
     // The MPC is large: run in a thread with room for it.
     std::thread::Builder::new()
-        .stack_size(64 << 20)
+        .stack_size(gmlmpc_vdrives::collect::CONTROLLER_STACK_BYTES)
         .spawn(timing)?
         .join()
         .map_err(|_| "timing thread panicked")?

@@ -395,12 +395,7 @@ fn standard_mpc_holds_the_posture_over_the_bus() {
     let _s = serial();
     // The controller (about 0.5 MB at H = 10) and its tick need more than a test thread's
     // 2 MiB of stack.
-    std::thread::Builder::new()
-        .stack_size(64 << 20)
-        .spawn(mpc_hold)
-        .unwrap()
-        .join()
-        .unwrap();
+    gmlmpc_vdrives::collect::on_controller_stack(mpc_hold);
 }
 
 fn mpc_hold() {

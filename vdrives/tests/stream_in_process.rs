@@ -69,10 +69,5 @@ fn follow_the_stream() {
 #[test]
 fn standard_mpc_follows_holds_and_drops_streamed_setpoints_over_the_bus() {
     let _s = serial();
-    std::thread::Builder::new()
-        .stack_size(64 << 20)
-        .spawn(follow_the_stream)
-        .unwrap()
-        .join()
-        .unwrap();
+    gmlmpc_vdrives::collect::on_controller_stack(follow_the_stream);
 }

@@ -462,7 +462,8 @@ where
         if share.iter().all(|&s| s == 1.0) {
             return Ok(u0);
         }
-        let contact = self.problem.running()[0]
+        let first = self.problem.running().first().ok_or(Fault::Unconfigured)?;
+        let contact = first
             .contact_torque(&mut self.data, x)
             .map_err(|e| Fault::Solver(SolverError::Model(e)))?;
         Ok(u0 - (SVector::repeat(1.0) - share).component_mul(&contact))

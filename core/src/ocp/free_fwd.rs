@@ -230,14 +230,7 @@ impl<C, const NV: usize, const NX: usize, const NU: usize> FreeFwdEuler<'_, C, N
         const { assert!(NX == 2 * NV && NU == NV, "x = (q, v) and u = τ") };
         finite(x)?;
         let (q, v) = split::<NV, NX>(x);
-        let zero = SVector::<f64, NV>::zeros();
-        let tau = match &self.contact {
-            None => *rnea(self.model, data, &q, &v, &zero),
-            Some(c) => {
-                let (_, fext) = c.model.calc(data, &q, &v, &c.reference)?;
-                *rnea_fext(self.model, data, &q, &v, &zero, &fext)
-            }
-        };
+        let tau = self.holding_rnea(data, &q, &v)?;
         finite(&tau)?;
         let u = SVector::<f64, NU>::from_fn(|i, _| tau[i]);
         let dt = self.dt;
@@ -258,16 +251,31 @@ impl<C, const NV: usize, const NX: usize, const NU: usize> FreeFwdEuler<'_, C, N
     ) -> Result<SVector<f64, NV>, ModelError> {
         const { assert!(NX == 2 * NV, "x = (q, v)") };
         finite(x)?;
-        let Some(c) = &self.contact else {
+        if self.contact.is_none() {
             return Ok(SVector::zeros());
-        };
+        }
         let (q, v) = split::<NV, NX>(x);
         let zero = SVector::<f64, NV>::zeros();
-        let (_, fext) = c.model.calc(data, &q, &v, &c.reference)?;
-        let with = *rnea_fext(self.model, data, &q, &v, &zero, &fext);
-        let tau = with - *rnea(self.model, data, &q, &v, &zero);
+        let tau = self.holding_rnea(data, &q, &v)? - *rnea(self.model, data, &q, &v, &zero);
         finite(&tau)?;
         Ok(tau)
+    }
+
+    /// `rnea(q, v, 0, fext(q, v))`, the contact's external force included when there is one.
+    fn holding_rnea(
+        &self,
+        data: &mut Data<NV>,
+        q: &SVector<f64, NV>,
+        v: &SVector<f64, NV>,
+    ) -> Result<SVector<f64, NV>, ModelError> {
+        let zero = SVector::<f64, NV>::zeros();
+        Ok(match &self.contact {
+            None => *rnea(self.model, data, q, v, &zero),
+            Some(c) => {
+                let (_, fext) = c.model.calc(data, q, v, &c.reference)?;
+                *rnea_fext(self.model, data, q, v, &zero, &fext)
+            }
+        })
     }
 }
 

@@ -65,6 +65,8 @@ pub struct EstimateReport {
     pub mass: f64,
     /// The estimated static force (N, world axes).
     pub static_force: [f64; 3],
+    /// Eq. (8) predictions rejected (non-finite or beyond the bounds' magnitudes), the estimate kept.
+    pub rejected: u32,
 }
 
 impl TaskReport {
@@ -88,9 +90,10 @@ impl fmt::Display for TaskReport {
                 let [x, y, z] = e.static_force;
                 write!(
                     f,
-                    "estimator: selected task {}; estimate mass {:.3} kg, f_s ({x:.2}, {y:.2}, {z:.2}) N; ",
+                    "estimator: selected task {}; estimate mass {:.3} kg, f_s ({x:.2}, {y:.2}, {z:.2}) N, {} predictions rejected; ",
                     e.selected.unwrap_or("none"),
                     e.mass,
+                    e.rejected,
                 )?;
             }
             None => f.write_str("tracking: ")?,

@@ -334,6 +334,7 @@ impl<E: Estimator<X>, const X: usize, const H: usize> CycleController<NV> for Mp
                     .map(|j| self.names.get(j).copied().unwrap_or("?")),
                 mass: estimate.params.mass,
                 static_force: estimate.params.static_force,
+                rejected: estimate.status.rejected,
             }
         });
         Some(TaskReport {

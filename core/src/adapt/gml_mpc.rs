@@ -29,9 +29,9 @@
 //!    [`Update`], the expectation read as [`Prediction`] says: from GMM_A*, the GMM_A of the
 //!    selected task's most likely model this tick ("the model from the set GMM_A with the
 //!    highest log-exp-log likelihood"), or averaged over the selected task's GMM_A with the
-//!    eq. (7) weights. A non-finite or out-of-bounds prediction is rejected and counted, and
-//!    `â` kept (while every model of the selected task scores −∞ its GMM_A usually cannot
-//!    predict either).
+//!    eq. (7) weights, projected onto the [`Bounds`]. A non-finite or absurd prediction
+//!    (beyond the bounds' magnitudes) is rejected and counted, and `â` kept (while every model
+//!    of the selected task scores −∞ its GMM_A usually cannot predict either).
 //!
 //! Before a task is selected the estimate is standard MPC's (λ_c = 0); the weights are reported
 //! all along. [`Status::task`] names the selected task by the bank index of its first model,

@@ -13,8 +13,9 @@
 //!
 //! The controller calls [`Estimator::update`] once per tick with the current [`Observation`] and
 //! hands [`Estimate::environment`] to the MPC. Every estimate is finite and within the
-//! configured [`Bounds`]: a non-finite or out-of-bounds prediction is rejected, counted in
-//! [`Status::rejected`], and the previous estimate kept. Bad input (a NaN, a non-positive time
+//! configured [`Bounds`]: a prediction is projected onto them, and a non-finite or absurd one
+//! (beyond their magnitudes) is rejected, counted in [`Status::rejected`], and the previous
+//! estimate kept. Bad input (a NaN, a non-positive time
 //! step) is an `Err` and leaves the estimator unchanged.
 //!
 //! ```
@@ -165,7 +166,7 @@ pub struct Status {
     /// The eq. (7) weight of every task (0 for a task scoring −∞ and past the bank's end); all
     /// 0 for estimators without a task bank.
     pub weights: [f64; MAX_TASKS],
-    /// Predictions rejected as non-finite or out of bounds since construction or reset.
+    /// Predictions rejected as non-finite or beyond the bounds' magnitudes since construction or reset.
     pub rejected: u32,
     /// Why a [`Monitored`] estimator did not hand on its inner estimate this tick, if it did
     /// not.

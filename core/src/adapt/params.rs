@@ -85,7 +85,8 @@ impl Params {
 }
 
 /// Physical bounds: mass, inertia, damping and stiffness in `[0, max]`, every static-force
-/// component in `[−max, max]`. A prediction outside them is absurd and is rejected.
+/// component in `[−max, max]`. An estimate is kept inside them; a prediction beyond their
+/// magnitudes (or non-finite) is absurd and is rejected.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bounds {
     /// Largest mass (kg).
@@ -341,9 +342,12 @@ impl Update {
 
     /// One step of length `dt` from `current` given the regression's output `mean` read
     /// through `map`; `None` — a rejected prediction — when the expectation is non-finite or
-    /// absurd: for the filter, a target outside `bounds` (over `current` for the parameters
-    /// `map` leaves out); for the integral, an entry beyond the bounds' magnitude in either
-    /// direction. (A negative expectation of a mass is a rate here: the errors look lighter
+    /// absurd: an entry beyond the bounds' magnitude in either direction (for the filter, of
+    /// the target, over `current` for the parameters `map` leaves out). Otherwise the result
+    /// is inside `bounds`: the filter moves towards the target projected onto them (a
+    /// regression extrapolating to a negative mass, for errors lighter than every training
+    /// run's, targets 0 kg, not the stale estimate), the integral's step is projected. (A
+    /// negative expectation of a mass is a rate for the integral: the errors look lighter
     /// than the reference, as after an overshoot, and the estimate comes down.)
     pub fn step<const DO: usize>(
         &self,
@@ -357,8 +361,8 @@ impl Update {
             Update::Filter { tau } => {
                 let target = map.read(mean, current);
                 bounds
-                    .contains(&target)
-                    .then(|| current.blend(&target, (dt / tau).min(1.0)))
+                    .contains_magnitude(&target)
+                    .then(|| current.blend(&bounds.project(&target), (dt / tau).min(1.0)))
             }
             Update::Integral { gain } => {
                 // The rate: the expectation of every mapped parameter, 0 for the others.
@@ -483,9 +487,15 @@ mod tests {
             let absurd = [m, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
             assert_eq!(u.step(&p, &absurd, &ParamMap::A, &b, 0.1), None);
         }
-        // The filter refuses a negative mass as a target.
+        // The filter moves towards a negative mass's projection, 0 kg, and refuses an absurd
+        // target.
         let filter = Update::Filter { tau: 0.5 };
-        assert_eq!(filter.step(&p, &lighter, &ParamMap::A, &b, 0.1), None);
+        let f = filter.step(&p, &lighter, &ParamMap::A, &b, 0.1).unwrap();
+        assert!((f.mass - 0.8 * p.mass).abs() < 1e-12, "{f:?}");
+        for m in [500.0, -500.0, f64::NAN] {
+            let absurd = [m, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+            assert_eq!(filter.step(&p, &absurd, &ParamMap::A, &b, 0.1), None);
+        }
         assert_eq!(Update::PAPER, Update::Integral { gain: 1.0 });
         assert_eq!(
             Update::Integral { gain: f64::NAN }.validate(),

@@ -59,7 +59,7 @@ pub struct Counters {
     pub estimator_failures: u64,
     /// Solves that failed (or gave a non-finite torque).
     pub solver_failures: u64,
-    /// Estimator predictions rejected as non-finite or out of bounds (the estimator's count).
+    /// Estimator predictions rejected as non-finite or beyond the bounds' magnitudes (the estimator's count).
     pub rejected_estimates: u32,
     /// Ticks whose solved torque had to be clamped to the limits.
     pub torque_clamps: u64,

@@ -192,7 +192,7 @@ pub struct Summary {
     pub faults: u64,
     /// Ticks whose command had a joint at its torque limit.
     pub torque_limit_hits: u64,
-    /// Estimator predictions rejected as non-finite or out of bounds.
+    /// Estimator predictions rejected as non-finite or beyond the bounds' magnitudes.
     pub rejected_estimates: u32,
     /// Whether the plant diverged and the run stopped early.
     pub diverged: bool,

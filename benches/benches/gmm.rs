@@ -107,6 +107,7 @@ fn bench(c: &mut Criterion) {
                 margin: 0.0,
                 consecutive: 1,
                 restart: false,
+                held_below: f64::INFINITY,
             },
         },
         prediction: Prediction::MostLikelyModel,

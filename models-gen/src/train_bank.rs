@@ -1,8 +1,10 @@
 //! `models-gen train-bank`: trains a robot's whole bank from the recipe of its `bank.toml`.
 //!
 //! 1. With `--recordings`, the robot's own runs as the collection
-//!    ([`recordings`](crate::recordings)); else, unless `--no-collect`: the training runs, `gmlmpc-sim collect` with the recipe's robot,
-//!    seed and residual flag per plant profile of the recipe, as a separate program (the
+//!    ([`recordings`](crate::recordings)); else, unless `--no-collect`: the training runs,
+//!    `gmlmpc-sim collect` with the recipe's robot, seed and residual flag per plant profile
+//!    of the recipe (or, with `engine = "bus"`, `gmlmpc-vdrives-collect` with its bank and
+//!    configuration, whose recordings become the collection), as a separate program (the
 //!    collection needs the simulator, and models-gen must not depend on it: core ←
 //!    models-gen/codegen ← sim). With n profiles each collects into `<data>/<profile>/` and
 //!    `<data>/` gets every n-th row of each (`merge`).
@@ -48,7 +50,8 @@ pub struct TrainBankArgs {
     /// Where the mixtures and bank.toml go [default: the robot's bank folder].
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// The simulator program that collects [default: `gmlmpc-sim` beside this program].
+    /// The program that collects [default: beside this program, `gmlmpc-sim`, or
+    /// `gmlmpc-vdrives-collect` for a recipe with `engine = "bus"`].
     #[arg(long)]
     pub sim: Option<PathBuf>,
 }
@@ -175,20 +178,24 @@ fn merge(parts: &[PathBuf], data: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// `gmlmpc-sim collect` with the recipe's settings under `plant` into `data`.
+/// The recipe's collection under `plant` into `data`: `gmlmpc-sim collect` with its settings,
+/// or on `engine = "bus"` the recordings of `gmlmpc-vdrives-collect` as a collection.
 fn collect_one(
     args: &TrainBankArgs,
     recipe: &Recipe,
     plant: &str,
     data: &Path,
 ) -> Result<(), String> {
-    let sim = match &args.sim {
-        Some(sim) => sim.clone(),
-        None => std::env::current_exe()
-            .map_err(|e| e.to_string())?
-            .with_file_name("gmlmpc-sim"),
-    };
-    let mut cmd = Command::new(&sim);
+    if recipe.engine == BUS {
+        return collect_over_the_bus(args, recipe, plant, data);
+    }
+    if recipe.draws != 1 {
+        return Err(format!(
+            "bank.toml: draws = {} needs engine = \"bus\" (the simulator runs one per variation)",
+            recipe.draws
+        ));
+    }
+    let mut cmd = Command::new(collector(args, "gmlmpc-sim")?);
     cmd.arg("collect")
         .arg("--out")
         .arg(data)
@@ -198,14 +205,75 @@ fn collect_one(
     if recipe.residual {
         cmd.arg("--residual");
     }
+    run_collector(cmd)
+}
+
+/// The engine of a collection over the in-process bus.
+const BUS: &str = "bus";
+
+/// `gmlmpc-vdrives-collect` with the bank's recipe and configuration under `plant`, its
+/// recordings (in `data/recordings/`) written as the collection in `data`.
+fn collect_over_the_bus(
+    args: &TrainBankArgs,
+    recipe: &Recipe,
+    plant: &str,
+    data: &Path,
+) -> Result<(), String> {
+    let folder = args.models.join("gmm").join(&args.robot);
+    let config = recipe
+        .config
+        .as_ref()
+        .ok_or("bank.toml: engine = \"bus\" needs recipe.config (the robot's configuration)")?;
+    if recipe.residual {
+        return Err(
+            "bank.toml: the bus collects standardMPC's runs only (residual = false)".into(),
+        );
+    }
+    let recordings = data.join("recordings");
+    if recordings.exists() {
+        std::fs::remove_dir_all(&recordings)
+            .map_err(|e| format!("{}: {e}", recordings.display()))?;
+    }
+    let mut cmd = Command::new(collector(args, "gmlmpc-vdrives-collect")?);
+    cmd.arg("--bank")
+        .arg(folder.join(BANK_FILE))
+        .arg("--config")
+        .arg(folder.join(config))
+        .args(["--plant", plant, "--seed", &recipe.seed.to_string()])
+        .arg("--out")
+        .arg(&recordings);
+    run_collector(cmd)?;
+    let entries =
+        std::fs::read_dir(&recordings).map_err(|e| format!("{}: {e}", recordings.display()))?;
+    let mut files: Vec<PathBuf> = entries
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "csv"))
+        .collect();
+    files.sort();
+    crate::recordings::write_collection(&files, data)
+}
+
+/// The collecting program: `--sim`, else `name` beside this program.
+fn collector(args: &TrainBankArgs, name: &str) -> Result<PathBuf, String> {
+    match &args.sim {
+        Some(sim) => Ok(sim.clone()),
+        None => Ok(std::env::current_exe()
+            .map_err(|e| e.to_string())?
+            .with_file_name(name)),
+    }
+}
+
+fn run_collector(mut cmd: Command) -> Result<(), String> {
+    let program = PathBuf::from(cmd.get_program());
     let status = cmd.status().map_err(|e| {
         format!(
-            "{}: cannot run: {e} (build gmlmpc-sim, or pass --sim)",
-            sim.display()
+            "{}: cannot run: {e} (build it, or pass --sim)",
+            program.display()
         )
     })?;
     if !status.success() {
-        return Err(format!("{} collect failed ({status})", sim.display()));
+        return Err(format!("{} failed ({status})", program.display()));
     }
     Ok(())
 }

@@ -1,4 +1,4 @@
-//! The recorded closed-loop run `gmlmpc-firmware` replays: `gmlmpc-sim`'s closed loop of the
+//! The recorded closed-loop run `gmlmpc-firmware` replays (its first [`REPLAYED_S`]): `gmlmpc-sim`'s closed loop of the
 //! mobile Panda pulling a 15 kg cart on μ = 0.05 under gmL-MPC at the Panda's settings (what
 //! `gmlmpc-sim run --robot mobile_panda --task push --controller gml` runs), the plant then run
 //! again under the recorded torques for the measurements the controller saw, and the task's
@@ -23,6 +23,11 @@ pub const COMMAND: &str = "cargo run --release -p gmlmpc-tests --example firmwar
 /// Where the firmware reads it, from the workspace root.
 pub const PATH: &str = "firmware/src/replay_data.rs";
 
+/// The length replayed (s): the run's first part, through the start of the motion (0.5 s) and
+/// the selection, kept short so that the recording fits the part's flash beside the
+/// controller.
+pub const REPLAYED_S: f64 = 1.2;
+
 /// The recorded run: the simulator's record and the rows the firmware replays.
 pub struct Recording {
     /// The closed loop's record (the torques it commanded).
@@ -45,8 +50,15 @@ impl Recording {
         let plant_config = PlantConfig::default();
         let task = Task::on_robot(robot, kind, environment, robot.timing(kind), plant_config)?;
         let config = RunConfig::for_robot(robot, kind);
-        let bank = MixtureBank::baked_full_layout_for(robot).ok_or("no baked Panda bank")?;
-        let record = run(&task, ControllerKind::Gml, &config, Some(&bank))?;
+        // The firmware runs the bank's estimator as it is, without the simulator's monitor.
+        let bank = MixtureBank {
+            monitor: None,
+            ..MixtureBank::baked_full_layout_for(robot).ok_or("no baked Panda bank")?
+        };
+        let mut record = run(&task, ControllerKind::Gml, &config, Some(&bank))?;
+        record
+            .samples
+            .truncate((REPLAYED_S / config.period).round() as usize);
         // The runner's plant: the task's, at the run's step and period.
         let mut plant = Plant::with_config(
             robot.model(),

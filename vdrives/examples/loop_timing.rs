@@ -4,7 +4,7 @@
 //! supervision timeouts relaxed (it measures latency, not faults). The
 //! controller is the configuration's (the posture hold of `configs/mobile_panda.toml` by
 //! default, standard MPC with `configs/mobile_panda_mpc.toml`, gmL-MPC carrying with
-//! `configs/mobile_panda_gml.toml` at its 20 Hz).
+//! `configs/mobile_panda_gml.toml` at its bank's rate).
 //!
 //! ```text
 //! cargo run --release -p gmlmpc-vdrives --example loop_timing -- [RATE_HZ] [SECONDS] [CONFIG]
@@ -74,24 +74,21 @@ fn timing() -> Result<(), Error> {
             let kp: [f64; NV] = kp.clone().try_into().map_err(|_| "kp")?;
             let kd: [f64; NV] = kd.clone().try_into().map_err(|_| "kd")?;
             (
-                "posture hold",
+                "posture hold".to_string(),
                 go(master, &config, Hold::new(model, kp, kd), cycles)?,
             )
         }
         ControllerConfig::Mpc(m) => {
             let mpc = Mpc::standard(model, m, 1.0 / rate, path)?;
-            ("standard MPC, H = 10", go(master, &config, mpc, cycles)?)
+            let name = format!("standard MPC, H = {}", mpc.horizon());
+            (name, go(master, &config, mpc, cycles)?)
         }
         ControllerConfig::Gml(g) => {
             let path = path.ok_or("the gml controller needs a reference")?;
-            let mpc = Mpc::gml(
-                model,
-                &TaskBank::baked(&config.bank()?),
-                g,
-                config.rate_hz,
-                path,
-            )?;
-            ("gmL-MPC, H = 5", go(master, &config, mpc, cycles)?)
+            let bank = config.bank()?;
+            let mpc = Mpc::gml(model, &TaskBank::baked(&bank), g, config.rate_hz, path)?;
+            let name = format!("gmL-MPC, H = {}", bank.profile.horizon);
+            (name, go(master, &config, mpc, cycles)?)
         }
     };
     stop.store(true, Ordering::Relaxed);

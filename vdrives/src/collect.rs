@@ -14,7 +14,9 @@ use gmlmpc_adapter_linux::mpc::{Mpc, Source};
 use gmlmpc_adapter_linux::record::{Labels, Recorder};
 use gmlmpc_adapter_linux::reference::Waypoints;
 use gmlmpc_adapter_linux::run::{Report, run};
+use gmlmpc_codegen::bank_toml::{Profile, Recipe, TaskSource};
 use gmlmpc_core::gmm::baked::BankProfile;
+use gmlmpc_sim::closed_loop::{PlantProfile, RunConfig};
 use gmlmpc_sim::plant::{Environment, PlantConfig};
 use gmlmpc_sim::tasks::{PANDA_TIMING, TaskKind};
 
@@ -50,16 +52,103 @@ pub struct Episode {
     pub plant: PlantConfig,
 }
 
-/// `gml`'s configuration with standard MPC at the horizon and node step of the bank profile
-/// `profile`: the controller whose errors the bank's mixtures are trained on. Its e_x columns
-/// are the first six (a recording writes every column).
-pub fn standard_for_bank(gml: &Config, profile: &BankProfile) -> Result<Config, String> {
+/// The episodes of a bank's `recipe` under the plant profile `plant`: `recipe.draws` per mass
+/// of each of its listed task models (`carry` holds a payload of that mass, `push` pulls a cart of it on
+/// the model's floor), episode `n`'s friction and inertial mismatch drawn from `seed` as
+/// `gmlmpc-sim collect` draws run `n`'s (domain randomisation). `Err` for a recipe of Table I
+/// (the iiwa14's tasks, which have no bus here) or an unknown task.
+pub fn episodes(recipe: &Recipe, plant: PlantProfile, seed: u64) -> Result<Vec<Episode>, String> {
+    if recipe.tasks != TaskSource::Listed {
+        return Err("the recipe's tasks are Table I's; the bus collects listed tasks".into());
+    }
+    let mut episodes = Vec::new();
+    for _ in 0..recipe.draws {
+        for spec in &recipe.task {
+            let kind: TaskKind = spec.task.parse()?;
+            for &mass in &spec.masses {
+                let environment = match kind {
+                    TaskKind::Carry => Environment::Payload { mass },
+                    TaskKind::Push => Environment::Cube { mass, mu: spec.mu },
+                    TaskKind::Door => return Err(format!("{}: the bus has no door", spec.name)),
+                };
+                episodes.push(Episode {
+                    kind,
+                    model: spec.name.clone(),
+                    environment,
+                    plant: plant_draw(plant, run_seed(seed, episodes.len() as u64)),
+                });
+            }
+        }
+    }
+    Ok(episodes)
+}
+
+/// Run `n`'s seed of the collection seeded by `seed` (the Weyl sequence `seed · 2⁶⁴/φ + n`).
+fn run_seed(seed: u64, n: u64) -> u64 {
+    seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(n)
+}
+
+/// The drives' plant of `profile` drawn from `seed`: its joint friction and inertial mismatch.
+/// The bus itself brings the rest of a real link (the drives' encoder and torque resolutions,
+/// their modes, the admittance of the base, the loop's timing).
+pub fn plant_draw(profile: PlantProfile, seed: u64) -> PlantConfig {
+    let drawn = profile.apply(RunConfig::default(), seed);
+    PlantConfig {
+        friction: drawn.friction,
+        mismatch: drawn.mismatch,
+        ..PlantConfig::default()
+    }
+}
+
+/// The timing a bank's mixtures are trained at and must be run at: its profile's rate, horizon
+/// and node step (`[profile]` of its `bank.toml`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BankTiming {
+    /// Control rate (Hz).
+    pub rate_hz: f64,
+    /// Running nodes.
+    pub horizon: usize,
+    /// Node step (s).
+    pub node_dt: f64,
+}
+
+impl<const EX: usize, const A: usize> From<&BankProfile<EX, A>> for BankTiming {
+    fn from(p: &BankProfile<EX, A>) -> Self {
+        BankTiming {
+            rate_hz: p.rate_hz,
+            horizon: p.horizon,
+            node_dt: p.node_dt,
+        }
+    }
+}
+
+impl From<&Profile> for BankTiming {
+    fn from(p: &Profile) -> Self {
+        BankTiming {
+            rate_hz: p.rate_hz,
+            horizon: p.horizon,
+            node_dt: p.node_dt,
+        }
+    }
+}
+
+/// `gml`'s configuration with standard MPC at the horizon and node step of a bank's `timing`:
+/// the controller whose errors the bank's mixtures are trained on. Its e_x columns are the
+/// first six (a recording writes every column). `Err` when `gml` is not gmL-MPC's or runs at
+/// another rate than the bank's.
+pub fn standard_for_bank(gml: &Config, timing: BankTiming) -> Result<Config, String> {
     let ControllerConfig::Gml(m) = &gml.controller else {
         return Err("the configuration's controller is not kind = \"gml\"".into());
     };
+    if gml.rate_hz != timing.rate_hz {
+        return Err(format!(
+            "the configuration runs at {} Hz, the bank at {} Hz",
+            gml.rate_hz, timing.rate_hz
+        ));
+    }
     let standard = MpcConfig {
-        horizon: Some(profile.horizon),
-        node_dt: Some(profile.node_dt),
+        horizon: Some(timing.horizon),
+        node_dt: Some(timing.node_dt),
         columns: Some((0..EX).collect()),
         ..m.clone()
     };
@@ -112,17 +201,16 @@ pub fn labels(episode: &Episode) -> Result<Labels, String> {
     .parse()
 }
 
-/// Records `episode` into `path`: standard MPC at the bank profile `profile` of `gml`'s
-/// configuration, following `reference` for the task's length. Call it on
-/// [`on_controller_stack`].
+/// Records `episode` into `path`: standard MPC at a bank's `timing` of `gml`'s configuration,
+/// following `reference` for the task's length. Call it on [`on_controller_stack`].
 pub fn record(
     gml: &Config,
-    profile: &BankProfile,
+    timing: BankTiming,
     episode: &Episode,
     reference: Waypoints,
     path: &Path,
 ) -> Result<Report, String> {
-    let config = standard_for_bank(gml, profile)?;
+    let config = standard_for_bank(gml, timing)?;
     let ControllerConfig::Mpc(m) = &config.controller else {
         unreachable!("standard_for_bank gives standard MPC");
     };
@@ -152,7 +240,7 @@ mod tests {
     #[test]
     fn a_banks_standard_mpc_runs_at_its_profile_and_only_gml_has_one() {
         let gml = Config::from_toml(GML).unwrap();
-        let standard = standard_for_bank(&gml, &PROFILE).unwrap();
+        let standard = standard_for_bank(&gml, (&PROFILE).into()).unwrap();
         let ControllerConfig::Mpc(m) = &standard.controller else {
             panic!("standard MPC");
         };
@@ -168,8 +256,46 @@ mod tests {
                 g.kp.clone()
             })
         );
-        let e = standard_for_bank(&standard, &PROFILE).unwrap_err();
+        let e = standard_for_bank(&standard, (&PROFILE).into()).unwrap_err();
         assert!(e.contains("not kind = \"gml\""), "{e}");
+        let other = BankTiming {
+            rate_hz: 2.0 * PROFILE.rate_hz,
+            ..(&PROFILE).into()
+        };
+        let e = standard_for_bank(&gml, other).unwrap_err();
+        assert!(e.contains("the bank at"), "{e}");
+    }
+
+    #[test]
+    fn a_recipes_episodes_are_its_listed_masses_each_on_its_own_drawn_plant() {
+        let bank = gmlmpc_codegen::bank_toml::BankToml::parse(
+            include_str!("../../models/gmm/mobile_panda/bank.toml"),
+            "bank.toml",
+        )
+        .unwrap();
+        let recipe = &bank.recipe;
+        let ideal = episodes(recipe, PlantProfile::Ideal, 0).unwrap();
+        let masses: usize = recipe.task.iter().map(|t| t.masses.len()).sum();
+        assert_eq!(ideal.len(), recipe.draws * masses);
+        assert!(ideal.iter().all(|e| e.plant == PlantConfig::default()));
+        let pull = recipe.task.iter().find(|t| t.task == "push").unwrap();
+        assert!(ideal.iter().any(|e| e.model == pull.name
+            && e.environment
+                == Environment::Cube {
+                    mass: pull.masses[0],
+                    mu: pull.mu
+                }));
+        let real = episodes(recipe, PlantProfile::Realistic, 0).unwrap();
+        assert!(real.iter().all(|e| e.plant.friction.is_some()));
+        let mismatch = |e: &Episode| e.plant.mismatch.unwrap().seed;
+        assert_ne!(mismatch(&real[0]), mismatch(&real[1]));
+        let again = episodes(recipe, PlantProfile::Realistic, 0).unwrap();
+        assert_eq!(mismatch(&real[1]), mismatch(&again[1]));
+        let table_i = Recipe {
+            tasks: TaskSource::TableI,
+            ..recipe.clone()
+        };
+        assert!(episodes(&table_i, PlantProfile::Ideal, 0).is_err());
     }
 
     #[test]

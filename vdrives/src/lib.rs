@@ -42,6 +42,7 @@ use gmlmpc_adapter_linux::transport::{Received, Transport, TransportError};
 
 pub mod cli;
 pub mod collect;
+pub mod collect_cli;
 pub mod rig;
 
 /// Gain of a CSV drive's velocity loop, per unit of the joint's torque limit:

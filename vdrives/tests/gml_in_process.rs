@@ -1,25 +1,35 @@
-//! gmL-MPC over the in-process bus (`configs/mobile_panda_gml.toml`, following the reference
-//! files of `configs/references/`): the mobile Panda carrying 1.23 kg and pulling the 15 kg
-//! cart, neither of them a training environment. Each run selects its task and ends with the
-//! task's error within a factor of the same case in `gmlmpc-sim` at the same settings; the
-//! configuration's controller is the simulation's.
+//! The paper's experiment 3 over the in-process bus, at the bank's rate and horizon
+//! (`configs/mobile_panda_gml.toml`: the arm's drives at the Panda's torque resolution, the
+//! base in velocity mode through the admittance): the mobile Panda carrying the 1.23 kg plate
+//! and pulling the 15 kg cart, neither of them a training environment, on the ideal plant and
+//! on realistic plants (friction and inertial mismatch drawn from seeds the bank's collection
+//! did not use). Each gmL-MPC run selects its task. Carrying, it ends with a final error below
+//! standard MPC's on the same plant. Pulling, its base-velocity error is the admittance's lag
+//! behind the reference, which the cart's estimate does not remove (the base's commands carry
+//! none of the contact load, `controller.contact_share`): there it must do no harm, ending
+//! within [`PULL_NO_HARM`] of standard MPC's.
 
 mod common;
 
 use common::serial;
 use gmlmpc_adapter_linux::config::{Config, ControllerConfig};
+use gmlmpc_adapter_linux::controller::CycleController;
 use gmlmpc_adapter_linux::mpc::{Mpc, Source, TaskBank};
 use gmlmpc_adapter_linux::reference::load;
-use gmlmpc_sim::closed_loop::{self, ControllerKind, MixtureBank, RunConfig};
+use gmlmpc_adapter_linux::run::Report;
+use gmlmpc_sim::closed_loop::PlantProfile;
 use gmlmpc_sim::plant::{Environment, PlantConfig};
-use gmlmpc_sim::tasks::{PANDA_TIMING, Robot, Task, TaskKind};
-use gmlmpc_vdrives::collect::{on_controller_stack, over_the_bus, task_ticks};
+use gmlmpc_vdrives::collect::{
+    on_controller_stack, over_the_bus, plant_draw, standard_for_bank, task_ticks,
+};
 
 const GML: &str = include_str!("../../configs/mobile_panda_gml.toml");
 
-/// The final error over the bus may exceed the simulation's by this factor: the bus adds the
-/// drives' quantisation.
-const FACTOR: f64 = 3.0;
+/// How far over standard MPC's final error gmL-MPC's may end pulling.
+const PULL_NO_HARM: f64 = 1.1;
+
+/// Seeds of the realistic plants: far from the collection's draws (seed 0, runs 0, 1, …).
+const PLANT_SEEDS: [u64; 2] = [1001, 1002];
 
 /// The gml configuration following `task`'s reference file, with a heartbeat timeout for a
 /// loaded test machine.
@@ -31,7 +41,7 @@ fn gml_config(task: &str) -> Config {
             1,
         )
         .replacen(
-            "heartbeat_timeout_ms = 100 ",
+            "heartbeat_timeout_ms = 20 ",
             "heartbeat_timeout_ms = 200 ",
             1,
         )
@@ -47,118 +57,80 @@ fn gml_config(task: &str) -> Config {
     c
 }
 
-/// The configuration's controller is the one the bank is trained with: `gmlmpc-sim`'s Panda
-/// settings for the task.
-#[test]
-fn the_gml_configuration_is_the_simulations_controller() {
-    for (task, kind) in [("carry", TaskKind::Carry), ("pull", TaskKind::Push)] {
-        let c = gml_config(task);
-        let ControllerConfig::Gml(g) = &c.controller else {
-            panic!("the gml configuration");
-        };
-        let bank = c.bank().unwrap();
-        let model = c.model().unwrap();
-        let ours = g
-            .gml_core(model, c.rate_hz, bank.robot, bank.profile)
-            .unwrap();
-        let sim = RunConfig::for_robot(Robot::MobilePanda, kind)
-            .controller_config(model, bank.profile.columns);
-        assert_eq!(ours, sim, "{task}");
-    }
+fn source(c: &Config) -> Source {
+    let model = c.model().unwrap();
+    Source::Path(load(std::path::Path::new(c.reference().unwrap()), model).unwrap())
 }
 
-/// Runs the case over the bus and in the simulation (on a thread with room for the
-/// controller); returns the selected task models and the final errors (bus, simulation).
-fn case(task: &str, kind: TaskKind, environment: Environment) -> (String, String, f64, f64) {
-    let task = task.to_string();
-    on_controller_stack(move || case_on_this_thread(&task, kind, environment))
+fn over<C: CycleController<10>>(
+    c: &Config,
+    mpc: C,
+    env: Environment,
+    plant: PlantConfig,
+) -> Report {
+    let _s = serial();
+    over_the_bus(c, mpc, env, plant, task_ticks(c)).unwrap()
 }
 
-fn case_on_this_thread(
-    task: &str,
-    kind: TaskKind,
-    environment: Environment,
-) -> (String, String, f64, f64) {
+/// gmL-MPC and standard MPC (at the bank's timing) on `plant`: the selected task model and
+/// the two final errors.
+fn case(task: &str, env: Environment, plant: PlantConfig) -> (String, f64, f64) {
     let c = gml_config(task);
     let ControllerConfig::Gml(g) = &c.controller else {
         panic!("the gml configuration");
     };
+    let bank = c.bank().unwrap();
     let model = c.model().unwrap();
-    let path = load(std::path::Path::new(c.reference().unwrap()), model).unwrap();
-    let mpc = Mpc::gml(
-        model,
-        &TaskBank::baked(&c.bank().unwrap()),
-        g,
-        c.rate_hz,
-        Source::Path(path),
-    )
-    .unwrap();
-    let report = {
-        let _s = serial();
-        over_the_bus(&c, mpc, environment, PlantConfig::default(), task_ticks(&c)).unwrap()
+    let gml = Mpc::gml(model, &TaskBank::baked(&bank), g, c.rate_hz, source(&c)).unwrap();
+    let gml = over(&c, gml, env, plant).controller.expect("gml's report");
+    let s = standard_for_bank(&c, bank.profile.into()).unwrap();
+    let ControllerConfig::Mpc(m) = &s.controller else {
+        panic!("standard MPC");
     };
-    let estimate = report.controller.clone().expect("gml reports its estimate");
-    let bus = estimate.final_error().expect("a final error");
-
-    let robot = Robot::MobilePanda;
-    let sim_task = Task::on_robot(
-        robot,
-        kind,
-        environment,
-        PANDA_TIMING,
-        PlantConfig::default(),
-    )
-    .unwrap();
-    let bank = MixtureBank::baked_full_layout_for(robot).unwrap();
-    let record = closed_loop::run(
-        &sim_task,
-        ControllerKind::Gml,
-        &RunConfig::for_robot(robot, kind),
-        Some(&bank),
-    )
-    .unwrap();
-    let sim_selected = record
-        .summary
-        .selected_task
-        .map_or("none", |j| bank.tasks[j].task);
-    println!(
-        "{task}: over the bus {estimate}\n{task}: simulated {:?}",
-        record.summary
-    );
+    let standard = Mpc::standard(model, m, 1.0 / s.rate_hz, Some(source(&s))).unwrap();
+    let standard = over(&s, standard, env, plant).controller.expect("a report");
+    println!("{task} {plant:?}:\n  gml {gml}\n  standard {standard}");
     (
-        estimate.selected().unwrap_or("none").to_string(),
-        sim_selected.to_string(),
-        bus,
-        record.summary.final_error,
+        gml.selected().unwrap_or("none").to_string(),
+        gml.final_error().unwrap(),
+        standard.final_error().unwrap(),
     )
 }
 
-#[test]
-fn gml_carries_1_23_kg_over_the_bus_as_in_simulation() {
-    let (selected, sim_selected, bus, sim) = case(
-        "carry",
-        TaskKind::Carry,
-        Environment::Payload { mass: 1.23 },
-    );
-    assert_eq!(selected, "carry");
-    assert_eq!(sim_selected, "carry");
-    assert!(
-        bus <= FACTOR * sim,
-        "final error {bus} over the bus, {sim} simulated"
-    );
+/// Every plant of the test: the ideal one, then realistic draws.
+fn plants() -> Vec<PlantConfig> {
+    let realistic = PLANT_SEEDS.map(|s| plant_draw(PlantProfile::Realistic, s));
+    [vec![PlantConfig::default()], realistic.to_vec()].concat()
+}
+
+/// On every plant: the task model selected starts with `model_prefix`, and gmL-MPC's final
+/// error is below `factor` times standard MPC's.
+fn check(task: &'static str, env: Environment, model_prefix: &'static str, factor: f64) {
+    on_controller_stack(move || {
+        for plant in plants() {
+            let (selected, gml, standard) = case(task, env, plant);
+            assert!(
+                selected.starts_with(model_prefix),
+                "{task}: selected {selected}"
+            );
+            assert!(
+                gml < factor * standard,
+                "{task}: final error {gml} with gmL-MPC, {standard} with standard MPC ({plant:?})"
+            );
+        }
+    });
 }
 
 #[test]
-fn gml_pulls_the_15_kg_cart_over_the_bus_as_in_simulation() {
+fn gml_carries_the_1_23_kg_plate_better_than_standard_mpc() {
+    check("carry", Environment::Payload { mass: 1.23 }, "carry", 1.0);
+}
+
+#[test]
+fn gml_pulls_the_15_kg_cart_selecting_the_pull_and_doing_no_harm() {
     let cart = Environment::Cube {
         mass: 15.0,
         mu: 0.05,
     };
-    let (selected, sim_selected, bus, sim) = case("pull", TaskKind::Push, cart);
-    assert!(selected.starts_with("pull_"), "{selected}");
-    assert!(sim_selected.starts_with("pull_"), "{sim_selected}");
-    assert!(
-        bus <= FACTOR * sim,
-        "final error {bus} over the bus, {sim} simulated"
-    );
+    check("pull", cart, "pull_", PULL_NO_HARM);
 }

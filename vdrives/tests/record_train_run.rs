@@ -81,7 +81,7 @@ fn configs() -> PathBuf {
 fn config(case: &Case) -> Config {
     let text = GML
         .replacen(
-            "heartbeat_timeout_ms = 100 ",
+            "heartbeat_timeout_ms = 20 ",
             "heartbeat_timeout_ms = 200 ",
             1,
         )
@@ -113,7 +113,14 @@ fn record(case: &Case, environment: Environment, path: &Path) {
         plant: PlantConfig::default(),
     };
     let _s = serial();
-    collect::record(&c, &mobile_panda::PROFILE, &episode, waypoints(&c), path).unwrap();
+    collect::record(
+        &c,
+        (&mobile_panda::PROFILE).into(),
+        &episode,
+        waypoints(&c),
+        path,
+    )
+    .unwrap();
 }
 
 /// A trained bank's task models, built at run time as the bake builds them at compile time.
@@ -155,10 +162,18 @@ fn record_train_and_run() {
     let _ = std::fs::remove_dir_all(&dir);
     let models = dir.join("models");
     std::fs::create_dir_all(models.join("gmm/mobile_panda")).unwrap();
-    let recipe = std::fs::read_to_string(configs().join("../models/gmm/mobile_panda/bank.toml"))
-        .unwrap()
-        .replacen("k = \"3..6\"", &format!("k = \"{K}\""), 1);
-    assert!(recipe.contains(&format!("k = \"{K}\"")));
+    let recipe =
+        std::fs::read_to_string(configs().join("../models/gmm/mobile_panda/bank.toml")).unwrap();
+    let k_line = |l: &str| l.split_whitespace().next() == Some("k");
+    assert_eq!(recipe.lines().filter(|l| k_line(l)).count(), 1);
+    let recipe: Vec<String> = recipe
+        .lines()
+        .map(|l| match k_line(l) {
+            true => format!("k = \"{K}\""),
+            false => l.to_string(),
+        })
+        .collect();
+    let recipe = recipe.join("\n");
     std::fs::write(models.join("gmm/mobile_panda/bank.toml"), recipe).unwrap();
     let mut recordings = Vec::new();
     for case in &CASES {

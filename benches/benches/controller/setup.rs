@@ -250,6 +250,7 @@ pub fn gml_mpc<'a>(tasks: &'a [Task<'a, EX, DA>]) -> GmlMpc<'a, Task<'a, EX, DA>
                     margin: 0.0,
                     consecutive: 5,
                     restart: false,
+                    held_below: f64::INFINITY,
                 },
             },
             prediction: Prediction::MostLikelyModel,

@@ -169,6 +169,7 @@ impl GmlMpcConfig<7> {
                 margin: 1.0,
                 consecutive: 15,
                 restart: false,
+                held_below: f64::INFINITY,
             },
         },
         prediction: Prediction::MostLikelyModel,
@@ -568,6 +569,7 @@ mod tests {
                 margin: 0.0,
                 consecutive: 1,
                 restart: false,
+                held_below: f64::INFINITY,
             },
         };
         let mut est = GmlMpc::<_, 2, 7, 3>::new(&tasks, cfg).unwrap();

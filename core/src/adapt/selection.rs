@@ -8,10 +8,12 @@
 //! - **commit**: with no task selected, the leader is selected once it has led by at least
 //!   [`Selection::margin`] for [`Selection::consecutive`] ticks in a row, with full windows;
 //! - **switch**: with task `g` selected, another leader `h` replaces it once it has led by at
-//!   least [`Switch::margin`] for [`Switch::consecutive`] ticks in a row, with full windows
-//!   ([`Switch::NEVER`]: `g` is held, the paper's "performed until convergence to a specific
-//!   task is achieved"; a selection is then only dropped by the estimator, when every model
-//!   scores −∞).
+//!   least [`Switch::margin`] for [`Switch::consecutive`] ticks in a row, with full windows,
+//!   while `g` itself scores below [`Switch::held_below`] — a held task that still explains
+//!   the errors is kept, however well another explains them too (an adapted task's errors
+//!   vanish, and vanishing errors are what every task's rest looks like) ([`Switch::NEVER`]:
+//!   `g` is held, the paper's "performed until convergence to a specific task is achieved"; a
+//!   selection is then only dropped by the estimator, when every model scores −∞).
 //!
 //! The margins are set from held-out episodes (`gmlmpc-sim calibrate`): the commit margin
 //! above the largest lead a wrong task sustains for `consecutive` ticks on held-out standard
@@ -31,6 +33,9 @@ pub struct Switch {
     /// Whether a switch restarts the estimate from standard MPC's (the estimate built under
     /// the replaced task is no estimate under the new one) or carries it over.
     pub restart: bool,
+    /// The held task can be replaced only while its own score is below this (nats, not NaN;
+    /// ∞: whatever it scores).
+    pub held_below: f64,
 }
 
 impl Switch {
@@ -39,10 +44,11 @@ impl Switch {
         margin: f64::INFINITY,
         consecutive: 1,
         restart: false,
+        held_below: f64::INFINITY,
     };
 
     fn is_valid(&self) -> bool {
-        self.consecutive > 0 && self.margin >= 0.0
+        self.consecutive > 0 && self.margin >= 0.0 && !self.held_below.is_nan()
     }
 }
 
@@ -87,6 +93,7 @@ impl Selection {
             margin: self.margin,
             consecutive: self.consecutive,
             restart: false,
+            held_below: f64::INFINITY,
         }
     }
 }
@@ -173,7 +180,10 @@ impl Selector {
             None => (rule.margin, rule.consecutive),
             Some(_) => (rule.switch.margin, rule.switch.consecutive),
         };
-        if !ready(best) || lead < margin || self.selected == Some(best) {
+        let held_explains = self
+            .selected
+            .is_some_and(|g| scores[g] >= rule.switch.held_below);
+        if !ready(best) || lead < margin || self.selected == Some(best) || held_explains {
             (self.candidate, self.streak) = (None, 0);
             return Transition::Stay;
         }
@@ -206,6 +216,7 @@ mod tests {
             margin: 4.0,
             consecutive: 5,
             restart: true,
+            held_below: f64::INFINITY,
         },
     };
 
@@ -267,6 +278,34 @@ mod tests {
     }
 
     #[test]
+    fn a_held_task_that_still_explains_the_errors_is_kept() {
+        let rule = Selection {
+            switch: Switch {
+                held_below: 10.0,
+                ..RULE.switch
+            },
+            ..RULE
+        };
+        let mut sel = Selector::new();
+        for _ in 0..3 {
+            sel.step(&rule, &scores(&[20.0, 0.0]), |_| true);
+        }
+        // Task 1 leads by 10 nats, but task 0 scores 20 ≥ 10: held however long.
+        for _ in 0..100 {
+            assert_eq!(
+                sel.step(&rule, &scores(&[20.0, 30.0]), |_| true),
+                Transition::Stay
+            );
+        }
+        // Below 10, the lead sustained for the switch's ticks replaces it.
+        let mut last = Transition::Stay;
+        for _ in 0..RULE.switch.consecutive {
+            last = sel.step(&rule, &scores(&[9.0, 30.0]), |_| true);
+        }
+        assert_eq!(last, Transition::Switch { from: 0, to: 1 });
+    }
+
+    #[test]
     fn a_held_task_is_never_switched() {
         let rule = Selection {
             switch: Switch::NEVER,
@@ -311,6 +350,13 @@ mod tests {
             Selection {
                 switch: Switch {
                     consecutive: 0,
+                    ..RULE.switch
+                },
+                ..RULE
+            },
+            Selection {
+                switch: Switch {
+                    held_below: f64::NAN,
                     ..RULE.switch
                 },
                 ..RULE

@@ -105,6 +105,7 @@ pub(crate) fn config() -> GmlMpcConfig<7> {
                 margin: 1.0,
                 consecutive: 3,
                 restart: false,
+                held_below: f64::INFINITY,
             },
         },
         prediction: Prediction::MostLikelyModel,

@@ -153,7 +153,15 @@ mirror! {
         consecutive: u32,
         /// Whether a switch restarts the estimate from standard MPC's.
         restart: bool,
+        /// The held task can be replaced only while it scores below this (nats; default
+        /// `inf`: whatever it scores).
+        #[serde(default = "infinity")]
+        held_below: f64,
     }
+}
+
+fn infinity() -> f64 {
+    f64::INFINITY
 }
 
 mirror! {
@@ -397,10 +405,22 @@ pub struct Recipe {
     /// with its own imperfections drawn per run; with several, the training set keeps every
     /// n-th row of each profile's collection (n profiles), one collection's size.
     pub plants: Vec<String>,
-    /// The physics engine the collection runs on (`builtin`, the default, or `mujoco`:
-    /// `gmlmpc-sim collect --engine`, which needs a simulator built with its `mujoco` feature).
+    /// The physics engine the collection runs on: `builtin` (the default) or `mujoco`
+    /// (`gmlmpc-sim collect --engine`, which needs a simulator built with its `mujoco`
+    /// feature), or `bus`: standard MPC over the in-process bus against the virtual drives
+    /// (`gmlmpc-vdrives-collect` with [`config`](Self::config)), whose errors are those of the
+    /// robot's own path (drive modes and resolutions, the base's admittance, the loop's timing).
     #[serde(default = "builtin_engine")]
     pub engine: String,
+    /// The robot's gmL-MPC configuration (`gmlmpc run --config`) of an `engine = "bus"`
+    /// collection, relative to the bank's folder.
+    #[serde(default)]
+    pub config: Option<String>,
+    /// Runs per variation of an `engine = "bus"` collection, each on its own draw of the plant
+    /// profile, so that a profile's spread of robots is not confounded with the variations
+    /// (the simulator's collection runs one per variation and profile).
+    #[serde(default = "one")]
+    pub draws: usize,
     /// Seed of the collection's sensor noise and of EM's initialisation.
     pub seed: u64,
     /// The K grid, chosen by BIC (`1..6`, `3..6`, `2,4`).
@@ -422,6 +442,10 @@ pub struct Recipe {
     /// The singles take every `single_every`-th standardMPC row.
     #[serde(default = "single_every")]
     pub single_every: usize,
+}
+
+fn one() -> usize {
+    1
 }
 
 fn single_every() -> usize {
@@ -589,7 +613,7 @@ mod tests {
 
     #[test]
     fn an_unknown_or_missing_key_is_named() {
-        let text = panda().replacen("by_task = false", "by_task = false\nholds = 1", 1);
+        let text = panda().replacen("by_task = true", "by_task = true\nholds = 1", 1);
         let e = error(&text);
         assert!(e.to_string().contains("holds"), "{e}");
         let text = panda().replacen("window = 30", "", 1);
@@ -599,7 +623,7 @@ mod tests {
 
     #[test]
     fn a_value_out_of_range_is_named() {
-        let text = panda().replacen("rate_hz = 20.0", "rate_hz = 0.0", 1);
+        let text = panda().replacen("rate_hz = 150.0", "rate_hz = 0.0", 1);
         assert_eq!(error(&text).error.field, "profile.rate_hz");
     }
 }

@@ -66,6 +66,7 @@ impl Calibrate {
                 margin: configured.margin,
                 consecutive: self.switch_ticks.max(1),
                 restart: true,
+                held_below: f64::INFINITY,
             },
             ..configured
         };

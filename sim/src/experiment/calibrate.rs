@@ -403,6 +403,7 @@ mod tests {
                 margin: 1.0,
                 consecutive: 3,
                 restart: true,
+                held_below: f64::INFINITY,
             },
         };
         let c = calibrate(&episodes, base, 0.5, 1.0);

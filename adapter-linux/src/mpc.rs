@@ -12,7 +12,9 @@
 //!   ([`EstimateReport`]) beside the reference's tracking metric at the last tick, which
 //!   standard MPC reports too ([`TaskReport`]).
 
-use gmlmpc_core::adapt::{Bounds, Estimator, Fixed, GmlMpc, Params, Standard, TaskModel};
+use gmlmpc_core::adapt::{
+    Bounds, Estimator, Fixed, GmlMpc, Monitored, Params, Standard, TaskModel,
+};
 use gmlmpc_core::controller::{
     Config, Controller, Fault, Measurement, NodeReference, safe_command,
 };
@@ -84,8 +86,9 @@ enum Target {
     },
 }
 
-/// The gmL-MPC estimator on task models `M` over the full e_x layout.
-pub type GmlOn<M> = GmlMpc<'static, M, EX_DIM, A_DIM, GML_WINDOW>;
+/// The gmL-MPC estimator on task models `M` over the full e_x layout, under its bank's monitor
+/// (`BankProfile::monitor`: out-of-distribution fallback, rate limits).
+pub type GmlOn<M> = Monitored<GmlMpc<'static, M, EX_DIM, A_DIM, GML_WINDOW>>;
 /// The gmL-MPC estimator on a baked bank.
 pub type Gml = GmlOn<TaskModels>;
 
@@ -180,8 +183,9 @@ impl<M: TaskModel<EX_DIM, A_DIM>> Mpc<GmlOn<M>, EX_DIM> {
             )));
         }
         let core = config.gml_core(model, rate_hz, bank.robot, bank.profile)?;
-        let estimator =
-            GmlOn::new(bank.tasks, bank.profile.gml).map_err(|e| invalid(e.to_string()))?;
+        let gml = GmlMpc::new(bank.tasks, bank.profile.gml).map_err(|e| invalid(e.to_string()))?;
+        let estimator = Monitored::new(gml, bank.profile.monitor)
+            .map_err(|e| invalid(format!("the bank's monitor: {e}")))?;
         let mut mpc = Self::with_core(model, core, estimator)?;
         mpc.follow(source, config.metric()?)?;
         mpc.names.clone_from(&bank.names);

@@ -46,7 +46,7 @@ mod replay_data;
 
 use core::fmt;
 
-use gmlmpc_core::adapt::{Error as EstimatorError, GmlMpc, GmlMpcConfig};
+use gmlmpc_core::adapt::{Error as EstimatorError, GmlMpc, GmlMpcConfig, Monitored};
 use gmlmpc_core::contact::PdGains;
 use gmlmpc_core::controller::{
     Command, Config, ConfigError, Controller, ErrorColumns, JumpLimits, Measurement, Weights,
@@ -83,8 +83,9 @@ pub const COLUMNS: ErrorColumns<EX> = PROFILE.columns;
 /// `a`, as the Panda's: eq. (8) as the filter, the most likely model's GMR).
 pub const GML: GmlMpcConfig<DA> = PROFILE.gml;
 
-/// The estimator of this firmware: gmL-MPC over [`BANK`].
-pub type Estimator = GmlMpc<'static, TaskModels<EX, DA>, EX, DA, WINDOW>;
+/// The estimator of this firmware: gmL-MPC over [`BANK`] under the bank's monitor
+/// (`PROFILE.monitor`).
+pub type Estimator = Monitored<GmlMpc<'static, TaskModels<EX, DA>, EX, DA, WINDOW>>;
 
 /// The controller of this firmware.
 pub type Ctrl = Controller<'static, Estimator, NV, NX, EX, H>;
@@ -163,7 +164,8 @@ pub fn configure(fw: &mut Firmware) -> Result<(), SetupError> {
     let ee = MOBILE_PANDA
         .frame_index("ee")
         .ok_or(SetupError::NoEndEffector)?;
-    let estimator = GmlMpc::new(BANK, GML).map_err(SetupError::Estimator)?;
+    let gml = GmlMpc::new(BANK, GML).map_err(SetupError::Estimator)?;
+    let estimator = Monitored::new(gml, PROFILE.monitor).map_err(SetupError::Estimator)?;
     fw.controller
         .configure(ee, config(), estimator)
         .map_err(SetupError::Controller)

@@ -17,6 +17,7 @@ use gmlmpc_adapter_linux::run::{Report, run};
 use gmlmpc_codegen::bank_toml::{Profile, Recipe, TaskSource};
 use gmlmpc_core::gmm::baked::BankProfile;
 use gmlmpc_sim::closed_loop::{PlantProfile, RunConfig};
+use gmlmpc_sim::experiment::collect::run_seed;
 use gmlmpc_sim::plant::{Environment, PlantConfig};
 use gmlmpc_sim::tasks::{PANDA_TIMING, TaskKind};
 
@@ -81,11 +82,6 @@ pub fn episodes(recipe: &Recipe, plant: PlantProfile, seed: u64) -> Result<Vec<E
         }
     }
     Ok(episodes)
-}
-
-/// Run `n`'s seed of the collection seeded by `seed` (the Weyl sequence `seed · 2⁶⁴/φ + n`).
-fn run_seed(seed: u64, n: u64) -> u64 {
-    seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(n)
 }
 
 /// The drives' plant of `profile` drawn from `seed`: its joint friction and inertial mismatch.

@@ -12,7 +12,7 @@
 mod common;
 
 use common::serial;
-use gmlmpc_adapter_linux::config::{Config, ControllerConfig};
+use gmlmpc_adapter_linux::config::{Config, ControllerConfig, NV};
 use gmlmpc_adapter_linux::controller::CycleController;
 use gmlmpc_adapter_linux::mpc::{Mpc, Source, TaskBank};
 use gmlmpc_adapter_linux::reference::load;
@@ -62,7 +62,7 @@ fn source(c: &Config) -> Source {
     Source::Path(load(std::path::Path::new(c.reference().unwrap()), model).unwrap())
 }
 
-fn over<C: CycleController<10>>(
+fn over<C: CycleController<NV>>(
     c: &Config,
     mpc: C,
     env: Environment,

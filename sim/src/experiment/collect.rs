@@ -126,16 +126,18 @@ impl CollectSettings {
         if let Some(h) = self.horizon {
             config.horizon = h;
         }
-        let seed = self
-            .seed
-            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
-            .wrapping_add(n);
+        let seed = run_seed(self.seed, n);
         config.noise = self.noise.map(|noise| SensorNoise { seed, ..noise });
         if self.profile != PlantProfile::Ideal {
             config = self.profile.apply(config, seed);
         }
         (self.timing.unwrap_or(self.robot.timing(task)), config)
     }
+}
+
+/// Run `n`'s seed of a collection seeded by `seed`: the Weyl sequence `seed · 2⁶⁴/φ + n`.
+pub fn run_seed(seed: u64, n: u64) -> u64 {
+    seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(n)
 }
 
 /// The sensor noise of the training runs: 10 µrad and 0.1 mrad/s (standard deviations), which

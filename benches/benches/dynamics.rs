@@ -10,6 +10,7 @@ use gmlmpc_core::algorithms::{
 };
 use gmlmpc_core::multibody::{Data, Model};
 use gmlmpc_core::robots::MOBILE_IIWA14;
+use gmlmpc_sim::plant::SplitMix64;
 use nalgebra::SVector;
 use std::hint::black_box;
 
@@ -23,34 +24,24 @@ struct State {
     tau: SVector<f64, NV>,
 }
 
-/// A small deterministic generator (SplitMix64), uniform in [0, 1).
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn within(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.uniform()
-    }
+/// Uniform in (lo, hi].
+fn within(rng: &mut SplitMix64, lo: f64, hi: f64) -> f64 {
+    lo + (hi - lo) * rng.uniform()
 }
 
 fn states(model: &Model<NV>) -> Vec<State> {
-    let mut rng = Rng(1);
+    let mut rng = SplitMix64::new(1);
     (0..STATES)
         .map(|_| {
             let j = &model.joints;
             State {
-                q: SVector::from_fn(|i, _| rng.within(j[i].limits.lower, j[i].limits.upper)),
-                v: SVector::from_fn(|i, _| rng.within(-j[i].limits.velocity, j[i].limits.velocity)),
-                a: SVector::from_fn(|_, _| rng.within(-3.0, 3.0)),
+                q: SVector::from_fn(|i, _| within(&mut rng, j[i].limits.lower, j[i].limits.upper)),
+                v: SVector::from_fn(|i, _| {
+                    within(&mut rng, -j[i].limits.velocity, j[i].limits.velocity)
+                }),
+                a: SVector::from_fn(|_, _| within(&mut rng, -3.0, 3.0)),
                 tau: SVector::from_fn(|i, _| {
-                    0.25 * rng.within(-j[i].limits.effort, j[i].limits.effort)
+                    0.25 * within(&mut rng, -j[i].limits.effort, j[i].limits.effort)
                 }),
             }
         })

@@ -312,19 +312,17 @@ fn no_flags(command: u8) -> Result<(), DecodeError> {
     }
 }
 
-/// The codec of one SDO direction, `$t` on `$function`: its message with a value (`$value`,
-/// command specifier `$value_cs`), its message without (`$empty`, `$empty_cs`) and `Abort`;
-/// the specifiers `$segmented` of the direction's segmented and block transfers are refused.
+/// The codec of one SDO direction, `$t` on `$function` (COB-ID `$cob` + node), whose frames go
+/// `$prep` the node and are read by `$reader`: its message with a value (`$value`, command
+/// specifier `$value_cs`), its message without (`$empty`, `$empty_cs`) and `Abort`; the
+/// specifiers `$segmented` of the direction's segmented and block transfers are refused.
 macro_rules! sdo_direction {
     (
-        $t:ident on $function:ident,
-        $value:ident = $value_cs:ident,
-        $empty:ident = $empty_cs:ident,
-        segmented = $segmented:pat,
-        docs = [$encode:literal, $decode:literal, $decode_any:literal]
+        $t:ident on $function:ident = $cob:literal, $noun:literal $prep:literal, $reader:literal,
+        $value:ident = $value_cs:ident, $empty:ident = $empty_cs:ident, segmented = $segmented:pat
     ) => {
         impl $t {
-            #[doc = $encode]
+            #[doc = concat!("The frame ", $prep, " `node` on ", $cob, " + node.")]
             pub fn encode(&self, node: NodeId) -> CanFrame {
                 let bytes = match *self {
                     $t::$value(o, v) => frame_bytes(expedited_command($value_cs, &v), o, v.bytes),
@@ -334,12 +332,12 @@ macro_rules! sdo_direction {
                 CanFrame::encoded(Function::$function.cob_id(node), &bytes)
             }
 
-            #[doc = $decode]
+            #[doc = concat!("Decodes a ", $noun, " ", $prep, " `node` (", $reader, ").")]
             pub fn decode(node: NodeId, frame: &impl Frame) -> Result<Self, DecodeError> {
                 Self::from_payload(expect_node(frame, Function::$function, node)?)
             }
 
-            #[doc = $decode_any]
+            #[doc = concat!("Decodes a ", $noun, " of any node (what a bus monitor shows).")]
             pub fn decode_any(frame: &impl Frame) -> Result<(NodeId, Self), DecodeError> {
                 let (node, data) = node_of(frame, Function::$function)?;
                 Ok((node, Self::from_payload(data)?))
@@ -360,33 +358,13 @@ macro_rules! sdo_direction {
     };
 }
 
-// Segmented and block specifiers: 0 download segment, 3 upload segment, 5 block upload,
-// 6 block download.
-sdo_direction!(
-    SdoRequest on SdoRx,
-    Download = CS_DOWNLOAD,
-    Upload = CS_UPLOAD,
-    segmented = 0 | 3 | 5 | 6,
-    docs = [
-        "The frame to `node` on 0x600 + node.",
-        "Decodes a request to `node` (what a virtual drive answers).",
-        "Decodes a request to any node (what a bus monitor shows)."
-    ]
-);
-
-// Segmented and block specifiers: 0 upload segment, 1 download segment, 5 block download,
-// 6 block upload.
-sdo_direction!(
-    SdoResponse on SdoTx,
-    Upload = CS_UPLOAD,
-    Download = CS_DOWNLOAD_RESPONSE,
-    segmented = 0 | 1 | 5 | 6,
-    docs = [
-        "The frame from `node` on 0x580 + node.",
-        "Decodes a response of `node` (what the master waits for).",
-        "Decodes a response of any node (what a bus monitor shows)."
-    ]
-);
+// The segmented and block specifiers refused: requests 0 download segment, 3 upload segment,
+// 5 block upload, 6 block download; responses 0 upload segment, 1 download segment, 5 block
+// download, 6 block upload.
+sdo_direction!(SdoRequest on SdoRx = "0x600", "request" "to", "what a virtual drive answers",
+    Download = CS_DOWNLOAD, Upload = CS_UPLOAD, segmented = 0 | 3 | 5 | 6);
+sdo_direction!(SdoResponse on SdoTx = "0x580", "response" "from", "what the master waits for",
+    Upload = CS_UPLOAD, Download = CS_DOWNLOAD_RESPONSE, segmented = 0 | 1 | 5 | 6);
 
 impl SdoResponse {
     /// The value of an upload of `object`, or why there is none.

@@ -19,7 +19,7 @@
 
 use clap::Parser;
 use gmlmpc_codegen::gmm_file::{Factorised, GmmFile};
-use gmlmpc_core::gmm::kernel::RegressionRef;
+use gmlmpc_core::gmm::kernel::{ConditionTerms, RegressionRef};
 use gmlmpc_models_gen::em::data::{RowFilter, load, pick_names};
 use gmlmpc_models_gen::gmm_fixture::{InverseForm, regression_ref};
 use std::collections::BTreeMap;
@@ -93,17 +93,15 @@ impl Model {
             regression_ref(&self.regression, &self.inverse).map_err(|e| format!("{e:?}"))?;
         let (k, q, p) = (r.components(), r.in_dim(), r.out_dim());
         let mut mean = vec![0.0; p];
-        r.condition(
-            x,
-            &mut vec![0.0; q],
-            &mut vec![0.0; k * q],
-            &mut vec![0.0; k],
-            &mut vec![0.0; k],
-            &mut vec![0.0; k * p],
-            &mut mean,
-            None,
-        )
-        .map_err(|e| format!("{e:?}"))?;
+        let terms = ConditionTerms {
+            point: &mut vec![0.0; q],
+            whitened: &mut vec![0.0; k * q],
+            log_weights: &mut vec![0.0; k],
+            weights: &mut vec![0.0; k],
+            comp_means: &mut vec![0.0; k * p],
+        };
+        r.condition(x, terms, &mut mean, None)
+            .map_err(|e| format!("{e:?}"))?;
         along
             .0
             .iter()

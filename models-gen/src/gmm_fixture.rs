@@ -8,7 +8,9 @@
 //! themselves) plug in through [`Evaluator`].
 
 use gmlmpc_codegen::gmm_factor::{FactorisedGmm, FactorisedGmr, FieldError, MixtureSpec};
-use gmlmpc_core::gmm::kernel::{MixtureRef, RegressionRef, inverse_form};
+use gmlmpc_core::gmm::kernel::{
+    ComponentsRef, ConditionTerms, MixtureRef, RegressionRef, inverse_form,
+};
 use gmlmpc_core::gmm::{GmmError, LoglikWindow};
 use serde::Deserialize;
 use std::fmt;
@@ -179,16 +181,19 @@ impl RuntimeEvaluator {
 
 /// Borrows a factorised mixture as core's slice view.
 pub fn mixture_ref(g: &FactorisedGmm) -> Result<MixtureRef<'_>, GmmError> {
-    MixtureRef::new(
-        g.dim,
-        &g.log_weights,
-        &g.log_norms,
-        &g.means,
-        &g.chol_columns,
-        &g.inv_diag,
-        &g.offset,
-        &g.inv_scale,
-    )
+    MixtureRef::new(components_ref(g), &g.chol_columns, &g.inv_diag)
+}
+
+/// Borrows a factorised mixture's components as core's slice view.
+fn components_ref(g: &FactorisedGmm) -> ComponentsRef<'_> {
+    ComponentsRef {
+        dim: g.dim,
+        log_weights: &g.log_weights,
+        log_norms: &g.log_norms,
+        means: &g.means,
+        offset: &g.offset,
+        inv_scale: &g.inv_scale,
+    }
 }
 
 /// The inverse form of a factorised regression (core's [`inverse_form`] of every component):
@@ -232,17 +237,11 @@ pub fn regression_ref<'a>(
     r: &'a FactorisedGmr,
     inverse: &'a InverseForm,
 ) -> Result<RegressionRef<'a>, GmmError> {
-    let i = &r.input;
     RegressionRef::new(
-        i.dim,
+        components_ref(&r.input),
         r.out_dim,
-        &i.log_weights,
-        &i.log_norms,
-        &i.means,
         &inverse.inv_factor,
         &inverse.regression,
-        &i.offset,
-        &i.inv_scale,
         &r.out_means,
         &r.cond_cov,
         &r.out_offset,
@@ -279,16 +278,15 @@ impl Evaluator for RuntimeEvaluator {
         out.gmr_log_weights = vec![0.0; k];
         out.gmr_mean = vec![0.0; p];
         out.gmr_cov = vec![0.0; p * p];
-        out.marginal_loglik = r.condition(
-            &x_in,
-            &mut point,
-            &mut whitened,
-            &mut out.gmr_log_weights,
-            &mut vec![0.0; k],
-            &mut comp_means,
-            &mut out.gmr_mean,
-            Some(&mut out.gmr_cov),
-        )?;
+        let terms = ConditionTerms {
+            point: &mut point,
+            whitened: &mut whitened,
+            log_weights: &mut out.gmr_log_weights,
+            weights: &mut vec![0.0; k],
+            comp_means: &mut comp_means,
+        };
+        out.marginal_loglik =
+            r.condition(&x_in, terms, &mut out.gmr_mean, Some(&mut out.gmr_cov))?;
         Ok(out)
     }
 

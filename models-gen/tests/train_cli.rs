@@ -2,6 +2,7 @@
 //! exit on every kind of bad input.
 
 use gmlmpc_codegen::gmm_file::{Factorised, GmmFile, Role};
+use gmlmpc_core::gmm::kernel::ConditionTerms;
 use gmlmpc_models_gen::gmm_fixture::{InverseForm, regression_ref};
 use std::path::PathBuf;
 use std::process::Command;
@@ -268,17 +269,15 @@ fn constant_output_is_refused_unless_kept() {
     let (mut log_weights, mut weights) = (vec![0.0; k], vec![0.0; k]);
     let (mut comp_means, mut mean, mut cov) = (vec![0.0; k * p], vec![0.0; p], vec![0.0; p * p]);
     for x in [[0.0, 0.0], [5.0, -3.0], [2.5, -1.5], [-40.0, 70.0]] {
-        r.condition(
-            &x,
-            &mut point,
-            &mut whitened,
-            &mut log_weights,
-            &mut weights,
-            &mut comp_means,
-            &mut mean,
-            Some(&mut cov),
-        )
-        .expect("conditions");
+        let terms = ConditionTerms {
+            point: &mut point,
+            whitened: &mut whitened,
+            log_weights: &mut log_weights,
+            weights: &mut weights,
+            comp_means: &mut comp_means,
+        };
+        r.condition(&x, terms, &mut mean, Some(&mut cov))
+            .expect("conditions");
         assert_eq!(mean[1], 0.75, "at {x:?}");
         assert!(mean[0].is_finite());
     }

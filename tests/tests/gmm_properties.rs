@@ -4,6 +4,7 @@
 //! is the same as the equivalent raw-unit mixture.
 
 use gmlmpc_codegen::gmm_factor::MixtureSpec;
+use gmlmpc_core::gmm::kernel::ConditionTerms;
 use gmlmpc_models_gen::gmm_fixture::{InverseForm, mixture_ref, regression_ref};
 use proptest::prelude::*;
 
@@ -103,7 +104,8 @@ proptest! {
         let (mut lw, mut cm, mut mean, mut cov) = (vec![0.0; k], vec![0.0; k * outputs.len()], vec![0.0; outputs.len()], vec![0.0; outputs.len().pow(2)]);
         let x_in = &x[..inputs.len()];
         let inverse = InverseForm::new(&r).unwrap();
-        let marginal = regression_ref(&r, &inverse).unwrap().condition(x_in, &mut z, &mut w, &mut lw, &mut vec![0.0; k], &mut cm, &mut mean, Some(&mut cov)).unwrap();
+        let terms = ConditionTerms { point: &mut z, whitened: &mut w, log_weights: &mut lw, weights: &mut vec![0.0; k], comp_means: &mut cm };
+        let marginal = regression_ref(&r, &inverse).unwrap().condition(x_in, terms, &mut mean, Some(&mut cov)).unwrap();
         // The regression whitens with L⁻¹ (its inverse form), the marginal by solves with L:
         // the same values to rounding.
         let (direct, log_resp) = log_density(&spec, &inputs, x_in);

@@ -1,6 +1,6 @@
 //! `Gmr<DI, DO, K>`: Gaussian mixture regression of DO outputs given DI inputs (eq. 8).
 
-use super::kernel::{RegressionRef, copy, inverse_form};
+use super::kernel::{ComponentsRef, ConditionTerms, RegressionRef, copy, inverse_form};
 use super::{GmmError, GmmParts, Regression};
 
 /// The Cholesky form of a [`Gmr`], as `gmlmpc-codegen` emits it (scaled space; see
@@ -173,7 +173,7 @@ impl<const DI: usize, const DO: usize, const K: usize> Gmr<DI, DO, K> {
     /// Copies a slice view of the same sizes into a regression (e.g. one factorised at run time
     /// by a host tool); `Err(Shape)` when a size differs, `Err(InvalidModel)` as [`Gmr::new`].
     pub fn from_regression_ref(r: &RegressionRef<'_>) -> Result<Self, GmmError> {
-        if r.in_dim != DI || r.out_dim != DO || r.components() != K {
+        if r.in_dim() != DI || r.out_dim != DO || r.components() != K {
             return Err(GmmError::Shape);
         }
         let mut g = Self {
@@ -189,9 +189,13 @@ impl<const DI: usize, const DO: usize, const K: usize> Gmr<DI, DO, K> {
             out_offset: [0.0; DO],
             out_scale: [0.0; DO],
         };
-        copy(r.log_weights, &mut g.log_weights);
-        copy(r.log_norms, &mut g.log_norms);
-        copy(r.in_means, g.in_means.as_flattened_mut());
+        r.input.copy_to(
+            &mut g.log_weights,
+            &mut g.log_norms,
+            g.in_means.as_flattened_mut(),
+            &mut g.offset,
+            &mut g.inv_scale,
+        );
         copy(
             r.inv_factor,
             g.inv_factor.as_flattened_mut().as_flattened_mut(),
@@ -200,8 +204,6 @@ impl<const DI: usize, const DO: usize, const K: usize> Gmr<DI, DO, K> {
             r.regression,
             g.regression.as_flattened_mut().as_flattened_mut(),
         );
-        copy(r.offset, &mut g.offset);
-        copy(r.inv_scale, &mut g.inv_scale);
         copy(r.out_means, g.out_means.as_flattened_mut());
         copy(r.cond_cov, g.cond_cov.as_flattened_mut().as_flattened_mut());
         copy(r.out_offset, &mut g.out_offset);
@@ -220,15 +222,17 @@ impl<const DI: usize, const DO: usize, const K: usize> Gmr<DI, DO, K> {
     /// The slice view every evaluation runs on.
     pub fn as_regression_ref(&self) -> RegressionRef<'_> {
         RegressionRef {
-            in_dim: DI,
+            input: ComponentsRef {
+                dim: DI,
+                log_weights: &self.log_weights,
+                log_norms: &self.log_norms,
+                means: self.in_means.as_flattened(),
+                offset: &self.offset,
+                inv_scale: &self.inv_scale,
+            },
             out_dim: DO,
-            log_weights: &self.log_weights,
-            log_norms: &self.log_norms,
-            in_means: self.in_means.as_flattened(),
             inv_factor: self.inv_factor.as_flattened().as_flattened(),
             regression: self.regression.as_flattened().as_flattened(),
-            offset: &self.offset,
-            inv_scale: &self.inv_scale,
             out_means: self.out_means.as_flattened(),
             cond_cov: self.cond_cov.as_flattened().as_flattened(),
             out_offset: &self.out_offset,
@@ -270,16 +274,16 @@ impl<const DI: usize, const DO: usize, const K: usize> Gmr<DI, DO, K> {
         let (mut log_weights, mut weights) = ([0.0; K], [0.0; K]);
         let mut comp_means = [[0.0; DO]; K];
         let mut mean = [0.0; DO];
-        let marginal_log_density = self.as_regression_ref().condition(
-            x_in,
-            &mut point,
-            whitened.as_flattened_mut(),
-            &mut log_weights,
-            &mut weights,
-            comp_means.as_flattened_mut(),
-            &mut mean,
-            cov,
-        )?;
+        let terms = ConditionTerms {
+            point: &mut point,
+            whitened: whitened.as_flattened_mut(),
+            log_weights: &mut log_weights,
+            weights: &mut weights,
+            comp_means: comp_means.as_flattened_mut(),
+        };
+        let marginal_log_density = self
+            .as_regression_ref()
+            .condition(x_in, terms, &mut mean, cov)?;
         Ok((mean, log_weights, marginal_log_density))
     }
 }

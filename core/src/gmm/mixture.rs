@@ -1,6 +1,6 @@
 //! `Gmm<D, K>`: a full-covariance Gaussian mixture with precomputed Cholesky factors (eq. 5).
 
-use super::kernel::MixtureRef;
+use super::kernel::{ComponentsRef, MixtureRef};
 use super::{GmmError, Mixture};
 
 /// The precomputed data of a [`Gmm`], as `gmlmpc-codegen` emits them (scaled space
@@ -152,14 +152,16 @@ impl<const D: usize, const K: usize> Gmm<D, K> {
     pub fn as_mixture_ref(&self) -> MixtureRef<'_> {
         let p = &self.parts;
         MixtureRef {
-            dim: D,
-            log_weights: &p.log_weights,
-            log_norms: &p.log_norms,
-            means: p.means.as_flattened(),
+            parts: ComponentsRef {
+                dim: D,
+                log_weights: &p.log_weights,
+                log_norms: &p.log_norms,
+                means: p.means.as_flattened(),
+                offset: &p.offset,
+                inv_scale: &p.inv_scale,
+            },
             chol: p.chol_columns.as_flattened().as_flattened(),
             inv_diag: p.inv_diag.as_flattened(),
-            offset: &p.offset,
-            inv_scale: &p.inv_scale,
         }
     }
 

@@ -3,11 +3,24 @@
 //! coordinates of frame `b` to frame `a` (`p_a = R·p_b + t`); `act` moves a quantity from `b` to
 //! `a`, `act_inv` from `a` to `b`.
 
-/// The parts [`Motion`] and [`Force`] share: the zero, construction from the linear and angular
-/// parts or from a 6-vector (linear part first), and the vector-space operators, entry by
-/// entry. `six_vector!(Type, "noun", "[linear; angular]")` in the type's module.
+/// The parts [`Motion`] and [`Force`] share: the type (a linear and an angular 3-vector), the
+/// zero, construction from the linear and angular parts or from a 6-vector (linear part first),
+/// and the vector-space operators, entry by entry.
+/// `six_vector!(/// doc, Type, "noun", "[linear; angular]", linear = "doc", angular = "doc")`.
 macro_rules! six_vector {
-    ($t:ident, $noun:literal, $vector:literal) => {
+    (
+        $(#[$doc:meta])* $t:ident, $noun:literal, $vector:literal,
+        linear = $linear:literal, angular = $angular:literal;
+    ) => {
+        $(#[$doc])*
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct $t {
+            #[doc = $linear]
+            pub linear: nalgebra::Vector3<f64>,
+            #[doc = $angular]
+            pub angular: nalgebra::Vector3<f64>,
+        }
+
         impl $t {
             #[doc = concat!("The zero ", $noun, ".")]
             pub const ZERO: $t = $t {
@@ -97,6 +110,20 @@ macro_rules! six_vector {
     };
 }
 
+six_vector!(
+    /// A spatial motion vector `(v, ω)`: linear part first, then angular.
+    Motion, "motion", "[v; ω]",
+    linear = "Linear part `v` (velocity of the point at the frame origin), m/s.",
+    angular = "Angular part `ω`, rad/s.";
+);
+six_vector!(
+    /// A spatial force vector `(f, n)`: linear part (force) first, then angular (moment about the
+    /// frame origin).
+    Force, "force", "[f; n]",
+    linear = "Linear part `f`, N.",
+    angular = "Angular part `n` (moment about the frame origin), N·m.";
+);
+
 mod explog;
 mod force;
 mod inertia;
@@ -104,9 +131,7 @@ mod motion;
 mod se3;
 
 pub use explog::{exp3, exp6, jlog3, jlog6, log3, log6};
-pub use force::Force;
 pub use inertia::{Inertia, InertiaAtOrigin};
-pub use motion::Motion;
 pub use se3::Se3;
 
 use nalgebra::{Matrix3, Vector3};

@@ -1,17 +1,6 @@
 //! Spatial motion vectors (twists, accelerations, motion subspaces).
 
-use nalgebra::Vector3;
-
-use super::Force;
-
-/// A spatial motion vector `(v, ω)`: linear part first, then angular.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Motion {
-    /// Linear part `v` (velocity of the point at the frame origin), m/s.
-    pub linear: Vector3<f64>,
-    /// Angular part `ω`, rad/s.
-    pub angular: Vector3<f64>,
-}
+use super::{Force, Motion};
 
 impl Motion {
     /// Motion cross product `self × m` = `(ω × v_m + v × ω_m, ω × ω_m)` (Featherstone's `crm`).
@@ -38,5 +27,3 @@ impl Motion {
         self.linear.dot(&f.linear) + self.angular.dot(&f.angular)
     }
 }
-
-six_vector!(Motion, "motion", "[v; ω]");

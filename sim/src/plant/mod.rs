@@ -63,7 +63,7 @@ mod error;
 mod friction;
 mod mismatch;
 mod payload;
-pub(crate) mod rng;
+mod rng;
 pub(crate) mod sensor;
 #[cfg(test)]
 mod tests;
@@ -76,6 +76,7 @@ pub use error::PlantError;
 pub use friction::JointFriction;
 pub use mismatch::InertialMismatch;
 pub use payload::PAYLOAD_EDGE;
+pub use rng::SplitMix64;
 
 use gmlmpc_core::algorithms::{
     ReferenceFrame, aba_fext, compute_minverse, crba, forward_kinematics, forward_kinematics_acc,

@@ -4,12 +4,13 @@
 
 /// A seeded SplitMix64 stream; the same seed gives the same sequence.
 #[derive(Clone, Debug)]
-pub(crate) struct SplitMix64 {
+pub struct SplitMix64 {
     state: u64,
     spare: Option<f64>,
 }
 
 impl SplitMix64 {
+    /// The stream of `seed`.
     pub fn new(seed: u64) -> Self {
         SplitMix64 {
             state: seed,

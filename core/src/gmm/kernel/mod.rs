@@ -16,22 +16,37 @@
 use super::GmmError;
 
 mod regression;
-pub use regression::{RegressionRef, inverse_form};
+pub use regression::{ConditionTerms, RegressionRef, inverse_form};
 
 /// ln(2π).
 pub const LN_2PI: f64 = 1.837_877_066_409_345_5;
 
-/// A borrowed mixture of any size; see the [module](self) for the layout.
+/// What every borrowed mixture has: K components over d (input) dimensions in the scaled space
+/// z = (x − offset) ⊙ inv_scale, laid out as in the [module](self). The mixture that borrows it
+/// ([`MixtureRef::new`], [`RegressionRef::new`]) checks that the lengths fit.
+#[derive(Clone, Copy, Debug)]
+pub struct ComponentsRef<'a> {
+    /// d ≥ 1.
+    pub dim: usize,
+    /// ln π_k (K ≥ 1).
+    pub log_weights: &'a [f64],
+    /// The log-normaliser of component k for raw x (K).
+    pub log_norms: &'a [f64],
+    /// μ_k in the scaled space (K·d).
+    pub means: &'a [f64],
+    /// Per-feature offset, raw units (d).
+    pub offset: &'a [f64],
+    /// Per-feature 1 / scale (d).
+    pub inv_scale: &'a [f64],
+}
+
+/// A borrowed mixture of any size: its components and their Cholesky factors; see the
+/// [module](self) for the layout.
 #[derive(Clone, Copy, Debug)]
 pub struct MixtureRef<'a> {
-    pub(crate) dim: usize,
-    pub(crate) log_weights: &'a [f64],
-    pub(crate) log_norms: &'a [f64],
-    pub(crate) means: &'a [f64],
+    pub(crate) parts: ComponentsRef<'a>,
     pub(crate) chol: &'a [f64],
     pub(crate) inv_diag: &'a [f64],
-    pub(crate) offset: &'a [f64],
-    pub(crate) inv_scale: &'a [f64],
 }
 
 /// One component's terms at a point, handed to [`MixtureRef::for_each_component`]'s callback.
@@ -49,38 +64,117 @@ pub struct Component<'s> {
     pub whitened: &'s [f64],
 }
 
+impl<'a> ComponentsRef<'a> {
+    /// Whether the lengths describe `log_weights.len() ≥ 1` components over `dim ≥ 1`
+    /// dimensions.
+    pub(crate) fn fits(&self) -> bool {
+        let (k, d) = (self.components(), self.dim);
+        d > 0
+            && k > 0
+            && self.log_norms.len() == k
+            && self.means.len() == k * d
+            && self.offset.len() == d
+            && self.inv_scale.len() == d
+    }
+
+    /// Number of components K.
+    pub fn components(&self) -> usize {
+        self.log_weights.len()
+    }
+
+    /// Dimension d.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// Copies the data into fixed-size storage of the same sizes (`means` K·d, `offset` and
+    /// `inv_scale` d; the caller has checked d and K).
+    pub(crate) fn copy_to(
+        &self,
+        log_weights: &mut [f64],
+        log_norms: &mut [f64],
+        means: &mut [f64],
+        offset: &mut [f64],
+        inv_scale: &mut [f64],
+    ) {
+        copy(self.log_weights, log_weights);
+        copy(self.log_norms, log_norms);
+        copy(self.means, means);
+        copy(self.offset, offset);
+        copy(self.inv_scale, inv_scale);
+    }
+
+    /// z = (x − offset) ⊙ inv_scale into `point` (both of length d by the callers' checks);
+    /// `Err(NonFinite)` when `x` has a NaN or infinity.
+    #[inline(always)]
+    fn scale(&self, x: &[f64], point: &mut [f64]) -> Result<(), GmmError> {
+        let scaling = self.offset.iter().zip(self.inv_scale);
+        for ((zi, &xi), (&o, &s)) in point.iter_mut().zip(x).zip(scaling) {
+            if !xi.is_finite() {
+                return Err(GmmError::NonFinite);
+            }
+            *zi = (xi - o) * s;
+        }
+        Ok(())
+    }
+
+    /// Calls `f` with every component's terms from its whitened residual w_k (`whitened`, K
+    /// chunks of d): ‖w_k‖² is the squared Mahalanobis distance. `Err(Overflow)` at the first
+    /// distance that overflows (`f` has been called for the components before it).
+    #[inline(always)]
+    fn emit<F>(&self, whitened: &[f64], mut f: F) -> Result<(), GmmError>
+    where
+        F: FnMut(Component<'_>),
+    {
+        let components = self
+            .log_weights
+            .iter()
+            .zip(self.log_norms)
+            .zip(whitened.chunks_exact(self.dim));
+        for (index, ((&log_weight, &log_norm), w)) in components.enumerate() {
+            let mahalanobis_sq = norm_sq(w);
+            if !mahalanobis_sq.is_finite() {
+                return Err(GmmError::Overflow);
+            }
+            f(Component {
+                index,
+                log_weight,
+                log_density: log_norm - 0.5 * mahalanobis_sq,
+                mahalanobis_sq,
+                whitened: w,
+            });
+        }
+        Ok(())
+    }
+
+    /// Writes every component's ln π_k + ln N_k (raw units) into `log_terms` (K) from its
+    /// whitened residual (as [`emit`](Self::emit)); `Err(Overflow)` at the first distance that
+    /// overflows.
+    #[inline(always)]
+    fn write_log_terms(&self, whitened: &[f64], log_terms: &mut [f64]) -> Result<(), GmmError> {
+        self.emit(whitened, |c| {
+            if let Some(t) = log_terms.get_mut(c.index) {
+                *t = c.log_weight + c.log_density;
+            }
+        })
+    }
+}
+
 impl<'a> MixtureRef<'a> {
-    /// Borrows a mixture laid out as in the [module](self); `Err(Shape)` when the lengths do not
-    /// describe `log_weights.len()` components over `dim ≥ 1` dimensions.
+    /// Borrows a mixture of `parts` with the Cholesky factors `chol` (K·d·d) and their
+    /// reciprocal diagonals `inv_diag` (K·d) laid out as in the [module](self); `Err(Shape)`
+    /// when the lengths do not describe K ≥ 1 components over d ≥ 1 dimensions.
     pub fn new(
-        dim: usize,
-        log_weights: &'a [f64],
-        log_norms: &'a [f64],
-        means: &'a [f64],
+        parts: ComponentsRef<'a>,
         chol: &'a [f64],
         inv_diag: &'a [f64],
-        offset: &'a [f64],
-        inv_scale: &'a [f64],
     ) -> Result<Self, GmmError> {
-        let k = log_weights.len();
-        let fits = dim > 0
-            && k > 0
-            && log_norms.len() == k
-            && means.len() == k * dim
-            && chol.len() == k * dim * dim
-            && inv_diag.len() == k * dim
-            && offset.len() == dim
-            && inv_scale.len() == dim;
-        if fits {
+        let (k, d) = (parts.components(), parts.dim);
+        if parts.fits() && chol.len() == k * d * d && inv_diag.len() == k * d {
             Ok(Self {
-                dim,
-                log_weights,
-                log_norms,
-                means,
+                parts,
                 chol,
                 inv_diag,
-                offset,
-                inv_scale,
             })
         } else {
             Err(GmmError::Shape)
@@ -89,7 +183,7 @@ impl<'a> MixtureRef<'a> {
 
     /// Dimension d.
     pub fn dim(&self) -> usize {
-        self.dim
+        self.parts.dim
     }
 
     /// Copies the data into fixed-size storage of the same sizes (of [`Gmm`](super::Gmm)'s
@@ -98,25 +192,27 @@ impl<'a> MixtureRef<'a> {
         &self,
         p: &mut super::GmmParts<D, K>,
     ) -> Result<(), GmmError> {
-        if self.dim != D || self.components() != K {
+        if self.dim() != D || self.components() != K {
             return Err(GmmError::Shape);
         }
-        copy(self.log_weights, &mut p.log_weights);
-        copy(self.log_norms, &mut p.log_norms);
-        copy(self.means, p.means.as_flattened_mut());
+        self.parts.copy_to(
+            &mut p.log_weights,
+            &mut p.log_norms,
+            p.means.as_flattened_mut(),
+            &mut p.offset,
+            &mut p.inv_scale,
+        );
         copy(
             self.chol,
             p.chol_columns.as_flattened_mut().as_flattened_mut(),
         );
         copy(self.inv_diag, p.inv_diag.as_flattened_mut());
-        copy(self.offset, &mut p.offset);
-        copy(self.inv_scale, &mut p.inv_scale);
         Ok(())
     }
 
     /// Number of components K.
     pub fn components(&self) -> usize {
-        self.log_weights.len()
+        self.parts.components()
     }
 
     /// Scales the raw point `x` and calls `f` with every component's terms in turn: one forward
@@ -139,7 +235,7 @@ impl<'a> MixtureRef<'a> {
         F: FnMut(Component<'_>),
     {
         self.whiten(x, point, whitened)?;
-        emit_components(self.dim, self.log_weights, self.log_norms, whitened, f)
+        self.parts.emit(whitened, f)
     }
 
     /// The K whitened residuals w_k = L_k⁻¹ (z − μ_k) of the raw point `x` into `whitened`
@@ -148,12 +244,13 @@ impl<'a> MixtureRef<'a> {
     /// previous one's result) overlap. `Err(NonFinite)` when `x` has a NaN or infinity.
     #[inline(always)]
     fn whiten(&self, x: &[f64], point: &mut [f64], whitened: &mut [f64]) -> Result<(), GmmError> {
-        let d = self.dim;
+        let d = self.dim();
         if x.len() != d || point.len() != d || whitened.len() != self.components() * d {
             return Err(GmmError::Shape);
         }
-        scale_point(x, self.offset, self.inv_scale, point)?;
-        for (r, mean) in whitened.chunks_exact_mut(d).zip(self.means.chunks_exact(d)) {
+        self.parts.scale(x, point)?;
+        let means = self.parts.means.chunks_exact(d);
+        for (r, mean) in whitened.chunks_exact_mut(d).zip(means) {
             for ((ri, &zi), &mi) in r.iter_mut().zip(point.iter()).zip(mean) {
                 *ri = zi - mi;
             }
@@ -185,13 +282,7 @@ impl<'a> MixtureRef<'a> {
             return Err(GmmError::Shape);
         }
         self.whiten(x, point, whitened)?;
-        write_log_terms(
-            self.dim,
-            self.log_weights,
-            self.log_norms,
-            whitened,
-            log_terms,
-        )?;
+        self.parts.write_log_terms(whitened, log_terms)?;
         Ok(log_sum_exp(log_terms))
     }
 
@@ -209,75 +300,6 @@ impl<'a> MixtureRef<'a> {
         log_resp.iter_mut().for_each(|l| *l -= log_p);
         Ok(log_p)
     }
-}
-
-/// z = (x − offset) ⊙ inv_scale into `point` (equal lengths by construction); `Err(NonFinite)`
-/// when `x` has a NaN or infinity.
-#[inline(always)]
-fn scale_point(
-    x: &[f64],
-    offset: &[f64],
-    inv_scale: &[f64],
-    point: &mut [f64],
-) -> Result<(), GmmError> {
-    for ((zi, &xi), (&o, &s)) in point.iter_mut().zip(x).zip(offset.iter().zip(inv_scale)) {
-        if !xi.is_finite() {
-            return Err(GmmError::NonFinite);
-        }
-        *zi = (xi - o) * s;
-    }
-    Ok(())
-}
-
-/// Calls `f` with every component's terms from its whitened residual w_k (`whitened`, K
-/// chunks of d ≥ 1): ‖w_k‖² is the squared Mahalanobis distance. `Err(Overflow)` at the first
-/// distance that overflows (`f` has been called for the components before it).
-#[inline(always)]
-fn emit_components<F>(
-    d: usize,
-    log_weights: &[f64],
-    log_norms: &[f64],
-    whitened: &[f64],
-    mut f: F,
-) -> Result<(), GmmError>
-where
-    F: FnMut(Component<'_>),
-{
-    let components = log_weights
-        .iter()
-        .zip(log_norms)
-        .zip(whitened.chunks_exact(d));
-    for (index, ((&log_weight, &log_norm), w)) in components.enumerate() {
-        let mahalanobis_sq = norm_sq(w);
-        if !mahalanobis_sq.is_finite() {
-            return Err(GmmError::Overflow);
-        }
-        f(Component {
-            index,
-            log_weight,
-            log_density: log_norm - 0.5 * mahalanobis_sq,
-            mahalanobis_sq,
-            whitened: w,
-        });
-    }
-    Ok(())
-}
-
-/// Writes every component's ln π_k + ln N_k (raw units) into `log_terms` (K) from its whitened
-/// residual (as [`emit_components`]); `Err(Overflow)` at the first distance that overflows.
-#[inline(always)]
-fn write_log_terms(
-    d: usize,
-    log_weights: &[f64],
-    log_norms: &[f64],
-    whitened: &[f64],
-    log_terms: &mut [f64],
-) -> Result<(), GmmError> {
-    emit_components(d, log_weights, log_norms, whitened, |c| {
-        if let Some(t) = log_terms.get_mut(c.index) {
-            *t = c.log_weight + c.log_density;
-        }
-    })
 }
 
 /// Copies `src` into `dst` (equal lengths by construction).
@@ -392,11 +414,27 @@ mod tests {
     #[test]
     fn shapes_are_checked() {
         let one = [0.0];
+        let parts = ComponentsRef {
+            dim: 1,
+            log_weights: &one,
+            log_norms: &one,
+            means: &one,
+            offset: &one,
+            inv_scale: &[1.0],
+        };
+        let two_means = ComponentsRef {
+            means: &[0.0, 0.0],
+            ..parts
+        };
         assert_eq!(
-            MixtureRef::new(1, &one, &one, &one, &[1.0, 0.0], &[1.0], &one, &[1.0]).err(),
+            MixtureRef::new(two_means, &[1.0], &[1.0]).err(),
             Some(GmmError::Shape)
         );
-        let m = MixtureRef::new(1, &one, &one, &one, &[1.0], &[1.0], &one, &[1.0]).unwrap();
+        assert_eq!(
+            MixtureRef::new(parts, &[1.0, 0.0], &[1.0]).err(),
+            Some(GmmError::Shape)
+        );
+        let m = MixtureRef::new(parts, &[1.0], &[1.0]).unwrap();
         let (mut z, mut w) = ([0.0], [0.0]);
         assert_eq!(
             m.log_density(&[0.0, 1.0], &mut z, &mut w, &mut [0.0]),

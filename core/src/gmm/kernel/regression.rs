@@ -2,7 +2,7 @@
 //! x_in is computed once, when the mixture is built, so that conditioning costs matrix–vector
 //! products without a dependency chain instead of K triangular solves.
 
-use super::{GmmError, copy, exp_terms, log_total, scale_point, write_log_terms};
+use super::{ComponentsRef, GmmError, copy, exp_terms, log_total};
 
 /// Writes one component's inverse form from its Cholesky form (`q` inputs, `p` outputs, layouts
 /// as in [`RegressionRef`] and [`MixtureRef`](super::MixtureRef)): from the columns of the
@@ -85,22 +85,17 @@ pub const fn inverse_form(
 /// [w; m_k − μ_k,out] += [L_in⁻¹; A_k]_{:,j} u_j: unlike a triangular solve, no column waits
 /// for the previous one's result.
 ///
-/// Layout (scaled space, as [`MixtureRef`](super::MixtureRef)), for K components:
-/// `log_weights[k]`, `log_norms[k]`, `in_means[k·q + i]` (μ_k,in), `offset` and `inv_scale`
-/// (q) as there; `inv_factor[k·q·q + j·q + i]` = (L_k,in⁻¹)_ij (zero above the diagonal);
-/// `regression[k·q·p + j·p + o]` = A_k,oj; `out_means[k·p + o]` = μ_k,out,o;
+/// Layout (scaled space, as [`MixtureRef`](super::MixtureRef)), for K components: `input`,
+/// the input marginal's [`ComponentsRef`] over the q inputs (ln π_k, the log-normalisers, μ_k,in
+/// and the input scaling); `inv_factor[k·q·q + j·q + i]` = (L_k,in⁻¹)_ij (zero above the
+/// diagonal); `regression[k·q·p + j·p + o]` = A_k,oj; `out_means[k·p + o]` = μ_k,out,o;
 /// `cond_cov[k·p·p + a·p + b]` = C_k,ab; raw outputs are `out_offset + out_scale ⊙ y`.
 #[derive(Clone, Copy, Debug)]
 pub struct RegressionRef<'a> {
-    pub(crate) in_dim: usize,
+    pub(crate) input: ComponentsRef<'a>,
     pub(crate) out_dim: usize,
-    pub(crate) log_weights: &'a [f64],
-    pub(crate) log_norms: &'a [f64],
-    pub(crate) in_means: &'a [f64],
     pub(crate) inv_factor: &'a [f64],
     pub(crate) regression: &'a [f64],
-    pub(crate) offset: &'a [f64],
-    pub(crate) inv_scale: &'a [f64],
     pub(crate) out_means: &'a [f64],
     pub(crate) cond_cov: &'a [f64],
     pub(crate) out_offset: &'a [f64],
@@ -109,48 +104,32 @@ pub struct RegressionRef<'a> {
 
 impl<'a> RegressionRef<'a> {
     /// Borrows a regression laid out as [above](Self); `Err(Shape)` when the lengths do not
-    /// describe `log_weights.len() ≥ 1` components with `in_dim ≥ 1` inputs and `out_dim ≥ 1`
-    /// outputs.
+    /// describe K ≥ 1 components over q ≥ 1 inputs (`input`) with `out_dim ≥ 1` outputs.
     pub fn new(
-        in_dim: usize,
+        input: ComponentsRef<'a>,
         out_dim: usize,
-        log_weights: &'a [f64],
-        log_norms: &'a [f64],
-        in_means: &'a [f64],
         inv_factor: &'a [f64],
         regression: &'a [f64],
-        offset: &'a [f64],
-        inv_scale: &'a [f64],
         out_means: &'a [f64],
         cond_cov: &'a [f64],
         out_offset: &'a [f64],
         out_scale: &'a [f64],
     ) -> Result<Self, GmmError> {
-        let (k, q, p) = (log_weights.len(), in_dim, out_dim);
-        let fits = k > 0
-            && q > 0
+        let (k, q, p) = (input.components(), input.dim, out_dim);
+        let fits = input.fits()
             && p > 0
-            && log_norms.len() == k
-            && in_means.len() == k * q
             && inv_factor.len() == k * q * q
             && regression.len() == k * q * p
-            && offset.len() == q
-            && inv_scale.len() == q
             && out_means.len() == k * p
             && cond_cov.len() == k * p * p
             && out_offset.len() == p
             && out_scale.len() == p;
         if fits {
             Ok(Self {
-                in_dim,
+                input,
                 out_dim,
-                log_weights,
-                log_norms,
-                in_means,
                 inv_factor,
                 regression,
-                offset,
-                inv_scale,
                 out_means,
                 cond_cov,
                 out_offset,
@@ -163,12 +142,12 @@ impl<'a> RegressionRef<'a> {
 
     /// Number of components K.
     pub fn components(&self) -> usize {
-        self.log_weights.len()
+        self.input.components()
     }
 
     /// Number of inputs q.
     pub fn in_dim(&self) -> usize {
-        self.in_dim
+        self.input.dim
     }
 
     /// Number of outputs p.
@@ -176,30 +155,33 @@ impl<'a> RegressionRef<'a> {
         self.out_dim
     }
 
-    /// Conditions on the raw input `x_in` (eq. 8): writes the GMR log-weights ln h_k(x_in) into
-    /// `log_weights` (K), E[y | x_in] into `mean` (p) and, when `cov` is given, the conditional
-    /// mixture's covariance Σ_k h_k (C_k + (m_k − m)(m_k − m)ᵀ) row-major into it (p·p), both
-    /// in raw units, and returns the marginal ln p(x_in). `point` holds q values, `whitened`
-    /// K·q (the w_k, left there), `weights` K (the weights h_k, left there) and `comp_means`
-    /// K·p (the per-component conditional means m_k, scaled). Without `cov` (all eq. (8) uses)
-    /// the K·p² terms of the covariance are skipped; the mean is the same.
+    /// Conditions on the raw input `x_in` (eq. 8): writes the GMR log-weights ln h_k(x_in) and
+    /// the per-component terms into `terms` (see [`ConditionTerms`]), E[y | x_in] into `mean`
+    /// (p) and, when `cov` is given, the conditional mixture's covariance
+    /// Σ_k h_k (C_k + (m_k − m)(m_k − m)ᵀ) row-major into it (p·p), both in raw units, and
+    /// returns the marginal ln p(x_in). Without `cov` (all eq. (8) uses) the K·p² terms of the
+    /// covariance are skipped; the mean is the same.
     ///
     /// The weights come from the same exponentials as the log-sum-exp of ln p(x_in): K − 1
-    /// calls of `exp` and one of `log1p` in all. `Err(NonFinite)` when `x_in` has a NaN or
-    /// infinity, `Err(Overflow)` when a Mahalanobis distance overflows.
+    /// calls of `exp` and one of `log1p` in all. `Err(Shape)` when a length does not fit,
+    /// `Err(NonFinite)` when `x_in` has a NaN or infinity, `Err(Overflow)` when a Mahalanobis
+    /// distance overflows.
     #[inline(always)]
     pub fn condition(
         &self,
         x_in: &[f64],
-        point: &mut [f64],
-        whitened: &mut [f64],
-        log_weights: &mut [f64],
-        weights: &mut [f64],
-        comp_means: &mut [f64],
+        terms: ConditionTerms<'_>,
         mean: &mut [f64],
         cov: Option<&mut [f64]>,
     ) -> Result<f64, GmmError> {
-        let (k, q, p) = (self.components(), self.in_dim, self.out_dim);
+        let (k, q, p) = (self.components(), self.in_dim(), self.out_dim);
+        let ConditionTerms {
+            point,
+            whitened,
+            log_weights,
+            weights,
+            comp_means,
+        } = terms;
         if x_in.len() != q
             || point.len() != q
             || whitened.len() != k * q
@@ -211,13 +193,13 @@ impl<'a> RegressionRef<'a> {
         {
             return Err(GmmError::Shape);
         }
-        scale_point(x_in, self.offset, self.inv_scale, point)?;
+        self.input.scale(x_in, point)?;
         whitened.fill(0.0);
         copy(self.out_means, comp_means);
         let components = whitened
             .chunks_exact_mut(q)
             .zip(comp_means.chunks_exact_mut(p))
-            .zip(self.in_means.chunks_exact(q))
+            .zip(self.input.means.chunks_exact(q))
             .zip(self.inv_factor.chunks_exact(q * q))
             .zip(self.regression.chunks_exact(q * p));
         // Column j of L⁻¹ is zero above row j: the columns go in thirds, each updating the rows
@@ -249,7 +231,7 @@ impl<'a> RegressionRef<'a> {
             columns(third..two_thirds);
             columns(two_thirds..q);
         }
-        write_log_terms(q, self.log_weights, self.log_norms, whitened, log_weights)?;
+        self.input.write_log_terms(whitened, log_weights)?;
         // The weights, the scaled m_k and their mixture Σ_k h_k m_k.
         let log_p = mix_means(log_weights, weights, comp_means, mean);
         if let Some(cov) = cov {
@@ -267,6 +249,22 @@ impl<'a> RegressionRef<'a> {
         }
         Ok(log_p)
     }
+}
+
+/// What [`RegressionRef::condition`] writes per component, for K components over q inputs
+/// and p outputs (each slice of the length given).
+#[derive(Debug)]
+pub struct ConditionTerms<'s> {
+    /// The scaled input z (q).
+    pub point: &'s mut [f64],
+    /// The whitened input residuals w_k (K·q).
+    pub whitened: &'s mut [f64],
+    /// The GMR log-weights ln h_k(x_in) (K).
+    pub log_weights: &'s mut [f64],
+    /// The GMR weights h_k(x_in) (K).
+    pub weights: &'s mut [f64],
+    /// The per-component conditional means m_k, scaled (K·p).
+    pub comp_means: &'s mut [f64],
 }
 
 /// The weights and mean of every GMR (eq. 8): from each component's ln π_k N_k(x_in) in

@@ -87,7 +87,7 @@ enum Target {
 }
 
 /// The gmL-MPC estimator on task models `M` over the full e_x layout, under its bank's monitor
-/// (`BankProfile::monitor`: out-of-distribution fallback, rate limits).
+/// (`BankProfile::monitor`: out-of-distribution and out-of-range fallback, rate limits).
 pub type GmlOn<M> = Monitored<GmlMpc<'static, M, EX_DIM, A_DIM, GML_WINDOW>>;
 /// The gmL-MPC estimator on a baked bank.
 pub type Gml = GmlOn<TaskModels>;

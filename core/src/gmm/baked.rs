@@ -72,9 +72,8 @@ pub struct BankProfile<const EX: usize = EX_DIM, const DA: usize = A_DIM> {
     pub node_dt: f64,
     /// The e_x columns the mixtures are over, in their order.
     pub columns: ErrorColumns<EX>,
-    /// The monitor gmL-MPC runs under. Its `trained` range is the file's when it has one;
-    /// a bank trained on Table I leaves it out and the simulator computes it from the table's
-    /// variations (`gmlmpc_sim::experiment::training::trained_range`).
+    /// The monitor gmL-MPC runs under, its `trained` range included (the recipe's, computed
+    /// by `gmlmpc_sim::experiment::training::trained_range`; none: no range check).
     pub monitor: MonitorConfig,
     /// lgmmMPC's eq. (8) update.
     pub single_update: Update,

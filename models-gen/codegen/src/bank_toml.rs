@@ -215,8 +215,7 @@ mirror! {
         min_evidence: f64,
         /// Ticks a check must hold before it trips.
         persist: u32,
-        /// The trained range, margin included; absent: computed by the simulator from the
-        /// recipe's Table I variations, or no check.
+        /// The trained range, margin included; absent: no range check.
         #[serde(default)]
         trained: Option<Bounds>,
         /// Largest ratio of the RMS twist error while adapting to the one before (`inf`: off).

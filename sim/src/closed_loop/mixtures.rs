@@ -45,20 +45,6 @@ pub struct MixtureBank<'a, M = TaskModels, const EX: usize = EX_DIM> {
 /// tasks `f_s` is nearly along the flange normal, so the lever hardly matters there.
 pub const STATIC_OFFSET: Vector3<f64> = Vector3::new(0.0, 0.0, PAYLOAD_EDGE / 2.0);
 
-/// The monitor gmL-MPC runs under with `robot`'s baked bank ([`Monitored`](gmlmpc_core::adapt::Monitored)):
-/// the profile's ([`Robot::profile`]), with the trained range of
-/// [`trained_range`](crate::experiment::training::trained_range) (computed from the Table I
-/// variations of the bank's recipe) when the profile has none.
-pub fn monitor_config(robot: Robot) -> MonitorConfig {
-    let monitor = robot.profile().monitor;
-    MonitorConfig {
-        trained: monitor
-            .trained
-            .or_else(|| Some(crate::experiment::training::trained_range(robot))),
-        ..monitor
-    }
-}
-
 impl<'a, M: TaskModel<EX, A_DIM>, const EX: usize> MixtureBank<'a, M, EX> {
     /// A bank of `tasks` and `single` over `columns`, run with the settings of `profile`
     /// (gmL-MPC's and lgmmMPC's; no monitor).
@@ -87,11 +73,11 @@ impl MixtureBank<'static> {
     }
 
     /// `robot`'s baked bank (`gmm::baked::<robot>`) over `columns`, with the settings of its
-    /// profile and its monitor ([`monitor_config`]); `None` when it is empty.
+    /// profile and its monitor (the profile's, trained range included); `None` when it is empty.
     pub fn baked_for(robot: Robot, columns: ErrorColumns<EX_DIM>) -> Option<Self> {
         let bank = baked::bank(robot.name())?;
         (!bank.tasks.is_empty()).then(|| MixtureBank {
-            monitor: Some(monitor_config(robot)),
+            monitor: Some(robot.profile().monitor),
             ..MixtureBank::new(bank.tasks, bank.single, columns, bank.profile)
         })
     }

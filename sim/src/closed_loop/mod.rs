@@ -32,7 +32,7 @@ pub use config::{HORIZON_CAPACITY, RunConfig};
 pub use controller_kind::{ACMPC_GAINS, ControllerKind};
 pub use error::RunError;
 pub use link::{Drives, Encoders, Latency, LinkConfig};
-pub use mixtures::{GML_WINDOW, MixtureBank, STATIC_OFFSET, monitor_config};
+pub use mixtures::{GML_WINDOW, MixtureBank, STATIC_OFFSET};
 pub use profile::PlantProfile;
 pub use record::{EnvironmentParams, Estimates, RunRecord, Sample, SolverSample, Summary};
 pub use runner::{run, run_known, run_with_mixtures};

@@ -155,9 +155,10 @@ pub fn bank(experiment: Experiment, task: TaskKind) -> Vec<String> {
 
 /// The range of the environment the bank of `robot` was trained on, as [`Bounds`]: the largest
 /// mass, inertia, damping, stiffness and |static force| of every task model's Table I
-/// variations in the controller's terms ([`Task::truth`]), times the largest held fraction of
-/// the residual collection ([`RESIDUAL_ALPHAS`]: its runs visit estimates up to that multiple
-/// of the truth), and a quarter more as margin. Computed once per robot.
+/// variations in the controller's terms ([`Task::truth`]), times, for a residual recipe, the
+/// largest held fraction of the residual collection ([`RESIDUAL_ALPHAS`]: its runs visit
+/// estimates up to that multiple of the truth), and a quarter more as margin. Computed once per
+/// robot; the bank's profile bakes it (`[profile.monitor.trained]`, held equal by a test).
 pub fn trained_range(robot: Robot) -> Bounds {
     static IIWA14: OnceLock<Bounds> = OnceLock::new();
     static PANDA: OnceLock<Bounds> = OnceLock::new();
@@ -169,7 +170,12 @@ pub fn trained_range(robot: Robot) -> Bounds {
 }
 
 fn range_of(robot: Robot) -> Bounds {
-    let scale = RESIDUAL_ALPHAS.iter().copied().fold(1.0, f64::max) * 1.25;
+    let held = if recipe(robot).residual {
+        RESIDUAL_ALPHAS.iter().copied().fold(1.0, f64::max)
+    } else {
+        1.0
+    };
+    let scale = held * 1.25;
     let mut max = [0.0_f64; 5];
     for spec in models_for(robot) {
         for v in &spec.variations {
@@ -276,5 +282,27 @@ mod tests {
         };
         assert!(!seen(1.23, 0.0) && !seen(15.0, 0.05));
         assert_eq!(models_for(Robot::MobileIiwa14), models());
+    }
+
+    /// The range each bank's profile bakes (`[profile.monitor.trained]` of its `bank.toml`, what
+    /// the robot path's monitor checks) is the one its recipe's variations give.
+    #[test]
+    fn every_banks_baked_trained_range_is_its_recipes() {
+        for robot in [Robot::MobileIiwa14, Robot::MobilePanda] {
+            let b = trained_range(robot);
+            assert_eq!(
+                robot.profile().monitor.trained,
+                Some(b),
+                "models/gmm/{}/bank.toml's range is not its recipe's; it should read\n\
+                 [profile.monitor.trained]\nmass_max = {:?}\ninertia_max = {:?}\n\
+                 damping_max = {:?}\nstiffness_max = {:?}\nstatic_force_max = {:?}",
+                robot.name(),
+                b.mass_max,
+                b.inertia_max,
+                b.damping_max,
+                b.stiffness_max,
+                b.static_force_max,
+            );
+        }
     }
 }

@@ -278,6 +278,7 @@ pub fn monitored<E>(inner: E) -> Monitored<E> {
         },
         static_offset: Vector3::zeros(),
         hold_last_safe: true,
+        settled: 0.1,
     };
     Monitored::new(inner, config).unwrap()
 }

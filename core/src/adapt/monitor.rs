@@ -14,11 +14,14 @@
 //!
 //!    For both, the fallback is standard MPC (λ_c = 0), or, with
 //!    [`MonitorConfig::hold_last_safe`], the *last safe estimate*: the one handed on at the
-//!    last tick on which a task was committed, the evidence was above the threshold and no
-//!    check called for a fallback (zero, standard MPC, if there was none). Holding stops the
-//!    adaptation where the bank still explained the robot; dropping the estimate replaces a
-//!    working contact model by none, and the transient that follows can cost more than the
-//!    unexplained errors did.
+//!    last tick on which a task was committed, the evidence was above the threshold, no
+//!    check called for a fallback and the estimate had settled (zero, standard MPC, if there
+//!    was none). Holding stops the adaptation where the bank still explained the robot;
+//!    dropping the estimate replaces a working contact model by none, and the transient that
+//!    follows can cost more than the unexplained errors did. An estimate still on its way
+//!    (eq. (8) moving it, or a selection that has just changed) is no contact model to keep:
+//!    it is *settled* when its speed, in units of the rate limits and averaged over
+//!    [`MonitorConfig::persist`] ticks, is at most [`MonitorConfig::settled`].
 //! 3. **Tracking degraded while adapting.** While the estimate is not standard MPC's, the mean
 //!    squared end-effector twist error over the last [`MonitorConfig::persist`] ticks is
 //!    compared with its value over the same span before adaptation began. Above
@@ -81,6 +84,9 @@ pub struct MonitorConfig {
     /// Out of distribution or out of range, hold the last safe estimate instead of falling
     /// back to standard MPC (see the [module](self) docs).
     pub hold_last_safe: bool,
+    /// Largest averaged speed of an estimate, as a fraction of [`MonitorConfig::rate`], at
+    /// which it is settled and may be held (≥ 0; ∞: every safe estimate is).
+    pub settled: f64,
 }
 
 /// Rate limits of the handed-on estimate.
@@ -104,6 +110,7 @@ impl MonitorConfig {
             && self.ratio > 1.0
             && self.floor.is_finite()
             && self.floor >= 0.0
+            && self.settled >= 0.0
             && pos(r.mass)
             && pos(r.inertia)
             && pos(r.static_force)
@@ -133,6 +140,9 @@ pub struct Monitored<E> {
     handed: Params,
     /// The last safe estimate (see the [module](self) docs).
     safe: Params,
+    /// The handed-on estimate's speed in units of the rate limits, averaged over `persist`
+    /// ticks (a first-order filter).
+    speed: f64,
 }
 
 /// The running mean of the last `len` squared pose errors, `len ≤` [`ErrorWindow::CAP`].
@@ -183,6 +193,7 @@ impl<E> Monitored<E> {
             latched: None,
             handed: Params::ZERO,
             safe: Params::ZERO,
+            speed: 0.0,
         })
     }
 
@@ -234,6 +245,18 @@ impl<E> Monitored<E> {
         }
     }
 
+    /// How fast the estimate moves from `from` to `to` over `dt`, in units of the rate limits:
+    /// the largest of its mass, inertia and static force rates over their limits.
+    fn speed(&self, from: &Params, to: &Params, dt: f64) -> f64 {
+        let r = &self.config.rate;
+        let rate = |a: f64, b: f64, limit: f64| libm::fabs(b - a) / (limit * dt);
+        let inertia = (0..3).map(|i| rate(from.inertia[i], to.inertia[i], r.inertia));
+        let force = (0..3).map(|i| rate(from.static_force[i], to.static_force[i], r.static_force));
+        inertia
+            .chain(force)
+            .fold(rate(from.mass, to.mass, r.mass), f64::max)
+    }
+
     /// `target` reached from the last handed-on estimate at the rate limits over `dt`.
     fn rate_limited(&self, target: &Params, dt: f64) -> Params {
         let r = &self.config.rate;
@@ -261,8 +284,12 @@ impl<E: Estimator<EX>, const EX: usize> Estimator<EX> for Monitored<E> {
             Some(_) if self.config.hold_last_safe => self.safe,
             Some(_) => Params::ZERO,
         };
-        self.handed = self.rate_limited(&target, dt);
-        if fallback.is_none() && self.low_evidence == 0 && inner.status.task.is_some() {
+        let handed = self.rate_limited(&target, dt);
+        let speed = self.speed(&self.handed, &handed, dt);
+        self.speed += (speed - self.speed) / f64::from(self.config.persist);
+        self.handed = handed;
+        let settled = self.speed <= self.config.settled;
+        if fallback.is_none() && self.low_evidence == 0 && inner.status.task.is_some() && settled {
             self.safe = self.handed;
         }
         Ok(self.estimate_with(inner.status, fallback))
@@ -285,6 +312,7 @@ impl<E: Estimator<EX>, const EX: usize> Estimator<EX> for Monitored<E> {
         self.latched = None;
         self.handed = Params::ZERO;
         self.safe = Params::ZERO;
+        self.speed = 0.0;
     }
 }
 
@@ -350,6 +378,7 @@ mod tests {
         },
         static_offset: Vector3::new(0.0, 0.0, 0.0),
         hold_last_safe: false,
+        settled: f64::INFINITY,
     };
 
     const OBSERVATION: Observation<1> = Observation {
@@ -421,6 +450,39 @@ mod tests {
     }
 
     #[test]
+    fn an_estimate_on_its_way_is_not_held() {
+        // Settled at a tenth of the rate limits: the mass moving at 50 kg/s is not, at rest
+        // it is once the averaged speed (over `persist` = 5 ticks) has decayed below 0.1.
+        let mut m = holding(2.0, Some(0));
+        m.config.settled = 0.1;
+        m.inner.params.mass = 4.0;
+        let e = hand_on(&mut m, 4);
+        assert!((e.params.mass - 4.0).abs() < 1e-12, "{}", e.params.mass);
+        m.inner.evidence = Some(-51.0);
+        let e = hand_on(&mut m, 20);
+        assert_eq!(e.status.fallback, Some(Fallback::OutOfDistribution));
+        assert!((e.params.mass - 2.0).abs() < 1e-12, "{}", e.params.mass);
+        // Given time to settle at 4 kg, that is what is held.
+        let mut m = holding(2.0, Some(0));
+        m.config.settled = 0.1;
+        m.inner.params.mass = 4.0;
+        hand_on(&mut m, 30);
+        m.inner.evidence = Some(-51.0);
+        let e = hand_on(&mut m, 20);
+        assert_eq!(e.status.fallback, Some(Fallback::OutOfDistribution));
+        assert!((e.params.mass - 4.0).abs() < 1e-12, "{}", e.params.mass);
+        // Never settled: standard MPC.
+        let mut m = monitored(0.0, 8.0);
+        m.config.hold_last_safe = true;
+        m.config.settled = 0.1;
+        hand_on(&mut m, 10);
+        m.inner.evidence = Some(-51.0);
+        let e = hand_on(&mut m, 30);
+        assert_eq!(e.status.fallback, Some(Fallback::OutOfDistribution));
+        assert_eq!(e.params, Params::ZERO);
+    }
+
+    #[test]
     fn evidence_within_the_bank_never_trips_and_below_it_trips_for_good() {
         let mut m = monitored(-49.0, 2.0);
         for _ in 0..100 {
@@ -472,6 +534,11 @@ mod tests {
         assert!(Monitored::new(monitored(0.0, 0.0).inner, bad).is_err());
         let bad = MonitorConfig {
             ratio: 1.0,
+            ..CONFIG
+        };
+        assert!(Monitored::new(monitored(0.0, 0.0).inner, bad).is_err());
+        let bad = MonitorConfig {
+            settled: f64::NAN,
             ..CONFIG
         };
         assert!(Monitored::new(monitored(0.0, 0.0).inner, bad).is_err());

@@ -228,6 +228,10 @@ mirror! {
         static_offset: Vector3,
         /// Out of distribution or range, hold the last safe estimate, not standard MPC.
         hold_last_safe: bool,
+        /// Largest averaged speed of a held estimate, in units of the rate limits (default
+        /// `inf`: every safe estimate may be held).
+        #[serde(default = "infinity")]
+        settled: f64,
     }
 }
 

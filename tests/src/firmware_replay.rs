@@ -50,12 +50,8 @@ impl Recording {
         let plant_config = PlantConfig::default();
         let task = Task::on_robot(robot, kind, environment, robot.timing(kind), plant_config)?;
         let config = RunConfig::for_robot(robot, kind);
-        // The firmware runs the bank's estimator under the bank's own monitor (the simulator's
-        // adds the range the recipe trains).
-        let bank = MixtureBank {
-            monitor: Some(gmlmpc_core::gmm::baked::mobile_panda::PROFILE.monitor),
-            ..MixtureBank::baked_full_layout_for(robot).ok_or("no baked Panda bank")?
-        };
+        // Under the bank's monitor (its profile's), as the firmware runs it.
+        let bank = MixtureBank::baked_full_layout_for(robot).ok_or("no baked Panda bank")?;
         let mut record = run(&task, ControllerKind::Gml, &config, Some(&bank))?;
         record
             .samples

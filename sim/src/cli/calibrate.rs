@@ -31,7 +31,7 @@ pub struct Calibrate {
     #[arg(long, default_value_t = 0.25)]
     safety: f64,
     /// Consecutive ticks a challenger must lead a selected task before it replaces it (the
-    /// switch restarts the estimate).
+    /// bank's `restart` kept).
     #[arg(long, default_value_t = 60)]
     switch_ticks: u32,
     /// The largest held fraction α of the truth whose episodes calibrate the switch and the
@@ -65,7 +65,7 @@ impl Calibrate {
             switch: Switch {
                 margin: configured.margin,
                 consecutive: self.switch_ticks.max(1),
-                restart: true,
+                restart: configured.switch.restart,
                 held_below: f64::INFINITY,
             },
             ..configured

@@ -531,6 +531,44 @@ mod tests {
         assert_eq!(task_after(&mut est, [-1.0, 0.0], 20), Some(1));
     }
 
+    #[test]
+    fn a_switch_carries_the_estimate_over_unless_it_restarts() {
+        let bank = Bank::new();
+        let tasks = bank.tasks();
+        let mut cfg = config();
+        let mut carried = GmlMpc::<_, 2, 7, 4>::new(&tasks, cfg).unwrap();
+        cfg.selection.switch.restart = true;
+        let mut restarted = GmlMpc::<_, 2, 7, 4>::new(&tasks, cfg).unwrap();
+        for k in 0..40 {
+            let x = at(near([1.0, 0.0], k));
+            carried.update(&x, 0.01).unwrap();
+            restarted.update(&x, 0.01).unwrap();
+        }
+        let before = Estimator::<2>::estimate(&carried).params.mass;
+        assert_eq!(before, Estimator::<2>::estimate(&restarted).params.mass);
+        assert!(before > 1.0, "carry adapted: {before}");
+        // Errors of task 1 until the switch; on its tick both step eq. (8)'s filter
+        // (α = dt/τ = 0.2) toward the same prediction, from the estimate or from zero.
+        let mut held = before;
+        for k in 0..40 {
+            let x = at(near([-1.0, 0.0], k));
+            let (c, r) = (
+                carried.update(&x, 0.01).unwrap(),
+                restarted.update(&x, 0.01).unwrap(),
+            );
+            assert_eq!(c.status.task, r.status.task);
+            if c.status.task == Some(1) {
+                let gap = c.params.mass - r.params.mass;
+                assert!((gap - 0.8 * held).abs() < 1e-9 * held, "{gap} vs {held}");
+                assert!(held > 1.0, "carried over: {held}");
+                return;
+            }
+            assert_eq!(c.params, r.params);
+            held = c.params.mass;
+        }
+        panic!("no switch to task 1");
+    }
+
     /// The selected task after `ticks` updates with errors near `centre`.
     fn task_after(est: &mut impl Estimator<2>, centre: [f64; 2], ticks: usize) -> Option<usize> {
         let mut task = None;

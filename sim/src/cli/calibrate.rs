@@ -65,8 +65,8 @@ impl Calibrate {
             switch: Switch {
                 margin: configured.margin,
                 consecutive: self.switch_ticks.max(1),
-                restart: configured.switch.restart,
                 held_below: f64::INFINITY,
+                ..configured.switch
             },
             ..configured
         };
